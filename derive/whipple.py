@@ -94,9 +94,91 @@ class _Phases:
         self._t = now
 
 
-def _first_order(expr: sm.Expr, eps: sm.Symbol) -> sm.Expr:
-    """Return the coefficient of ``eps`` in the Taylor series of ``expr``."""
-    return sm.diff(expr, eps).subs(eps, 0)
+
+class _Jet:
+    """First-order expansion of expressions along a perturbation.
+
+    ``seeds`` maps each perturbed symbol to its pair (value at the operating
+    point, first-order term). Calling the object on an expression returns
+    the same pair for it: the value, and the directional derivative
+    d/d(eps) at eps = 0, formed by the chain rule node by node over the
+    expression graph (shared subexpressions are expanded once).
+    """
+
+    def __init__(self, seeds: dict[sm.Basic, tuple[sm.Expr, sm.Expr]],
+                 lam: sm.Symbol):
+        self._lam = lam
+        self._cache: dict[sm.Basic, tuple[sm.Expr, sm.Expr]] = {
+            k: (sm.sympify(a), sm.sympify(b)) for k, (a, b) in seeds.items()}
+
+    def __call__(self, expr: sm.Expr) -> tuple[sm.Expr, sm.Expr]:
+        cache = self._cache
+        if expr in cache:
+            return cache[expr]
+        if isinstance(expr, sm.Derivative) or isinstance(
+                expr, sm.core.function.AppliedUndef):
+            raise ValueError(f"{expr} has no perturbation seed")
+        if not expr.free_symbols and not expr.atoms(sm.Function):
+            out = (expr, sm.S.Zero)
+        elif expr.is_Symbol:
+            out = (expr, sm.S.Zero)
+        elif expr.is_Add:
+            parts = [self(a) for a in expr.args]
+            out = (sm.Add(*[p[0] for p in parts]),
+                   sm.Add(*[p[1] for p in parts]))
+        elif expr.is_Mul:
+            parts = [self(a) for a in expr.args]
+            values = [p[0] for p in parts]
+            terms = []
+            for i, (_, d) in enumerate(parts):
+                if d != 0:
+                    terms.append(sm.Mul(d, *values[:i], *values[i + 1:]))
+            out = (sm.Mul(*values), sm.Add(*terms))
+        elif expr.is_Pow:
+            (b, db), (e, de) = self(expr.base), self(expr.exp)
+            assert de == 0, expr
+            if not e.is_Integer:  # radicals: reduce the base at the point
+                b = _reduce(b, self._lam)
+            out = (b**e, e * b**(e - 1) * db if db != 0 else sm.S.Zero)
+        elif isinstance(expr, sm.sin):
+            a, d = self(expr.args[0])
+            out = (sm.sin(a), sm.cos(a) * d)
+        elif isinstance(expr, sm.cos):
+            a, d = self(expr.args[0])
+            out = (sm.cos(a), -sm.sin(a) * d)
+        else:
+            raise NotImplementedError(type(expr))
+        cache[expr] = out
+        return out
+
+
+_S, _C = sm.symbols("S_lam C_lam")
+
+
+def _reduce(expr: sm.Expr, lam: sm.Symbol) -> sm.Expr:
+    """Expand and reduce modulo sin(lam)**2 + cos(lam)**2 = 1.
+
+    The result is a canonical form: a rational function whose numerator and
+    denominator are polynomials of degree at most one in cos(lam).
+    """
+    e = sm.sympify(expr).xreplace({sm.sin(lam): _S, sm.cos(lam): _C})
+    radicals = sorted(e.atoms(sm.Pow), key=sm.count_ops)
+    for r in radicals:
+        if not r.exp.is_Integer and r.base.has(_S, _C):
+            base = _reduce(r.base.xreplace({_S: sm.sin(lam), _C: sm.cos(lam)}),
+                           lam).xreplace({sm.sin(lam): _S, sm.cos(lam): _C})
+            e = e.xreplace({r: base**r.exp})
+    num, den = sm.fraction(sm.together(e))
+    ideal = _S**2 + _C**2 - 1
+    num = sm.rem(sm.expand(num), ideal, _C)
+    den = sm.rem(sm.expand(den), ideal, _C)
+    out = sm.expand(num) / sm.expand(den)
+    return out.xreplace({_S: sm.sin(lam), _C: sm.cos(lam)})
+
+
+def _is_zero(expr: sm.Expr, lam: sm.Symbol) -> bool:
+    """Whether ``expr`` vanishes identically in the parameters."""
+    return _reduce(expr, lam) == 0
 
 
 def derive() -> Derivation:
@@ -241,103 +323,90 @@ def derive() -> Derivation:
     phases.done("kinematics")
 
     # --- Kane's equations (unconstrained) --------------------------------------
+    # With all eight speeds independent, Fr + Fr* = 0 holds along any motion;
+    # the constraints are imposed below.
     kane = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
     fr, frstar = kane.kanes_equations(bodies, loads)
-    F_all = fr + frstar  # = 0 along any motion, one row per speed
+    F_all = fr + frstar
     phases.done("Kane's equations", f"{sm.count_ops(F_all)} operations")
 
     # --- Linearization about upright straight-ahead motion --------------------
-    # Every quantity is perturbed about the operating point:
-    #   q4 = eps x4, q7 = eps x7, u_i = u_i0 + eps du_i, u_i' = eps da_i,
-    # and the first-order terms in eps are collected. The operating point:
-    # rear contact moving forward at v, the rear wheel rolling (u6 = -v/rR),
-    # the front wheel rolling (u8 = -v/rF), all else at rest. q5 stays at its nominal 0 to first order (checked).
-    eps = sm.Symbol("eps")
+    # Every quantity is expanded to first order along a perturbed motion
+    #   q4 = eps x4, q7 = eps x7, u_i = u_i0 + eps du_i, u_i' = eps da_i
+    # about the operating point: rear contact moving forward at v, both
+    # wheels rolling (u6 = -v/rR, u8 = -v/rF), all else at rest. The pitch
+    # q5 stays at 0 to first order (checked below). Each expression is
+    # evaluated as a pair (value at the operating point, coefficient of eps).
     x4, x7 = sm.symbols("x4 x7")  # lean and steer perturbations
     du = sm.symbols("du1:9")
     da = sm.symbols("da1:9")
     T = sm.symbols("T4 T7")
     u0 = {u1: v, u2: 0, u3: 0, u4: 0, u5: 0, u6: -v / rR, u7: 0, u8: -v / rF}
-
-    ud = [ui.diff(t) for ui in u]
-    point = {}
-    point.update({ai: eps * dai for ai, dai in zip(ud, da)})
-    point.update({ui: u0[ui] + eps * dui for ui, dui in zip(u, du)})
-    point.update({q4: eps * x4, q7: eps * x7, q5: 0, T4: eps * T[0],
-                  T7: eps * T[1]})
-    # Coordinates that must not appear: position and heading on the ground
-    # and the wheel angles (the wheels are axisymmetric).
-    ignorable = {q1, q2, q3, q6, q8}
-
-    def at_point(expr: sm.Expr) -> sm.Expr:
-        found = me.find_dynamicsymbols(expr) & ignorable
-        assert not found, f"ignorable coordinates remain: {found}"
-        return expr.xreplace(point)
+    seeds: dict[sm.Basic, tuple[sm.Expr, sm.Expr]] = {
+        q4: (0, x4), q5: (0, 0), q7: (0, x7),
+        T4: (0, T[0]), T7: (0, T[1]),
+    }
+    for ui, dui, dai in zip(u, du, da):
+        seeds[ui] = (u0[ui], dui)
+        seeds[ui.diff(t)] = (0, dai)
+    # q1, q2, q3, q6 and q8 have no seed: they must not appear (position and
+    # heading on the ground, and the angles of the axisymmetric wheels).
+    jet = _Jet(seeds, lam)
 
     # The operating point satisfies the constraints: the front wheel touches
-    # the ground at zero pitch for any parameters, and the nominal speeds
-    # satisfy the velocity constraints.
-    h0 = sm.simplify(holonomic.xreplace({q4: 0, q5: 0, q7: 0}))
-    assert h0 == 0, h0
-    vc = velocity_constraints.applyfunc(at_point)
-    vc0 = vc.subs(eps, 0).applyfunc(sm.simplify)
-    assert vc0 == sm.zeros(5, 1), vc0
-    # The pitch perturbation is second order: the holonomic constraint has
-    # no first-order dependence on lean or steer at the operating point.
-    hq = [sm.simplify(holonomic.diff(qi).xreplace({q4: 0, q5: 0, q7: 0}))
+    # the ground at zero pitch for any parameters, the nominal speeds satisfy
+    # the velocity constraints, and the pitch perturbation is second order
+    # (the contact height has no first-order dependence on lean or steer).
+    at_rest = {q4: 0, q5: 0, q7: 0}
+    assert _is_zero(holonomic.xreplace(at_rest), lam)
+    hq = [_reduce(holonomic.diff(qi).xreplace(at_rest), lam)
           for qi in (q4, q5, q7)]
     assert hq[0] == 0 and hq[2] == 0 and hq[1] != 0, hq
+    vc = [jet(e) for e in velocity_constraints]
+    assert all(_is_zero(e[0], lam) for e in vc)
+    # Time derivatives of the constraints: steady motion stays steady.
+    qdot = {qi.diff(t): ui for qi, ui in zip(q[2:], u[2:])}
+    vc_dot = [jet(e.diff(t).xreplace(qdot)) for e in velocity_constraints]
+    assert all(_is_zero(e[0], lam) for e in vc_dot)
     phases.done("operating point checked")
 
-    # Dependent speeds u1, u2, u3, u5, u8 and their rates, to first order,
-    # from the velocity constraints and their time derivatives.
+    # Dependent speeds u1, u2, u3, u5, u8 (and their rates) to first order,
+    # from A(q) u = 0 and its time derivative: A_d0 du_d = -(rest of the
+    # first-order terms), with the constraint Jacobian A_d0 at the point.
     dependent = [0, 1, 2, 4, 7]
     independent = [3, 5, 6]
-    vc1 = vc.applyfunc(lambda e: _first_order(e, eps))
-    # Time derivative of the constraints A(q) u = 0 along the motion.
-    qdot = {qi.diff(t): ui for qi, ui in zip(q[2:], u[2:])}
-    vc_dot = velocity_constraints.diff(t).xreplace(qdot)
-    acc = vc_dot.applyfunc(at_point)
-    acc0 = acc.subs(eps, 0).applyfunc(sm.simplify)
-    assert acc0 == sm.zeros(5, 1), acc0  # steady motion stays steady
-    acc1 = acc.applyfunc(lambda e: _first_order(e, eps))
-    unknowns = [du[i] for i in dependent] + [da[i] for i in dependent]
-    sol = sm.solve(list(vc1) + list(acc1), unknowns, dict=True)
-    assert len(sol) == 1, sol
-    sol = {k: sm.simplify(val) for k, val in sol[0].items()}
+    Amat = velocity_constraints.jacobian(u)
+    A_jets = [[jet(e) for e in Amat.row(i)] for i in range(Amat.rows)]
+    A0 = sm.Matrix([[_reduce(e[0], lam) for e in row] for row in A_jets])
+    A1 = sm.Matrix([[e[1] for e in row] for row in A_jets])
+    A_d0_inv = A0.extract(range(5), dependent).inv().applyfunc(
+        lambda e: _reduce(e, lam))
+    zero_dep = {du[i]: 0 for i in dependent} | {da[i]: 0 for i in dependent}
+    rhs_u = sm.Matrix([e[1] for e in vc]).xreplace(zero_dep)
+    rhs_a = sm.Matrix([e[1] for e in vc_dot]).xreplace(zero_dep)
+    sol_u = -A_d0_inv * rhs_u
+    sol = {du[i]: sol_u[k] for k, i in enumerate(dependent)}
+    sol_a = -A_d0_inv * rhs_a.xreplace(sol)
+    sol |= {da[i]: sol_a[k] for k, i in enumerate(dependent)}
     phases.done("dependent speeds eliminated")
 
-    # Nonholonomic partial velocities: u_dep = Ars(q) u_ind, so the
-    # constrained generalized forces are F_ind + Ars^T F_dep. Ars is needed
-    # to first order: its coordinate dependence multiplies the static
-    # generalized forces of the dependent speeds (the pitch torque of
-    # gravity among them).
-    Amat = velocity_constraints.jacobian(u)
-    A_d = Amat[:, dependent]
-    A_i = Amat[:, independent]
-    A_d_pt = A_d.applyfunc(at_point)
-    A_i_pt = A_i.applyfunc(at_point)
-    A_d0 = A_d_pt.subs(eps, 0).applyfunc(sm.simplify)
-    A_i0 = A_i_pt.subs(eps, 0).applyfunc(sm.simplify)
-    A_d1 = A_d_pt.applyfunc(lambda e: _first_order(e, eps))
-    A_i1 = A_i_pt.applyfunc(lambda e: _first_order(e, eps))
-    A_d0_inv = A_d0.inv()
-    Ars0 = (-A_d0_inv * A_i0).applyfunc(sm.simplify)
-    Ars1 = (-A_d0_inv * (A_i1 + A_d1 * Ars0)).applyfunc(sm.simplify)
-
-    F_pt = F_all.applyfunc(at_point)
-    F0 = F_pt.subs(eps, 0)
-    F1 = F_pt.applyfunc(lambda e: _first_order(e, eps))
-    F0_i = F0.extract(independent, [0])
+    # Kane's nonholonomic partial velocities: with u_dep = Ars(q) u_ind the
+    # constrained generalized forces are F_ind + Ars^T F_dep. Ars is needed to
+    # first order: its dependence on lean and steer multiplies the static
+    # generalized forces of the dependent speeds (gravity's pitch torque,
+    # carried by the holonomic constraint's curvature).
+    Ars0 = -A_d0_inv * A0.extract(range(5), independent)
+    Ars1 = -A_d0_inv * (A1.extract(range(5), independent)
+                        + A1.extract(range(5), dependent) * Ars0)
+    F_jets = [jet(e) for e in F_all]
+    F0 = sm.Matrix([e[0] for e in F_jets])
+    F1 = sm.Matrix([e[1] for e in F_jets])
     F0_d = F0.extract(dependent, [0])
-    F1_i = F1.extract(independent, [0])
-    F1_d = F1.extract(dependent, [0])
     # The operating point is an equilibrium.
-    eq0 = (F0_i + Ars0.T * F0_d).applyfunc(sm.simplify)
-    assert eq0 == sm.zeros(3, 1), eq0
-    lin = F1_i + Ars0.T * F1_d + Ars1.T * F0_d
-    lin = lin.xreplace(sol).xreplace({du[5]: 0, da[5]: 0})
-    lin = lin.applyfunc(sm.expand)
+    eq0 = F0.extract(independent, [0]) + Ars0.T * F0_d
+    assert all(_is_zero(e, lam) for e in eq0), eq0
+    lin = (F1.extract(independent, [0]) + Ars0.T * F1.extract(dependent, [0])
+           + Ars1.T * F0_d).xreplace(sol)
     phases.done("linearized", f"{sm.count_ops(lin)} operations")
 
     # --- Canonical form --------------------------------------------------------
@@ -346,22 +415,25 @@ def derive() -> Derivation:
     accel = [da[3], da[6]]
     rates = [du[3], du[6]]
     coords = [x4, x7]
-    torque = rows.jacobian(T)
+    # The forward-speed perturbation does not enter the lateral equations.
+    assert all(_is_zero(e, lam) for e in rows.jacobian([du[5], da[5]]))
+    torque = rows.jacobian(T).applyfunc(lambda e: _reduce(e, lam))
     assert torque == -sm.eye(2), torque
-    M = rows.jacobian(accel)
-    C = rows.jacobian(rates)
-    K = rows.jacobian(coords)
-    rest = (rows - M * sm.Matrix(accel) - C * sm.Matrix(rates)
-            - K * sm.Matrix(coords) - torque * sm.Matrix(T))
-    assert rest.applyfunc(sm.expand) == sm.zeros(2, 1), rest
+
+    def canonical(mat: sm.Matrix) -> sm.Matrix:
+        return mat.applyfunc(lambda e: sm.expand(_reduce(e, lam)))
+
+    M = canonical(rows.jacobian(accel))
+    C = canonical(rows.jacobian(rates))
+    K = canonical(rows.jacobian(coords))
     # Speed and gravity enter exactly as M, v C1, g K0 + v**2 K2.
     C1 = (C / v).applyfunc(sm.expand)
-    K0 = K.applyfunc(lambda e: sm.expand(e).coeff(g, 1))
-    K2 = K.applyfunc(lambda e: sm.expand(e).coeff(v, 2))
+    K0 = K.applyfunc(lambda e: e.coeff(g, 1))
+    K2 = K.applyfunc(lambda e: e.coeff(v, 2))
     for name, mat in (("M", M), ("C1", C1), ("K0", K0), ("K2", K2)):
         assert not mat.has(v) and not mat.has(g), name
     assert (K - g * K0 - v**2 * K2).applyfunc(sm.expand) == sm.zeros(2, 2)
-    phases.done("canonical form")
+    phases.done("canonical form", f"{sm.count_ops([M, C1, K0, K2])} operations")
 
     return Derivation(p, v, M, C1, K0, K2, phases.rows)
 

@@ -1,0 +1,31 @@
+# bikecore: `make demo` runs the main job, `make test` the tests.
+# Each target sets up the virtual environment it needs.
+
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export PYTHONHASHSEED := 0
+
+.PHONY: demo test derive lint bench bench-derive clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m bikecore demo
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+derive: $(STAMP)
+	$(PY) derive/generate.py generated
+
+bench-derive: $(STAMP)
+	$(PY) bench/derive_vs_sympy.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -1,0 +1,253 @@
+"""Benchmark: regenerating the bikecore Whipple model vs. SymPy's own bicycle test.
+
+This is a benchmark script, not a test. In one run on the current machine it
+measures the wall-clock time of two things, each in a fresh subprocess started
+with the same interpreter that runs this script (``sys.executable``):
+
+(a) derive -- regenerating the model::
+
+        python derive/generate.py OUTDIR
+
+    run from the project root (the parent of this ``bench/`` directory), with
+    ``PYTHONHASHSEED=0``, into a fresh temporary OUTDIR for every run.
+
+(b) sympy -- SymPy's own linearized Whipple bicycle test, located in the
+    installed sympy package::
+
+        python -m pytest -q -p no:cacheprovider \\
+            <sympy>/physics/mechanics/tests/test_kane3.py
+
+    run from a scratch directory (so this project's configuration cannot leak
+    in), also with ``PYTHONHASHSEED=0``.
+
+Each measurement is the wall time of the whole subprocess, interpreter start-up
+and imports included.  The script prints, for each, the median and the
+individual runs, then the ratio sympy/derive (of the medians), and the machine:
+platform, CPU count, Python, and the sympy and casadi versions.
+
+How to run (from the project root)::
+
+    make bench-derive
+    # or directly:
+    .venv/bin/python bench/derive_vs_sympy.py [--repeat N] [--sympy-repeat M] [--skip-sympy]
+
+Options:
+    --repeat N        runs of derive/generate.py (default 3; 0 skips it)
+    --sympy-repeat M  runs of SymPy's test_kane3.py (default 1, because one run
+                      takes on the order of a minute; 0 skips it)
+    --skip-sympy      do not run SymPy's test at all
+
+If derive/generate.py does not exist, that half is skipped with a message.
+If SymPy's test file is missing from the installed sympy, the script says so
+and exits 1.  If any subprocess fails, the script prints the tail of its
+stderr (and stdout) and exits 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from importlib import metadata
+from pathlib import Path
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+GENERATE = Path("derive") / "generate.py"  # relative to PROJECT_ROOT
+SYMPY_TEST = Path("physics") / "mechanics" / "tests" / "test_kane3.py"
+TAIL_LINES = 40
+
+
+class SubprocessFailed(Exception):
+    """A benchmarked subprocess exited non-zero."""
+
+    def __init__(self, label: str, cmd: list[str], proc: subprocess.CompletedProcess):
+        super().__init__(f"{label} failed with exit code {proc.returncode}")
+        self.label = label
+        self.cmd = cmd
+        self.proc = proc
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONHASHSEED"] = "0"
+    return env
+
+
+def _tail(text: str, n: int = TAIL_LINES) -> str:
+    lines = text.rstrip().splitlines()
+    return "\n".join(lines[-n:])
+
+
+def _timed_run(label: str, cmd: list[str], cwd: Path) -> tuple[float, subprocess.CompletedProcess]:
+    """Run cmd in cwd; return (wall seconds, completed process). Raise on failure."""
+    start = time.perf_counter()
+    proc = subprocess.run(
+        cmd,
+        cwd=str(cwd),
+        env=_env(),
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        errors="replace",
+    )
+    elapsed = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise SubprocessFailed(label, cmd, proc)
+    return elapsed, proc
+
+
+def bench_derive(repeat: int) -> list[float]:
+    times: list[float] = []
+    for i in range(repeat):
+        with tempfile.TemporaryDirectory(prefix="bikecore-derive-") as outdir:
+            cmd = [sys.executable, str(GENERATE), outdir]
+            elapsed, _ = _timed_run("derive/generate.py", cmd, PROJECT_ROOT)
+            produced = sum(1 for p in Path(outdir).rglob("*") if p.is_file())
+        note = f"{produced} file(s) written" if produced else "WARNING: OUTDIR left empty"
+        print(f"  derive run {i + 1}/{repeat}: {elapsed:8.2f} s  ({note})", flush=True)
+        times.append(elapsed)
+    return times
+
+
+def _pytest_summary(stdout: str) -> str:
+    lines = [ln.strip() for ln in stdout.strip().splitlines() if ln.strip()]
+    return lines[-1] if lines else "no output"
+
+
+def bench_sympy(test_file: Path, repeat: int) -> list[float]:
+    times: list[float] = []
+    for i in range(repeat):
+        with tempfile.TemporaryDirectory(prefix="bikecore-sympy-") as scratch:
+            cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(test_file)]
+            elapsed, proc = _timed_run("sympy test_kane3.py", cmd, Path(scratch))
+        print(
+            f"  sympy  run {i + 1}/{repeat}: {elapsed:8.2f} s  ({_pytest_summary(proc.stdout)})",
+            flush=True,
+        )
+        times.append(elapsed)
+    return times
+
+
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def machine_info() -> list[tuple[str, str]]:
+    cpus = str(os.cpu_count())
+    if hasattr(os, "sched_getaffinity"):
+        usable = len(os.sched_getaffinity(0))
+        if str(usable) != cpus:
+            cpus += f" ({usable} usable)"
+    proc_name = platform.processor() or platform.machine()
+    return [
+        ("platform", platform.platform()),
+        ("processor", proc_name),
+        ("cpu count", cpus),
+        ("python", f"{platform.python_implementation()} {platform.python_version()} ({sys.executable})"),
+        ("sympy", _version("sympy")),
+        ("casadi", _version("casadi")),
+    ]
+
+
+def _fmt_runs(times: list[float]) -> str:
+    return ", ".join(f"{t:.2f}" for t in times)
+
+
+def print_report(results: dict[str, list[float] | str]) -> None:
+    print()
+    print(f"{'benchmark':<10} {'median [s]':>11}  runs [s]")
+    print(f"{'-' * 10} {'-' * 11}  {'-' * 30}")
+    for name, value in results.items():
+        if isinstance(value, str):
+            print(f"{name:<10} {'-':>11}  {value}")
+        else:
+            print(f"{name:<10} {statistics.median(value):>11.2f}  {_fmt_runs(value)}")
+
+    derive, sympy_ = results.get("derive"), results.get("sympy")
+    if isinstance(derive, list) and isinstance(sympy_, list):
+        ratio = statistics.median(sympy_) / statistics.median(derive)
+        print(f"\nratio sympy/derive (medians): {ratio:.2f}x")
+    else:
+        print("\nratio sympy/derive (medians): n/a (one side not measured)")
+
+    print("\nmachine:")
+    for key, value in machine_info():
+        print(f"  {key:<10} {value}")
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    def nonneg(text: str) -> int:
+        value = int(text)
+        if value < 0:
+            raise argparse.ArgumentTypeError("must be >= 0")
+        return value
+
+    parser = argparse.ArgumentParser(
+        description="Time derive/generate.py against SymPy's test_kane3.py (see module docstring)."
+    )
+    parser.add_argument("--repeat", type=nonneg, default=3, metavar="N",
+                        help="runs of derive/generate.py (default: 3; 0 skips it)")
+    parser.add_argument("--sympy-repeat", type=nonneg, default=1, metavar="M",
+                        help="runs of SymPy's test_kane3.py (default: 1; 0 skips it)")
+    parser.add_argument("--skip-sympy", action="store_true",
+                        help="do not run SymPy's test_kane3.py")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    results: dict[str, list[float] | str] = {}
+
+    run_sympy = not args.skip_sympy and args.sympy_repeat > 0
+    test_file: Path | None = None
+    if run_sympy:
+        import sympy  # only needed to locate the installed test file
+
+        test_file = Path(sympy.__file__).parent / SYMPY_TEST
+        if not test_file.is_file():
+            print(f"error: SymPy's bicycle test not found at {test_file} "
+                  f"(sympy {sympy.__version__}; tests not installed?)", file=sys.stderr)
+            return 1
+
+    print(f"project root: {PROJECT_ROOT}")
+    try:
+        if args.repeat == 0:
+            results["derive"] = "skipped (--repeat 0)"
+        elif not (PROJECT_ROOT / GENERATE).is_file():
+            msg = f"skipped: {PROJECT_ROOT / GENERATE} does not exist"
+            print(f"derive: {msg}", flush=True)
+            results["derive"] = msg
+        else:
+            print(f"derive: {GENERATE} OUTDIR  x{args.repeat}", flush=True)
+            results["derive"] = bench_derive(args.repeat)
+
+        if run_sympy:
+            assert test_file is not None
+            print(f"sympy: pytest {test_file}  x{args.sympy_repeat}", flush=True)
+            results["sympy"] = bench_sympy(test_file, args.sympy_repeat)
+        else:
+            results["sympy"] = "skipped (--skip-sympy)" if args.skip_sympy else "skipped (--sympy-repeat 0)"
+    except SubprocessFailed as exc:
+        print(f"\nerror: {exc}", file=sys.stderr)
+        print(f"command: {' '.join(exc.cmd)}", file=sys.stderr)
+        for stream, text in (("stderr", exc.proc.stderr), ("stdout", exc.proc.stdout)):
+            if text and text.strip():
+                print(f"--- {stream} (last {TAIL_LINES} lines) ---", file=sys.stderr)
+                print(_tail(text), file=sys.stderr)
+        return 1
+
+    print_report(results)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,29 @@
+"""Error classes of bikecore.
+
+Every error says which input was wrong, what it was, and what is allowed.
+Library callers catch :class:`BikecoreError` (or the built-in base classes
+``ValueError`` and ``TypeError``); the command line turns each into a
+one-line message and exit status 2.
+"""
+
+from __future__ import annotations
+
+
+class BikecoreError(Exception):
+    """Base class of every error bikecore raises on purpose."""
+
+
+class ParameterError(BikecoreError, ValueError):
+    """A parameter is missing, unknown, non-finite or non-physical."""
+
+
+class ParameterTypeError(BikecoreError, TypeError):
+    """A parameter or parameter set has the wrong type or shape."""
+
+
+class FileFormatError(BikecoreError, ValueError):
+    """A parameter or study file cannot be read."""
+
+
+class SpeedError(BikecoreError, ValueError):
+    """A speed or speed grid is empty, non-finite or malformed."""

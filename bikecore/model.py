@@ -1,0 +1,280 @@
+"""The linearized Whipple bicycle: canonical and state-space matrices.
+
+This module evaluates the CasADi functions that ``make derive`` emits into
+``generated/`` (shipped as :mod:`bikecore.generated`). The canonical form is
+that of Meijaard et al. (2007), doi:10.1098/rspa.2007.1857:
+
+    M q'' + v C1 q' + (g K0 + v**2 K2) q = f,
+
+with ``q = [lean phi, steer delta]`` and ``f = [lean torque, steer torque]``,
+and the state-space form ``x' = A x + B f`` with
+``x = [phi, delta, phi', delta']``. Parameters are the benchmark's 26
+(:data:`PARAMETERS`), in SI units and radians, with the benchmark's axes
+(x forward, y right, z down).
+"""
+
+from __future__ import annotations
+
+import functools
+
+from collections.abc import Mapping
+from typing import NamedTuple, Union
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from bikecore.errors import ParameterError, ParameterTypeError, SpeedError
+from bikecore.generated import whipple as _generated
+
+#: The benchmark parameter names, in the order of every parameter vector.
+PARAMETERS: tuple[str, ...] = tuple(_generated.PARAMETERS)
+
+ParameterInput = Union[Mapping[str, float], ArrayLike]
+
+
+class Canonical(NamedTuple):
+    """The canonical matrices; each 2x2, or (n, 2, 2) for n bicycles."""
+
+    M: NDArray[np.float64]
+    C1: NDArray[np.float64]
+    K0: NDArray[np.float64]
+    K2: NDArray[np.float64]
+
+
+@functools.cache
+def _canonical_function() -> ca.Function:
+    return _generated.canonical_matrices()
+
+
+@functools.cache
+def _state_space_function() -> ca.Function:
+    return _generated.state_space()
+
+
+def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
+    """Return the parameter vector (or an n x 26 array) of ``p``.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        A mapping from every name in :data:`PARAMETERS` to its value, or a
+        vector of 26 values in that order, or an array of shape (n, 26).
+
+    Returns
+    -------
+    numpy.ndarray
+        A new float array of shape (26,) or (n, 26); ``p`` is not changed.
+
+    Raises
+    ------
+    ParameterError
+        If a name is missing or unknown, or a value is NaN or infinite.
+    ParameterTypeError
+        If ``p`` has the wrong shape or a value is not a real number.
+
+    Examples
+    --------
+    >>> from bikecore.model import parameter_vector
+    >>> parameter_vector(range(26)).shape
+    (26,)
+    """
+    if isinstance(p, Mapping):
+        missing = [n for n in PARAMETERS if n not in p]
+        unknown = sorted(str(k) for k in p if k not in PARAMETERS)
+        if missing:
+            raise ParameterError(
+                f"parameter set lacks {', '.join(missing)}: all of "
+                f"{', '.join(PARAMETERS)} are required")
+        if unknown:
+            raise ParameterError(
+                f"unknown parameter name {', '.join(unknown)}: allowed names "
+                f"are {', '.join(PARAMETERS)}")
+        values = []
+        for name in PARAMETERS:
+            value = p[name]
+            if isinstance(value, bool) or not isinstance(
+                    value, (int, float, np.integer, np.floating)):
+                raise ParameterTypeError(
+                    f"parameter {name} = {value!r} is a "
+                    f"{type(value).__name__}: it must be a real number")
+            values.append(float(value))
+        vec = np.array(values)
+    else:
+        try:
+            vec = np.array(p, dtype=float)
+        except (TypeError, ValueError) as err:
+            raise ParameterTypeError(
+                f"parameter vector {p!r} is not an array of real numbers: "
+                f"expected {len(PARAMETERS)} values in the order "
+                f"{', '.join(PARAMETERS)}") from err
+        if vec.ndim not in (1, 2) or vec.shape[-1] != len(PARAMETERS):
+            raise ParameterTypeError(
+                f"parameter vector has shape {vec.shape}: expected "
+                f"({len(PARAMETERS)},) or (n, {len(PARAMETERS)}), in the "
+                f"order {', '.join(PARAMETERS)}")
+    bad = ~np.isfinite(vec)
+    if bad.any():
+        index = np.argwhere(bad)[0]
+        name = PARAMETERS[index[-1]]
+        where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
+        raise ParameterError(
+            f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
+            f"finite number")
+    return vec
+
+
+def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
+    """Return ``speeds`` as a 1-D float array, checked finite and non-empty."""
+    try:
+        arr = np.atleast_1d(np.array(speeds, dtype=float))
+    except (TypeError, ValueError) as err:
+        raise SpeedError(
+            f"speeds {speeds!r} are not real numbers: give forward speeds "
+            f"in m/s") from err
+    if arr.ndim != 1:
+        raise SpeedError(
+            f"speeds have shape {arr.shape}: give a single speed or a 1-D "
+            f"sequence of speeds in m/s")
+    if arr.size == 0:
+        raise SpeedError("speed grid is empty: give at least one speed in m/s")
+    if not np.isfinite(arr).all():
+        raise SpeedError(
+            f"speed {arr[~np.isfinite(arr)][0]} is not finite: speeds must "
+            f"be finite numbers in m/s")
+    return arr
+
+
+def canonical_matrices(p: ParameterInput) -> Canonical:
+    """Return the canonical matrices M, C1, K0, K2 of the bicycle ``p``.
+
+    ``M q'' + v C1 q' + (g K0 + v**2 K2) q = f``, ``q = [phi, delta]``.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters (see :func:`parameter_vector`); an (n, 26)
+        array evaluates n bicycles at once.
+
+    Returns
+    -------
+    Canonical
+        ``M`` (kg m^2), ``C1`` (kg m s), ``K0`` (kg m) and ``K2`` (kg), each
+        2x2, or each (n, 2, 2) for n bicycles.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> m = bikecore.canonical_matrices(bikecore.benchmark_parameters())
+    >>> print(f"{m.M[0, 0]:.5f}")
+    80.81722
+    """
+    vec = parameter_vector(p)
+    f = _canonical_function()
+    if vec.ndim == 1:
+        out = f(vec)
+        return Canonical(*(np.asarray(o) for o in out))
+    out = f.map(vec.shape[0])(vec.T)
+    return Canonical(*(np.asarray(o).reshape(2, -1, 2).transpose(1, 0, 2)
+                       for o in out))
+
+
+def state_space(p: ParameterInput, speeds: ArrayLike
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the state-space matrices A and B at each forward speed.
+
+    ``x' = A x + B f`` with ``x = [phi, delta, phi', delta']``.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters of one bicycle.
+    speeds : float or array_like
+        Forward speeds in m/s.
+
+    Returns
+    -------
+    A : numpy.ndarray
+        Shape (len(speeds), 4, 4), or (4, 4) for a scalar speed.
+    B : numpy.ndarray
+        Shape (4, 2).
+    """
+    vec = _one_bicycle(p)
+    scalar = np.ndim(speeds) == 0
+    v = speed_vector(speeds)
+    f = _state_space_function()
+    a, b = f.map(v.size)(vec, v.reshape(1, -1))
+    A = np.asarray(a).reshape(4, -1, 4).transpose(1, 0, 2)
+    B = np.asarray(b)[:, :2]
+    return (A[0] if scalar else A), B
+
+
+def eigenvalues(p: ParameterInput, speeds: ArrayLike) -> NDArray[np.complex128]:
+    """Return the four eigenvalues of the bicycle at each forward speed.
+
+    The eigenvalues are the roots ``s`` of
+    ``det(M s**2 + v C1 s + g K0 + v**2 K2) = 0``, in 1/s.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters of one bicycle.
+    speeds : float or array_like
+        Forward speeds in m/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex array of shape (len(speeds), 4), unordered within a row
+        (see :mod:`bikecore.eig` for eigenvalues labelled by mode).
+    """
+    v = speed_vector(speeds)
+    return np.linalg.eigvals(state_matrices(p, v))
+
+
+def state_matrices(p: ParameterInput, speeds: ArrayLike) -> NDArray[np.float64]:
+    """Return A at each speed, assembled from one evaluation of M, C1, K0, K2.
+
+    Equal to the first output of :func:`state_space`, and faster for many
+    speeds: the canonical matrices are evaluated once.
+    """
+    vec = _one_bicycle(p)
+    v = speed_vector(speeds)
+    M, C1, K0, K2 = canonical_matrices(vec)
+    g = vec[PARAMETERS.index("g")]
+    M_inv = np.linalg.inv(M)
+    A = np.zeros((v.size, 4, 4))
+    A[:, 0, 2] = A[:, 1, 3] = 1.0
+    A[:, 2:, :2] = -(M_inv @ (g * K0 + v[:, None, None] ** 2 * K2))
+    A[:, 2:, 2:] = -v[:, None, None] * (M_inv @ C1)
+    return A
+
+
+def _one_bicycle(p: ParameterInput) -> NDArray[np.float64]:
+    vec = parameter_vector(p)
+    if vec.ndim != 1:
+        raise ParameterTypeError(
+            f"parameter array has shape {vec.shape}: this function takes one "
+            f"bicycle, a vector of {len(PARAMETERS)} values")
+    return vec
+
+
+def benchmark_parameters() -> dict[str, float]:
+    """Return the benchmark bicycle of Meijaard et al. (2007), Table 1.
+
+    Examples
+    --------
+    >>> p = benchmark_parameters()
+    >>> p["w"], p["c"]
+    (1.02, 0.08)
+    """
+    from bikecore.data import load_reference
+
+    return dict(load_reference()["parameters"])
+
+
+__all__ = [
+    "PARAMETERS", "Canonical", "parameter_vector", "speed_vector",
+    "canonical_matrices", "state_space", "state_matrices", "eigenvalues",
+    "benchmark_parameters",
+]
