@@ -15,10 +15,17 @@ with the same interpreter that runs this script (``sys.executable``):
     installed sympy package::
 
         python -m pytest -q -p no:cacheprovider \\
-            <sympy>/physics/mechanics/tests/test_kane3.py
+            -c SCRATCH/pytest.ini --rootdir SITE --confcutdir SITE \\
+            SITE/sympy/physics/mechanics/tests/test_kane3.py
 
-    run from a scratch directory (so this project's configuration cannot leak
-    in), also with ``PYTHONHASHSEED=0``.
+    run from a scratch directory, also with ``PYTHONHASHSEED=0`` (and without
+    PYTEST_ADDOPTS).  SITE is the directory holding the installed ``sympy``
+    package.  The explicit ``-c`` matters: when the virtualenv lives inside
+    this project, pytest would otherwise walk up from the test file, pick up
+    this project's pyproject.toml (``--strict-markers``) and fail on SymPy's
+    unregistered ``tooslow`` marker.  The scratch pytest.ini only registers
+    SymPy's markers, as SymPy's own repository pytest.ini does, and
+    ``--confcutdir SITE`` keeps ``sympy/conftest.py`` loaded.
 
 Each measurement is the wall time of the whole subprocess, interpreter start-up
 and imports included.  The script prints, for each, the median and the
@@ -72,8 +79,19 @@ class SubprocessFailed(Exception):
         self.proc = proc
 
 
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
+# Registers the markers SymPy's test helpers use (sympy/testing/pytest.py),
+# like the pytest.ini in SymPy's source repository; nothing else.
+SYMPY_PYTEST_INI = """\
+[pytest]
+markers =
+    slow: SymPy slow test
+    tooslow: SymPy too-slow test
+    nocache_fail: SymPy test that fails without the cache
+"""
+
+
+def _env(drop: tuple[str, ...] = ()) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in drop}
     env["PYTHONHASHSEED"] = "0"
     return env
 
@@ -83,13 +101,15 @@ def _tail(text: str, n: int = TAIL_LINES) -> str:
     return "\n".join(lines[-n:])
 
 
-def _timed_run(label: str, cmd: list[str], cwd: Path) -> tuple[float, subprocess.CompletedProcess]:
+def _timed_run(
+    label: str, cmd: list[str], cwd: Path, env: dict[str, str]
+) -> tuple[float, subprocess.CompletedProcess]:
     """Run cmd in cwd; return (wall seconds, completed process). Raise on failure."""
     start = time.perf_counter()
     proc = subprocess.run(
         cmd,
         cwd=str(cwd),
-        env=_env(),
+        env=env,
         stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -107,7 +127,7 @@ def bench_derive(repeat: int) -> list[float]:
     for i in range(repeat):
         with tempfile.TemporaryDirectory(prefix="bikecore-derive-") as outdir:
             cmd = [sys.executable, str(GENERATE), outdir]
-            elapsed, _ = _timed_run("derive/generate.py", cmd, PROJECT_ROOT)
+            elapsed, _ = _timed_run("derive/generate.py", cmd, PROJECT_ROOT, _env())
             produced = sum(1 for p in Path(outdir).rglob("*") if p.is_file())
         note = f"{produced} file(s) written" if produced else "WARNING: OUTDIR left empty"
         print(f"  derive run {i + 1}/{repeat}: {elapsed:8.2f} s  ({note})", flush=True)
@@ -120,12 +140,19 @@ def _pytest_summary(stdout: str) -> str:
     return lines[-1] if lines else "no output"
 
 
-def bench_sympy(test_file: Path, repeat: int) -> list[float]:
+def bench_sympy(test_file: Path, site: Path, repeat: int) -> list[float]:
     times: list[float] = []
+    env = _env(drop=("PYTEST_ADDOPTS",))
     for i in range(repeat):
         with tempfile.TemporaryDirectory(prefix="bikecore-sympy-") as scratch:
-            cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(test_file)]
-            elapsed, proc = _timed_run("sympy test_kane3.py", cmd, Path(scratch))
+            ini = Path(scratch) / "pytest.ini"
+            ini.write_text(SYMPY_PYTEST_INI)
+            cmd = [
+                sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                "-c", str(ini), "--rootdir", str(site), "--confcutdir", str(site),
+                str(test_file),
+            ]
+            elapsed, proc = _timed_run("sympy test_kane3.py", cmd, Path(scratch), env)
         print(
             f"  sympy  run {i + 1}/{repeat}: {elapsed:8.2f} s  ({_pytest_summary(proc.stdout)})",
             flush=True,
@@ -209,10 +236,13 @@ def main(argv: list[str] | None = None) -> int:
 
     run_sympy = not args.skip_sympy and args.sympy_repeat > 0
     test_file: Path | None = None
+    site: Path | None = None
     if run_sympy:
         import sympy  # only needed to locate the installed test file
 
-        test_file = Path(sympy.__file__).parent / SYMPY_TEST
+        sympy_pkg = Path(sympy.__file__).resolve().parent
+        site = sympy_pkg.parent
+        test_file = sympy_pkg / SYMPY_TEST
         if not test_file.is_file():
             print(f"error: SymPy's bicycle test not found at {test_file} "
                   f"(sympy {sympy.__version__}; tests not installed?)", file=sys.stderr)
@@ -231,9 +261,9 @@ def main(argv: list[str] | None = None) -> int:
             results["derive"] = bench_derive(args.repeat)
 
         if run_sympy:
-            assert test_file is not None
+            assert test_file is not None and site is not None
             print(f"sympy: pytest {test_file}  x{args.sympy_repeat}", flush=True)
-            results["sympy"] = bench_sympy(test_file, args.sympy_repeat)
+            results["sympy"] = bench_sympy(test_file, site, args.sympy_repeat)
         else:
             results["sympy"] = "skipped (--skip-sympy)" if args.skip_sympy else "skipped (--sympy-repeat 0)"
     except SubprocessFailed as exc:

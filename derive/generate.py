@@ -128,7 +128,7 @@ def _python_module(d: whipple.Derivation, report: dict[str, int]) -> str:
         out += _wrap(str(sym), printer.doprint(rhs))
     k = 0
     for name in CANONICAL:
-        out.append(f"    {name} = ca.SX(2, 2)")
+        out.append(f"    {name} = ca.SX.zeros(2, 2)")
         for i in range(2):
             for j in range(2):
                 out += _wrap(f"{name}[{i}, {j}]", printer.doprint(reduced[k]))
@@ -142,17 +142,17 @@ def _python_module(d: whipple.Derivation, report: dict[str, int]) -> str:
         "    M, C1, K0, K2 = canonical_expressions(p)",
         f"    g = p[{names.index('g')}]",
         "    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]",
-        "    M_inv = ca.SX(2, 2)",
+        "    M_inv = ca.SX.zeros(2, 2)",
         "    M_inv[0, 0] = M[1, 1] / det",
         "    M_inv[0, 1] = -M[0, 1] / det",
         "    M_inv[1, 0] = -M[1, 0] / det",
         "    M_inv[1, 1] = M[0, 0] / det",
-        "    A = ca.SX(4, 4)",
+        "    A = ca.SX.zeros(4, 4)",
         "    A[0, 2] = 1",
         "    A[1, 3] = 1",
         "    A[2:, :2] = -ca.mtimes(M_inv, g * K0 + v**2 * K2)",
         "    A[2:, 2:] = -v * ca.mtimes(M_inv, C1)",
-        "    B = ca.SX(4, 2)",
+        "    B = ca.SX.zeros(4, 2)",
         "    B[2:, :] = M_inv",
         "    return A, B",
         "",

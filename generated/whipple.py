@@ -127,7 +127,7 @@ def canonical_expressions(p: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     x80 = x13*x20
     x81 = c*mH*x3 + mH*w*x3 + mH*x2*zH - x10 - x77 - x79 - x80
     x82 = x70*x75
-    M = ca.SX(2, 2)
+    M = ca.SX.zeros(2, 2)
     M[0, 0] = IBxx + IFxx + IHxx + IRxx + mB*zB**2 + mR*rR**2 + x0 + x1
     M[0, 1] = x23
     M[1, 0] = x23
@@ -139,7 +139,7 @@ def canonical_expressions(p: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
         x34*x51 - x34*x52 - x34*x56 + x35*x4 + x35*x6 + x39 + x40 + x41 +
         4*x43 + 2*x45*x8 - x46 - x47 - x49*x50 + x50*x57 + x54
     )
-    C1 = ca.SX(2, 2)
+    C1 = ca.SX.zeros(2, 2)
     C1[0, 0] = 0
     C1[0, 1] = c*x61 + c*x63 + x14 + x15 - x18*xB - x19 + x60 - x64 - x65 + x69
     C1[1, 0] = -x69
@@ -149,7 +149,7 @@ def canonical_expressions(p: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
         x44 - x47*x70 + x48 - x49 - x5 - x51 - x52 + x55*xH - x56 + x57 -
         x58*xH + x71 + x72 + x73 + x74 + x76 + x77*x78 - x9
     )
-    K0 = ca.SX(2, 2)
+    K0 = ca.SX.zeros(2, 2)
     K0[0, 0] = x17 - x59 - x62 + x7
     K0[0, 1] = x81
     K0[1, 0] = x81
@@ -157,7 +157,7 @@ def canonical_expressions(p: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
         c*mH*x2*x3 + mH*w*x2*x3 + mH*x31*zH - x10*x2 - x2*x79 - x2*x80 -
         x31*x59
     )
-    K2 = ca.SX(2, 2)
+    K2 = ca.SX.zeros(2, 2)
     K2[0, 0] = 0
     K2[0, 1] = -x13*x7 - x18 + x61 + x63 + x67 + x68
     K2[1, 0] = 0
@@ -173,17 +173,17 @@ def state_space_expressions(p: ca.SX, v: ca.SX) -> tuple[ca.SX, ca.SX]:
     M, C1, K0, K2 = canonical_expressions(p)
     g = p[3]
     det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    M_inv = ca.SX(2, 2)
+    M_inv = ca.SX.zeros(2, 2)
     M_inv[0, 0] = M[1, 1] / det
     M_inv[0, 1] = -M[0, 1] / det
     M_inv[1, 0] = -M[1, 0] / det
     M_inv[1, 1] = M[0, 0] / det
-    A = ca.SX(4, 4)
+    A = ca.SX.zeros(4, 4)
     A[0, 2] = 1
     A[1, 3] = 1
     A[2:, :2] = -ca.mtimes(M_inv, g * K0 + v**2 * K2)
     A[2:, 2:] = -v * ca.mtimes(M_inv, C1)
-    B = ca.SX(4, 2)
+    B = ca.SX.zeros(4, 2)
     B[2:, :] = M_inv
     return A, B
 
