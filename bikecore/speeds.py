@@ -1,0 +1,339 @@
+"""Critical speeds, exactly, from the characteristic polynomial.
+
+The eigenvalues ``s`` at forward speed ``v`` are the roots of
+
+    P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)
+            = a4 s**4 + a3(v) s**3 + a2(v) s**2 + a1(v) s + a0(v),
+
+where ``a4`` is constant, ``a3`` and ``a1`` are odd and ``a2`` and ``a0``
+even polynomials in ``v``. Every critical speed is a root of a polynomial in
+``V = v**2``, found without scanning a speed grid and then polished by
+Newton's method:
+
+* a real eigenvalue crosses zero where ``a0 = 0`` (quadratic in V);
+* a complex pair crosses the imaginary axis (a Hopf bifurcation, such as the
+  weave speed) where the Hurwitz determinant
+  ``a3 a2 a1 - a4 a1**2 - a0 a3**2`` vanishes (``v**2`` times a quadratic
+  in V) and ``a1 / a3 > 0``; the pair is then ``+-i sqrt(a1 / a3)``;
+* two real eigenvalues meet (and a complex pair is born or dies) where the
+  discriminant of P in ``s`` vanishes (degree 6 in V) at a real double root.
+
+Which way an eigenvalue crosses follows from implicit differentiation,
+``ds/dv = -P_v / P_s``, and the speed ranges in which every eigenvalue has a
+negative real part follow from the crossings. Definitions follow Meijaard et
+al. (2007), doi:10.1098/rspa.2007.1857, Section 3 and Table 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikecore.model import ParameterInput, _one_bicycle, canonical_matrices
+
+#: Speeds above this (m/s) are not reported; no bicycle is ridden there.
+MAX_SPEED = 1000.0
+
+
+@dataclass(frozen=True)
+class HopfCrossing:
+    """A complex pair crossing the imaginary axis at ``speed``."""
+
+    speed: float  #: m/s
+    frequency: float  #: |imaginary part| at the crossing, rad/s
+    stabilizing: bool  #: real part goes from positive to negative with speed
+
+
+@dataclass(frozen=True)
+class RealCrossing:
+    """A real eigenvalue crossing zero at ``speed``."""
+
+    speed: float  #: m/s
+    stabilizing: bool  #: the eigenvalue goes from positive to negative
+
+
+@dataclass(frozen=True)
+class DoubleRoot:
+    """Two real eigenvalues meeting at ``eigenvalue`` at ``speed``."""
+
+    speed: float  #: m/s
+    eigenvalue: float  #: the double eigenvalue, 1/s
+    birth: bool  #: a complex pair exists just above this speed
+
+
+@dataclass(frozen=True)
+class CriticalSpeeds:
+    """Critical speeds of one bicycle, in m/s (``None`` where there is none).
+
+    ``weave`` is the lowest speed at which a complex pair becomes stable,
+    ``weave_frequency`` its frequency there (rad/s). ``capsize`` is the
+    lowest speed above the weave speed (above zero if there is no weave
+    speed) at which a real eigenvalue becomes unstable. ``bifurcation`` is
+    the last speed at or below the weave speed at which two real eigenvalues
+    meet and a complex pair is born (the first such speed if there is no
+    weave speed), with ``bifurcation_eigenvalue`` the double eigenvalue.
+    ``stable_range`` is the first speed interval in which every eigenvalue
+    has a negative real part (its upper end may be ``inf``); all crossings
+    and stable intervals are kept, in increasing speed, in the other fields.
+    """
+
+    weave: float | None
+    weave_frequency: float | None
+    capsize: float | None
+    bifurcation: float | None
+    bifurcation_eigenvalue: float | None
+    stable_range: tuple[float, float] | None
+    hopf: tuple[HopfCrossing, ...] = field(default=())
+    real: tuple[RealCrossing, ...] = field(default=())
+    double_roots: tuple[DoubleRoot, ...] = field(default=())
+    stable_ranges: tuple[tuple[float, float], ...] = field(default=())
+
+
+def characteristic_coefficients(M: NDArray, C1: NDArray, K0: NDArray,
+                                K2: NDArray, g: float | NDArray) -> NDArray:
+    """Return the coefficients ``P[k, j]`` of ``s**k v**j`` in P(s, v).
+
+    Parameters
+    ----------
+    M, C1, K0, K2 : numpy.ndarray
+        Canonical matrices, shape (2, 2) or (n, 2, 2).
+    g : float or numpy.ndarray
+        Gravity, m/s**2, scalar or shape (n,).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (5, 5) or (n, 5, 5).
+    """
+    g = np.asarray(g, dtype=float)[..., None, None]
+    shape = np.broadcast_shapes(M.shape, C1.shape, K0.shape, K2.shape)[:-2]
+    X = np.zeros(shape + (2, 2, 3, 3))
+    X[..., 2, 0] = M
+    X[..., 1, 1] = C1
+    X[..., 0, 0] = g * K0
+    X[..., 0, 2] = K2
+    P = np.zeros(shape + (5, 5))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                for m in range(3):
+                    P[..., i + k, j + m] += (X[..., 0, 0, i, j] * X[..., 1, 1, k, m]
+                                             - X[..., 0, 1, i, j] * X[..., 1, 0, k, m])
+    return P
+
+
+def _poly_value(P: NDArray, s: complex, v: float) -> tuple[complex, complex, complex, complex]:
+    """P, dP/ds, dP/dv and d2P/ds2 at (s, v)."""
+    k = np.arange(5)
+    sk = s ** k
+    vj = v ** k
+    val = sk @ P @ vj
+    ds = (k[1:] * s ** (k[1:] - 1)) @ P[1:] @ vj
+    dv = sk @ P[:, 1:] @ (k[1:] * v ** (k[1:] - 1))
+    dss = (k[2:] * (k[2:] - 1) * s ** (k[2:] - 2)) @ P[2:] @ vj
+    return val, ds, dv, dss
+
+
+def _positive_square_roots(coeffs_low_to_high: NDArray, P: NDArray,
+                           residual) -> list[float]:
+    """Positive real v with V = v**2 a root of the polynomial in V."""
+    c = np.trim_zeros(np.asarray(coeffs_low_to_high, dtype=float), "b")
+    scale = np.abs(c).max() if c.size else 0.0
+    if c.size < 2 or scale == 0.0:
+        return []
+    roots = np.polynomial.polynomial.polyroots(c / scale)
+    out = []
+    for V in roots:
+        if abs(V.imag) > 1e-7 * max(1.0, abs(V.real)) or V.real <= 0:
+            continue
+        v = math.sqrt(V.real)
+        v = _newton_1d(residual, v)
+        if v is not None and 0 < v <= MAX_SPEED:
+            out.append(float(v))
+    return sorted(set(out))
+
+
+def _newton_1d(f, v: float, steps: int = 30) -> float | None:
+    """Polish a root of ``f`` (returning value and derivative) at ``v``."""
+    for _ in range(steps):
+        val, der = f(v)
+        if der == 0 or not math.isfinite(val):
+            break
+        step = val / der
+        v -= step
+        if abs(step) <= 1e-15 * max(1.0, abs(v)):
+            break
+    return v if math.isfinite(v) else None
+
+
+def _hurwitz(P: NDArray):
+    """Hurwitz determinant divided by v**2, and its derivative, as f(v)."""
+    a4, a3_, b0, b2, c1, c3 = P[4, 0], P[3, 1], P[2, 0], P[2, 2], P[1, 1], P[1, 3]
+    d0, d2, d4 = P[0, 0], P[0, 2], P[0, 4]
+    q2 = a3_ * b2 * c3 - a4 * c3**2 - a3_**2 * d4
+    q1 = a3_ * (b0 * c3 + b2 * c1) - 2 * a4 * c1 * c3 - a3_**2 * d2
+    q0 = a3_ * b0 * c1 - a4 * c1**2 - a3_**2 * d0
+
+    def f(v: float) -> tuple[float, float]:
+        V = v * v
+        return q0 + q1 * V + q2 * V * V, (q1 + 2 * q2 * V) * 2 * v
+
+    return np.array([q0, q1, q2]), f
+
+
+def _discriminant_in_V(P: NDArray) -> NDArray:
+    """Discriminant in s of P(s, v), as coefficients in V = v**2."""
+    pm = np.polynomial.polynomial
+    a = [P[k] for k in range(5)]  # a[k] as polynomials in v
+    a0, a1, a2, a3, a4 = a
+
+    def mul(*polys):
+        out = np.array([1.0])
+        for q in polys:
+            out = pm.polymul(out, q)
+        return out
+
+    terms = [
+        (256, (a4, a4, a4, a0, a0, a0)), (-192, (a4, a4, a3, a1, a0, a0)),
+        (-128, (a4, a4, a2, a2, a0, a0)), (144, (a4, a4, a2, a1, a1, a0)),
+        (-27, (a4, a4, a1, a1, a1, a1)), (144, (a4, a3, a3, a2, a0, a0)),
+        (-6, (a4, a3, a3, a1, a1, a0)), (-80, (a4, a3, a2, a2, a1, a0)),
+        (18, (a4, a3, a2, a1, a1, a1)), (16, (a4, a2, a2, a2, a2, a0)),
+        (-4, (a4, a2, a2, a2, a1, a1)), (-27, (a3, a3, a3, a3, a0, a0)),
+        (18, (a3, a3, a3, a2, a1, a0)), (-4, (a3, a3, a3, a1, a1, a1)),
+        (-4, (a3, a3, a2, a2, a2, a0)), (1, (a3, a3, a2, a2, a1, a1)),
+    ]
+    disc = np.zeros(1)
+    for coef, polys in terms:
+        disc = pm.polyadd(disc, coef * mul(*polys))
+    return disc[::2]  # the discriminant is even in v
+
+
+def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
+    """Return the critical speeds of the bicycle ``p``.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters of one bicycle.
+
+    Returns
+    -------
+    CriticalSpeeds
+        Weave and capsize speeds, the weave frequency, the speed where the
+        weave pair is born, the self-stable speed range and every crossing.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> s = critical_speeds(bikecore.benchmark_parameters())
+    >>> print(f"{s.weave:.14f} {s.capsize:.14f}")
+    4.29238253634111 6.02426201538837
+    """
+    vec = _one_bicycle(p)
+    M, C1, K0, K2 = canonical_matrices(vec)
+    g = vec[3]
+    P = characteristic_coefficients(M, C1, K0, K2, g)
+    return _from_coefficients(P)
+
+
+def _from_coefficients(P: NDArray) -> CriticalSpeeds:
+    # Real eigenvalue through zero: a0(v) = 0, and ds/dv = -a0'(v) / a1(v).
+    a0 = np.array([P[0, 0], P[0, 2], P[0, 4]])
+
+    def a0_f(v: float) -> tuple[float, float]:
+        V = v * v
+        return a0[0] + a0[1] * V + a0[2] * V * V, (a0[1] + 2 * a0[2] * V) * 2 * v
+
+    real = []
+    for v in _positive_square_roots(a0, P, a0_f):
+        _, ds, dv, _ = _poly_value(P, 0.0, v)
+        real.append(RealCrossing(v, bool((-dv / ds).real < 0)))
+
+    # Complex pair through the imaginary axis.
+    hq, h_f = _hurwitz(P)
+    hopf = []
+    for v in _positive_square_roots(hq, P, h_f):
+        w2 = (P[1, 1] + P[1, 3] * v * v) / P[3, 1]
+        if not w2 > 0:
+            continue  # a real pair +-sigma, not a crossing
+        omega = math.sqrt(w2)
+        _, ds, dv, _ = _poly_value(P, 1j * omega, v)
+        hopf.append(HopfCrossing(v, float(omega), bool((-dv / ds).real < 0)))
+
+    # Two real eigenvalues meeting: real double roots of P in s.
+    doubles = []
+    for v in _positive_square_roots(_discriminant_in_V(P), P,
+                                    lambda v: (0.0, 0.0)):
+        found = _double_root(P, v)
+        if found is not None:
+            doubles.append(found)
+
+    ranges = _stable_ranges(P, [c.speed for c in real] + [c.speed for c in hopf])
+    weave = next((c for c in hopf if c.stabilizing), None)
+    above = weave.speed if weave else 0.0
+    capsize = next((c for c in real if not c.stabilizing and c.speed > above), None)
+    births = [d for d in doubles if d.birth]
+    if weave is not None:
+        below = [d for d in births if d.speed <= weave.speed]
+        bif = below[-1] if below else None
+    else:
+        bif = births[0] if births else None
+    return CriticalSpeeds(
+        weave=weave.speed if weave else None,
+        weave_frequency=weave.frequency if weave else None,
+        capsize=capsize.speed if capsize else None,
+        bifurcation=bif.speed if bif else None,
+        bifurcation_eigenvalue=bif.eigenvalue if bif else None,
+        stable_range=ranges[0] if ranges else None,
+        hopf=tuple(hopf), real=tuple(real), double_roots=tuple(doubles),
+        stable_ranges=tuple(ranges))
+
+
+def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
+    """Polish a real double root (s, v) of P near speed v0 by Newton."""
+    roots = np.polynomial.polynomial.polyroots(P @ (v0 ** np.arange(5)))
+    # The two closest roots are the double root's estimate.
+    best = min(((abs(roots[i] - roots[j]), i, j) for i in range(4)
+                for j in range(i + 1, 4)), key=lambda t: t[0])
+    s = 0.5 * (roots[best[1]] + roots[best[2]])
+    if abs(s.imag) > 1e-6 * max(1.0, abs(s)):
+        return None  # two complex pairs coinciding
+    s, v = s.real, v0
+    for _ in range(50):
+        val, ds, dv, dss = (complex(x).real for x in _poly_value(P, s, v))
+        # d(ds)/dv: derivative of P_s with respect to v
+        k = np.arange(5)
+        dsv = ((k[1:] * s ** (k[1:] - 1)) @ P[1:, 1:]
+               @ (k[1:] * v ** (k[1:] - 1)))
+        J = np.array([[ds, dv], [dss, dsv]])
+        try:
+            step = np.linalg.solve(J, [val, ds])
+        except np.linalg.LinAlgError:
+            break
+        s, v = s - step[0], v - step[1]
+        if abs(step[0]) <= 1e-15 * max(1, abs(s)) and abs(step[1]) <= 1e-15 * max(1, abs(v)):
+            break
+    if not (math.isfinite(v) and 0 < v <= MAX_SPEED and abs(v - v0) < 1e-3 * max(1, v0)):
+        return None
+    _, _, dv, dss = (complex(x).real for x in _poly_value(P, s, v))
+    # Near the double root (s - s0)**2 = -2 P_v (v - v0) / P_ss.
+    return DoubleRoot(float(v), float(s), bool(dv / dss > 0))
+
+
+def _stable_ranges(P: NDArray, crossings: list[float]) -> list[tuple[float, float]]:
+    """Speed intervals in which every eigenvalue has a negative real part."""
+    edges = [0.0] + sorted(set(crossings)) + [math.inf]
+    out: list[tuple[float, float]] = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        mid = 0.5 * (lo + hi) if math.isfinite(hi) else lo + 1.0 + lo
+        roots = np.polynomial.polynomial.polyroots(P @ (mid ** np.arange(5)))
+        if (roots.real < 0).all():
+            if out and out[-1][1] == lo:
+                out[-1] = (out[-1][0], hi)
+            else:
+                out.append((lo, hi))
+    return out
