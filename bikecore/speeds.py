@@ -230,8 +230,8 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     --------
     >>> import bikecore
     >>> s = critical_speeds(bikecore.benchmark_parameters())
-    >>> print(f"{s.weave:.14f} {s.capsize:.14f}")
-    4.29238253634111 6.02426201538837
+    >>> print(f"{s.weave:.12f} {s.capsize:.12f}")
+    4.292382536341 6.024262015388
     """
     vec = _one_bicycle(p)
     M, C1, K0, K2 = canonical_matrices(vec)

@@ -1,0 +1,225 @@
+"""Eigenvalues and eigenvectors labelled by mode, followed along speed.
+
+The four eigenvalues of the bicycle are named as in Meijaard et al. (2007),
+doi:10.1098/rspa.2007.1857, Section 3: ``weave`` (the oscillatory pair),
+``capsize`` (real, lean-dominated) and ``caster`` (large, negative, real and
+steer-dominated). Below the speed at which the weave pair is born, its two
+members are real: they are still labelled ``weave``, being the same branch.
+Real eigenvalues that join no named branch are labelled ``real``, and a
+second oscillatory pair, where one exists, ``oscillatory``.
+
+Labels follow the eigenvalues continuously. Real eigenvalues can only meet
+where the characteristic polynomial has a double root; those speeds are
+known exactly (:mod:`bikecore.speeds`), so between them the real
+eigenvalues keep their order, and at each of them exactly two adjacent real
+eigenvalues turn into a complex pair or back. Labels are assigned where the
+weave pair exists at the weave speed (or at the highest speeds) from the
+eigenvectors, and carried through each double root to every other speed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from bikecore.model import ParameterInput, _one_bicycle, speed_vector, state_matrices
+from bikecore.speeds import CriticalSpeeds, critical_speeds
+
+#: Every label :func:`modes` may give.
+MODE_LABELS = ("weave", "capsize", "caster", "real", "oscillatory")
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Eigenvalues and eigenvectors at each speed, labelled by mode.
+
+    Attributes
+    ----------
+    speeds : numpy.ndarray
+        Forward speeds, m/s, shape (n,), in the order given.
+    eigenvalues : numpy.ndarray
+        Complex, shape (n, 4), 1/s. In each row, complex pairs come with
+        positive imaginary part first.
+    eigenvectors : numpy.ndarray
+        Complex, shape (n, 4, 4); ``eigenvectors[k, :, j]`` belongs to
+        ``eigenvalues[k, j]``, in the state ``[phi, delta, phi', delta']``,
+        scaled so that its ``[phi, delta]`` part has unit norm and its
+        largest of those two entries is real and positive.
+    labels : numpy.ndarray
+        Strings, shape (n, 4): the mode of each eigenvalue.
+    critical : CriticalSpeeds
+        The critical speeds the labelling was based on.
+    """
+
+    speeds: NDArray[np.float64]
+    eigenvalues: NDArray[np.complex128]
+    eigenvectors: NDArray[np.complex128]
+    labels: NDArray[np.str_]
+    critical: CriticalSpeeds
+
+    def of(self, label: str) -> NDArray[np.complex128]:
+        """Eigenvalues with ``label`` at each speed, NaN where absent, (n, 2)."""
+        out = np.full((self.speeds.size, 2), np.nan + 0j)
+        for k in range(self.speeds.size):
+            vals = self.eigenvalues[k, self.labels[k] == label][:2]
+            out[k, :vals.size] = vals
+        return out
+
+
+def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
+    """Return eigenvalues and eigenvectors labelled by mode at each speed.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters of one bicycle.
+    speeds : float or array_like
+        Forward speeds, m/s, in any order; at least one.
+
+    Returns
+    -------
+    Modes
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> m = modes(bikecore.benchmark_parameters(), [0.0, 5.0])
+    >>> [str(x) for x in m.labels[1]]
+    ['caster', 'capsize', 'weave', 'weave']
+    """
+    vec = _one_bicycle(p)
+    v = speed_vector(speeds)
+    crit = critical_speeds(vec)
+    vals, vecs = np.linalg.eig(state_matrices(vec, v))
+    events = sorted(d.speed for d in crit.double_roots)
+    edges = np.array([-math.inf] + events + [math.inf])
+
+    # Structure (number of complex pairs) of each interval between events.
+    reps = [_representative(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
+    rep_vals = np.linalg.eigvals(state_matrices(vec, reps))
+    n_pairs = [_count_pairs(r) for r in rep_vals]
+    # Rank-ordered labels of each interval: reals ascending, then pairs.
+    interval_labels = _interval_labels(vec, crit, events, reps, rep_vals, n_pairs)
+
+    out_vals = np.empty_like(vals)
+    out_vecs = np.empty_like(vecs)
+    out_labels = np.empty(vals.shape, dtype="<U11")
+    which = np.searchsorted(edges, v, side="right") - 1
+    for k in range(v.size):
+        i = which[k]
+        order = _canonical_order(vals[k], n_pairs[i])
+        out_vals[k] = vals[k, order]
+        out_vecs[k] = _normalize(vecs[k][:, order])
+        out_labels[k] = interval_labels[i]
+        # Numerically real eigenvalues of a real interval: drop round-off.
+        n_real = 4 - 2 * n_pairs[i]
+        out_vals[k, :n_real] = out_vals[k, :n_real].real
+    return Modes(v, out_vals, out_vecs, out_labels, crit)
+
+
+def _representative(lo: float, hi: float) -> float:
+    if math.isinf(lo) and math.isinf(hi):
+        return 5.0
+    if math.isinf(lo):
+        return max(hi - 1.0, hi / 2) if hi > 0 else hi - 1.0
+    if math.isinf(hi):
+        return lo + 1.0 + abs(lo)
+    return 0.5 * (lo + hi)
+
+
+def _count_pairs(row: NDArray[np.complex128]) -> int:
+    scale = max(1.0, float(np.abs(row).max()))
+    return int(np.sum(np.abs(row.imag) > 1e-9 * scale) // 2)
+
+
+def _canonical_order(row: NDArray[np.complex128], n_pairs: int) -> NDArray[np.intp]:
+    """Reals ascending first, then complex pairs (positive imaginary first)."""
+    by_imag = np.argsort(-np.abs(row.imag), kind="stable")
+    complex_idx = by_imag[:2 * n_pairs]
+    real_idx = by_imag[2 * n_pairs:]
+    real_idx = real_idx[np.argsort(row[real_idx].real, kind="stable")]
+    pairs = sorted(complex_idx, key=lambda j: (round(float(row[j].real), 12),
+                                               -row[j].imag))
+    return np.array(list(real_idx) + pairs, dtype=np.intp)
+
+
+def _normalize(vecs: NDArray[np.complex128]) -> NDArray[np.complex128]:
+    out = vecs.copy()
+    for j in range(4):
+        q = out[:2, j]
+        big = int(np.argmax(np.abs(q)))
+        norm = np.linalg.norm(q)
+        if norm > 0:
+            out[:, j] *= np.conj(q[big]) / abs(q[big]) / norm
+    return out
+
+
+def _interval_labels(vec, crit, events, reps, rep_vals, n_pairs) -> list[list[str]]:
+    n = len(reps)
+    labels: list[list[str] | None] = [None] * n
+    # Reference interval: the one holding the weave speed, else the one
+    # with a complex pair at the highest speed, else the highest speeds.
+    ref = n - 1
+    if crit.weave is not None:
+        ref = int(np.searchsorted(events, crit.weave, side="right"))
+    else:
+        with_pair = [i for i in range(n) if n_pairs[i] > 0]
+        if with_pair:
+            ref = with_pair[-1]
+    A = state_matrices(vec, [reps[ref]])[0]
+    vals, vecs = np.linalg.eig(A)
+    order = _canonical_order(vals, n_pairs[ref])
+    vals, vecs = vals[order], vecs[:, order]
+    n_real = 4 - 2 * n_pairs[ref]
+    names = ["real"] * n_real
+    if n_real:
+        share = np.abs(vecs[0, :n_real]) / (np.abs(vecs[0, :n_real])
+                                            + np.abs(vecs[1, :n_real]))
+        capsize = int(np.argmax(share))
+        names[capsize] = "capsize"
+        rest = [j for j in range(n_real) if j != capsize]
+        if rest:
+            # Caster: the most steer-dominated of the others.
+            caster = min(rest, key=lambda j: share[j])
+            names[caster] = "caster"
+    pair_names = ["weave", "oscillatory"][:n_pairs[ref]]
+    labels[ref] = names + [x for name in pair_names for x in (name, name)]
+
+    def merge_index(reals: int, at: float, speed: float, sign: float) -> int:
+        """Index of the lower of the two adjacent reals meeting at ``at``.
+
+        ``reals`` real eigenvalues exist just to the ``sign`` side of the
+        double root at ``speed``; they are ranked in ascending order.
+        """
+        probe = speed + sign * 1e-6 * max(1.0, speed)
+        row = np.linalg.eigvals(state_matrices(vec, [probe])[0])
+        row = np.sort(row[np.argsort(np.abs(row.imag), kind="stable")][:reals].real)
+        gaps = [abs(row[j] - at) + abs(row[j + 1] - at) for j in range(reals - 1)]
+        return int(np.argmin(gaps))
+
+    roots = {d.speed: d for d in crit.double_roots}
+    # Downward and upward from the reference interval.
+    for i in list(range(ref - 1, -1, -1)) + list(range(ref + 1, n)):
+        known = i + 1 if i < ref else i - 1
+        event = events[i] if i < ref else events[i - 1]
+        d = roots[event]
+        src = labels[known]
+        assert src is not None
+        ns, nd = 4 - 2 * n_pairs[known], 4 - 2 * n_pairs[i]
+        src_real, src_pairs = src[:ns], src[ns:]
+        if nd == ns + 2:  # a pair on the known side is two reals here
+            pair, rest = src_pairs[:2], src_pairs[2:]
+            j = merge_index(nd, d.eigenvalue, event, -1 if i < ref else 1)
+            real = src_real[:j] + [pair[0], pair[0]] + src_real[j:]
+            labels[i] = real + rest
+        elif nd == ns - 2:  # two reals on the known side are a pair here
+            j = merge_index(ns, d.eigenvalue, event, 1 if i < ref else -1)
+            name = src_real[j]
+            real = src_real[:j] + src_real[j + 2:]
+            labels[i] = real + [name, name] + src_pairs
+        else:
+            labels[i] = list(src)
+    return [lab if lab is not None else ["real"] * 4 for lab in labels]
