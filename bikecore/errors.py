@@ -27,3 +27,11 @@ class FileFormatError(BikecoreError, ValueError):
 
 class SpeedError(BikecoreError, ValueError):
     """A speed or speed grid is empty, non-finite or malformed."""
+
+
+class OutputError(BikecoreError, OSError):
+    """An output file cannot be written."""
+
+
+class OutputExistsError(OutputError, FileExistsError):
+    """An output file exists already and overwriting it was not asked for."""

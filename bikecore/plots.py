@@ -1,0 +1,490 @@
+"""Figures of bicycles and their stability, drawn as in the papers.
+
+:func:`eigenvalue_figure` plots the eigenvalues of the linearized Whipple
+bicycle ``M q'' + v C1 q' + (g K0 + v**2 K2) q = 0`` against forward speed,
+real parts black and imaginary parts gray, several bicycles overlaid with
+solid, dashed and dotted lines, the self-stable speed range shaded, like
+Figures 4 and 5 of "On the design of a recumbent bicycle with a perspective
+on handling qualities" and the eigenvalue plot of Meijaard et al. (2007),
+doi:10.1098/rspa.2007.1857;
+:func:`side_view_figure` draws a bicycle's geometry and mass centres to scale,
+like the sketches above those papers' parameter tables; :func:`save` writes a
+figure to PNG, PDF or SVG atomically. Everything uses matplotlib's object
+interface on the Agg canvas, so it runs headless and touches no pyplot state.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Arc, Circle, Patch, Wedge
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linear_sum_assignment
+
+from bikecore import errors
+from bikecore.errors import FileFormatError, SpeedError
+from bikecore.model import PARAMETERS, ParameterInput, eigenvalues, parameter_vector, speed_vector
+from bikecore.speeds import critical_speeds
+
+#: Colour of the real parts of the eigenvalues.
+REAL_COLOR = "black"
+#: Colour of the imaginary parts of the eigenvalues.
+IMAG_COLOR = "0.55"
+#: Line styles of the first, second, third, ... bicycle.
+LINE_STYLES = ("solid", "dashed", "dotted", "dashdot",
+               (0, (5, 2, 1, 2, 1, 2)), (0, (1, 4)))
+#: File formats :func:`save` writes, by suffix.
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+#: Default forward speeds of :func:`eigenvalue_figure`, m/s.
+DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 501)
+
+_STABLE_COLOR = "#d9ecd9"  # light green: every eigenvalue has a negative real part
+_EDGE_COLOR = "#4f8f4f"  # its edges, the weave and capsize speeds
+
+
+def _new_axes(ax: Axes | None, figsize: tuple[float, float]) -> tuple[Figure, Axes]:
+    """Return ``ax`` and its figure, or a new figure on an Agg canvas."""
+    if ax is not None:
+        return ax.figure, ax
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.add_subplot()
+
+
+def _as_bikes(bikes: Any, labels: Sequence[str] | None) -> list[tuple[str, ParameterInput]]:
+    """Return ``bikes`` as a list of (label, parameters)."""
+    if isinstance(bikes, Mapping):
+        values = list(bikes.values())
+        if values and all(isinstance(v, (int, float, np.integer, np.floating))
+                          for v in values):
+            items: list[tuple[str, ParameterInput]] = [("bicycle", bikes)]
+        else:
+            items = [(str(k), v) for k, v in bikes.items()]
+    else:
+        items = []
+        for k, bike in enumerate(bikes):
+            if isinstance(bike, tuple) and len(bike) == 2 and isinstance(bike[0], str):
+                items.append(bike)
+            else:
+                items.append((f"bicycle {k + 1}", bike))
+    if not items:
+        raise errors.ParameterTypeError(
+            "bikes is empty: give a list of (label, parameters) or a dict "
+            "label -> parameters with at least one bicycle")
+    if labels is not None:
+        labels = list(labels)
+        if len(labels) != len(items):
+            raise errors.ParameterTypeError(
+                f"labels has {len(labels)} entries for {len(items)} bicycles: "
+                f"give one label per bicycle")
+        items = [(str(lab), p) for lab, (_, p) in zip(labels, items)]
+    return items
+
+
+def track_eigenvalues(eigs: ArrayLike) -> NDArray[np.complex128]:
+    """Order the eigenvalues at successive speeds into continuous branches.
+
+    The first row is sorted by real, then imaginary part; each following
+    row is matched to a linear extrapolation of the two rows before it by
+    the assignment of least total distance
+    (:func:`scipy.optimize.linear_sum_assignment`), so that a branch
+    follows one eigenvalue through crossings and through the speeds where
+    two real eigenvalues meet and become a complex pair.
+
+    Parameters
+    ----------
+    eigs : array_like
+        Complex array of shape (n, k): ``k`` eigenvalues, in any order, at
+        each of ``n`` increasing speeds (as from :func:`bikecore.eigenvalues`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex array of shape (n, k) whose column ``j`` is one branch.
+
+    Examples
+    --------
+    >>> track_eigenvalues([[2, 1], [0.9, 2.1], [0.8, 2.2]]).real.tolist()
+    [[1.0, 2.0], [0.9, 2.1], [0.8, 2.2]]
+    """
+    eigs = np.asarray(eigs, dtype=complex)
+    out = np.empty_like(eigs)
+    first = eigs[0]
+    out[0] = first[np.lexsort((first.imag, first.real))]
+    for i in range(1, len(eigs)):
+        guess = out[i - 1] if i == 1 else 2 * out[i - 1] - out[i - 2]
+        cost = np.abs(guess[:, None] - eigs[i][None, :])
+        _, cols = linear_sum_assignment(cost)
+        out[i] = eigs[i][cols]
+    return out
+
+
+def _speed_grid(speeds: ArrayLike | None, extra: Sequence[float]) -> NDArray[np.float64]:
+    """Sorted unique speeds, with the ``extra`` speeds inside their range."""
+    v = DEFAULT_SPEEDS if speeds is None else speed_vector(speeds)
+    v = np.unique(v)
+    if v.size < 2:
+        raise SpeedError(
+            f"speeds has {v.size} distinct value: an eigenvalue plot needs at "
+            f"least two speeds, for example numpy.linspace(0, 10, 501)")
+    inside = [s for s in extra if v[0] < s < v[-1]]
+    return np.unique(np.concatenate([v, inside])) if inside else v
+
+
+def _fmt_speed(v: float | None) -> str:
+    return "none" if v is None else f"{v:.2f}"
+
+
+def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
+                      labels: Sequence[str] | None = None, ax: Axes | None = None,
+                      *, ylim: tuple[float, float] | None = (-10.0, 10.0),
+                      mode_labels: bool = True) -> Figure:
+    """Plot eigenvalues against forward speed, one or several bicycles.
+
+    The eigenvalues are the roots ``s`` of
+    ``det(M s**2 + v C1 s + g K0 + v**2 K2) = 0``. Real parts are drawn
+    black and the non-negative imaginary parts gray (each complex pair
+    once), the first bicycle solid, the second dashed, the third dotted,
+    as in Figures 4 and 5 of the recumbent (Midracer) design study and in
+    Meijaard et al. (2007). Each bicycle's self-stable speed ranges are shaded lightly
+    and its weave speed (o) and capsize speed (s) are marked on the zero
+    line, with their values in the legend.
+
+    Parameters
+    ----------
+    bikes : list or dict
+        A list of ``(label, parameters)`` pairs (or of parameter sets, then
+        labelled "bicycle 1", ...), a dict ``label -> parameters``, or one
+        parameter dict. Parameters as for :func:`bikecore.eigenvalues`.
+    speeds : array_like, optional
+        Forward speeds in m/s, at least two; default 501 speeds from 0 to
+        10 m/s. The speeds at which two real eigenvalues meet are added, so
+        that the branches meet sharply there.
+    labels : sequence of str, optional
+        Legend labels, one per bicycle, replacing those in ``bikes``.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into; default a new figure.
+    ylim : (float, float) or None, optional
+        Range of the eigenvalue axis in 1/s, default (-10, 10), which cuts
+        off the fast stable caster mode (about -25/s at 10 m/s on the
+        benchmark); ``None`` shows everything.
+    mode_labels : bool, optional
+        Name the weave, capsize and castering modes of the first bicycle
+        on the plot (default True), where they can be told apart at the
+        highest speed: one complex pair and two real eigenvalues.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn into. Its eigenvalue lines carry ``gid``
+        ``"<label>/real/<branch>"`` and ``"<label>/imag/<branch>"``.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> fig = eigenvalue_figure({"benchmark": bikecore.benchmark_parameters()})
+    >>> fig.axes[0].get_xlabel()
+    'forward speed v [m/s]'
+    """
+    items = _as_bikes(bikes, labels)
+    fig, ax = _new_axes(ax, (6.4, 5.4))
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    handles: list[Any] = []
+    lo = hi = None
+    for k, (label, p) in enumerate(items):
+        style = LINE_STYLES[k % len(LINE_STYLES)]
+        crit = critical_speeds(p)
+        births = [d.speed for d in crit.double_roots]
+        v = _speed_grid(speeds, births)
+        lo, hi = v[0], v[-1]
+        branches = track_eigenvalues(eigenvalues(p, v))
+        scale = 1.0 + np.abs(branches)
+        for j in range(branches.shape[1]):
+            lam = branches[:, j]
+            ax.plot(v, lam.real, color=REAL_COLOR, linestyle=style, linewidth=1.3,
+                    gid=f"{label}/real/{j}", zorder=3)
+            show = lam.imag > 1e-6 * scale[:, j]
+            # Start and end each imaginary branch on zero, where it is born.
+            show[:-1] |= show[1:]
+            show[1:] |= show[:-1].copy()
+            if show.any():
+                ax.plot(v, np.where(show, lam.imag, np.nan), color=IMAG_COLOR,
+                        linestyle=style, linewidth=1.3, gid=f"{label}/imag/{j}",
+                        zorder=2)
+        ranges = getattr(crit, "stable_ranges", ()) or (
+            (crit.stable_range,) if crit.stable_range else ())
+        for a, b in ranges:
+            a, b = max(a, lo), min(b, hi)
+            if a < b:
+                ax.axvspan(a, b, color=_STABLE_COLOR, alpha=1.0 / len(items) ** 0.5,
+                           linewidth=0, zorder=0, gid=f"{label}/stable")
+        for speed, marker, mode in ((crit.weave, "o", "weave"),
+                                    (crit.capsize, "s", "capsize")):
+            if speed is not None and lo <= speed <= hi:
+                ax.axvline(speed, color=_EDGE_COLOR, linestyle=style, linewidth=0.9,
+                           zorder=1, gid=f"{label}/{mode} speed")
+                ax.plot([speed], [0.0], linestyle="none", marker=marker, markersize=6,
+                        markerfacecolor="white", markeredgecolor=REAL_COLOR,
+                        markeredgewidth=1.2, zorder=4, gid=f"{label}/{mode}")
+        if k == 0 and mode_labels:
+            _label_modes(ax, v, branches, ylim)
+        handles.append(Line2D(
+            [], [], color=REAL_COLOR, linestyle=style, linewidth=1.3,
+            label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
+                   f"$v_c$ = {_fmt_speed(crit.capsize)} m/s")))
+    ax.axhline(0.0, color=REAL_COLOR, linewidth=0.6, zorder=1)
+    handles += [
+        Line2D([], [], color=REAL_COLOR, linewidth=1.3, label="real part"),
+        Line2D([], [], color=IMAG_COLOR, linewidth=1.3, label="imaginary part"),
+        Patch(color=_STABLE_COLOR, label="self-stable"),
+        Line2D([], [], linestyle="none", marker="o", markerfacecolor="white",
+               markeredgecolor=REAL_COLOR, label="weave speed $v_w$"),
+        Line2D([], [], linestyle="none", marker="s", markerfacecolor="white",
+               markeredgecolor=REAL_COLOR, label="capsize speed $v_c$"),
+    ]
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12),
+              ncols=2, fontsize="small", frameon=False)
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel("forward speed v [m/s]")
+    ax.set_ylabel("eigenvalues λ [1/s]")
+    return fig
+
+
+def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
+                 ylim: tuple[float, float] | None) -> None:
+    """Name the weave, capsize and castering branches next to their lines."""
+    last = branches[-1]
+    cplx = np.abs(last.imag) > 1e-6 * (1.0 + np.abs(last))
+    if cplx.sum() != 2:
+        return
+    real = np.flatnonzero(~cplx)
+    capsize = real[np.argmax(last.real[real])]
+    caster = real[np.argmin(last.real[real])]
+    weave = np.flatnonzero(cplx)[0]
+    lo, hi = ylim if ylim is not None else ax.get_ylim()
+    span = hi - lo
+    i = int(0.85 * (len(v) - 1))
+    style = dict(fontsize="small", fontstyle="italic", zorder=5)
+    ax.text(v[i], branches[i, weave].real - 0.03 * span, "weave", ha="center",
+            va="top", **style)
+    ax.text(v[i], branches[i, weave].imag + 0.03 * span, "weave (imaginary)",
+            ha="center", va="bottom", color=IMAG_COLOR, rotation=0, **style)
+    ax.text(v[i], branches[i, capsize].real + 0.03 * span, "capsize", ha="center",
+            va="bottom", **style)
+    target = lo + 0.12 * span
+    below = np.flatnonzero(branches[:, caster].real < target)
+    j = below[0] if below.size else i
+    ax.text(v[j] + 0.02 * (v[-1] - v[0]), branches[j, caster].real, "castering",
+            ha="left", va="center", **style)
+
+
+def _mass_symbol(ax: Axes, x: float, y: float, r: float, gid: str) -> None:
+    """Draw the quartered-circle mass centre symbol of radius ``r`` at (x, y)."""
+    ax.add_patch(Circle((x, y), r, facecolor="white", edgecolor="black",
+                        linewidth=0.8, zorder=5, gid=gid))
+    for start in (0.0, 180.0):
+        ax.add_patch(Wedge((x, y), r, start, start + 90.0, facecolor="black",
+                           edgecolor="black", linewidth=0.8, zorder=6))
+
+
+def _dimension(ax: Axes, x0: float, x1: float, y: float, text: str, gid: str) -> None:
+    """Draw a horizontal dimension line from x0 to x1 at height y, labelled."""
+    ax.annotate("", xy=(x1, y), xytext=(x0, y), gid=gid,
+                arrowprops=dict(arrowstyle="<|-|>", color="black", linewidth=0.8,
+                                shrinkA=0, shrinkB=0, mutation_scale=8))
+    for x in (x0, x1):
+        ax.plot([x, x], [0.0, y - 0.01 * np.sign(y)], color="black", linewidth=0.5)
+    ax.text((x0 + x1) / 2, y - 0.012, text, ha="center", va="top", fontsize="small")
+
+
+def side_view_figure(p: ParameterInput, ax: Axes | None = None,
+                     name: str | None = None, *, gyration: bool = True) -> Figure:
+    """Draw a bicycle to scale from the side, as in the parameter tables.
+
+    Shown are the ground, both wheels (radii ``rR`` and ``rF``, at ``x = 0``
+    and ``x = w``), the steer axis (dash-dot) through the ground at
+    ``x = w + c`` tilted ``lam`` back from vertical, the mass centres of the
+    rear frame B ``(xB, zB)``, the front assembly H ``(xH, zH)``, the wheels
+    and the whole bicycle with the quartered-circle symbol (area
+    proportional to mass), and the wheelbase, trail and head angle
+    ``90° - lam``. Height is drawn upward, that is ``-z``.
+
+    Parameters
+    ----------
+    p : mapping or array_like
+        Benchmark parameters of one bicycle (lengths in m, masses in kg,
+        inertias in kg m**2, ``lam`` in rad).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into; default a new figure.
+    name : str, optional
+        Title of the drawing.
+    gyration : bool, optional
+        Draw the radii of gyration of the wheels about their axles,
+        ``sqrt(IRyy / mR)`` and ``sqrt(IFyy / mF)``, as thin circles
+        (default True).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn into.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> fig = side_view_figure(bikecore.benchmark_parameters(), name="benchmark")
+    >>> fig.axes[0].get_aspect()
+    1.0
+    """
+    q = dict(zip(PARAMETERS, parameter_vector(p).tolist()))
+    if np.ndim(parameter_vector(p)) != 1:
+        raise errors.ParameterTypeError(
+            "side_view_figure draws one bicycle: give one parameter set")
+    w, c, lam, rR, rF = q["w"], q["c"], q["lam"], q["rR"], q["rF"]
+    fig, ax = _new_axes(ax, (6.4, 4.4))
+
+    masses = {"R": (q["mR"], 0.0, rR), "B": (q["mB"], q["xB"], -q["zB"]),
+              "H": (q["mH"], q["xH"], -q["zH"]), "F": (q["mF"], w, rF)}
+    m_total = sum(m for m, _, _ in masses.values())
+    x_total = sum(m * x for m, x, _ in masses.values()) / m_total
+    y_total = sum(m * y for m, _, y in masses.values()) / m_total
+
+    top = max(2 * rR, 2 * rF, *(y for _, _, y in masses.values())) + 0.1
+    x_lo = min(-rR, q["xB"], q["xH"]) - 0.08
+    x_hi = max(w + rF, w + c, q["xH"]) + 0.08
+
+    ax.plot([x_lo, x_hi], [0.0, 0.0], color="black", linewidth=1.2, gid="ground")
+    for key, x0, r, inertia, m in (("rear", 0.0, rR, q["IRyy"], q["mR"]),
+                                   ("front", w, rF, q["IFyy"], q["mF"])):
+        ax.add_patch(Circle((x0, r), r, fill=False, edgecolor="black", linewidth=1.4,
+                            zorder=3, gid=f"{key} wheel"))
+        if gyration and m > 0 and inertia > 0:
+            ax.add_patch(Circle((x0, r), math.sqrt(inertia / m), fill=False,
+                                edgecolor="0.45", linewidth=0.6, zorder=3,
+                                gid=f"{key} wheel gyration"))
+
+    # Steer axis: through (w + c, 0), direction (-sin lam, cos lam) upward.
+    s_lo, s_hi = -0.06, top / math.cos(lam) if math.cos(lam) > 0.2 else top
+    sx, sy = -math.sin(lam), math.cos(lam)
+    ax.plot([w + c + s_lo * sx, w + c + s_hi * sx], [s_lo * sy, s_hi * sy],
+            color="black", linestyle="dashdot", linewidth=0.9, gid="steer axis")
+
+    # Head angle between the ground behind the steer axis and the axis.
+    head = 90.0 - math.degrees(lam)
+    r_arc = 0.45 * rF
+    ax.add_patch(Arc((w + c, 0.0), 2 * r_arc, 2 * r_arc, theta1=90.0 + math.degrees(lam),
+                     theta2=180.0, linewidth=0.8, gid="head angle"))
+    mid = math.radians(135.0 + math.degrees(lam) / 2)
+    ax.text(w + c + 1.08 * r_arc * math.cos(mid), 1.08 * r_arc * math.sin(mid),
+            f"{head:.1f}°", ha="right", va="bottom", fontsize="small")
+
+    _dimension(ax, 0.0, w, -0.07, f"wheelbase w = {w:.3g} m", "wheelbase")
+    _dimension(ax, w, w + c, -0.17, f"trail c = {1000 * c:.0f} mm", "trail")
+
+    # Mass centres, symbol area proportional to mass.
+    size = 0.05 * w
+    names = {"R": "R", "B": "B", "H": "H", "F": "F"}
+    for key, (m, x, y) in masses.items():
+        if m <= 0:
+            continue
+        r = size * math.sqrt(m / m_total)
+        _mass_symbol(ax, x, y, max(r, 0.008), gid=f"mass centre {key}")
+        if key in ("B", "H"):
+            ax.text(x + max(r, 0.008) + 0.015, y, f"{names[key]} ({m:.3g} kg)",
+                    ha="left", va="center", fontsize="small")
+    _mass_symbol(ax, x_total, y_total, 0.6 * size, gid="mass centre total")
+    ax.text(x_total - 0.6 * size - 0.015, y_total, f"total ({m_total:.3g} kg)",
+            ha="right", va="center", fontsize="small")
+
+    ax.set_aspect("equal")
+    ax.set_xlim(x_lo, x_hi)
+    ax.set_ylim(-0.3, top)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("height −z [m]")
+    if name:
+        ax.set_title(name)
+    return fig
+
+
+def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path:
+    """Write ``fig`` to ``path`` as PNG, PDF or SVG, chosen by the suffix.
+
+    The figure is written to a temporary file in the same folder and moved
+    into place in one step, so an interrupted write leaves no partial file.
+    PDF and SVG files carry no creation date, so the same figure writes the
+    same bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to write.
+    path : str or os.PathLike
+        Output file, ending in ``.png``, ``.pdf`` or ``.svg`` (any case).
+    force : bool, optional
+        Replace ``path`` if it exists (default False).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    bikecore.errors.FileFormatError
+        The suffix is not one of ``.png``, ``.pdf``, ``.svg``.
+    FileExistsError
+        ``path`` exists and ``force`` is false (``OutputExistsError`` where
+        :mod:`bikecore.errors` defines one).
+    """
+    path = Path(path)
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        raise FileFormatError(
+            f"cannot save a figure as {str(path)!r}: suffix {path.suffix!r} is "
+            f"not one of {', '.join(FORMATS)}")
+    exists_error = getattr(errors, "OutputExistsError", FileExistsError)
+    if path.exists() and not force:
+        raise exists_error(
+            f"{str(path)!r} exists: pass force=True to replace it")
+    metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
+                                "svg": {"Date": None}}.get(fmt, {})
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
+                               dir=path.parent if str(path.parent) else ".")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
+                        metadata=metadata)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        if force:
+            os.replace(tmp, path)
+        else:
+            try:
+                os.link(tmp, path)  # fails if path appeared meanwhile
+            except FileExistsError as err:
+                raise exists_error(
+                    f"{str(path)!r} exists: pass force=True to replace it") from err
+            except OSError:  # no hard links on this file system
+                os.replace(tmp, path)
+            else:
+                os.unlink(tmp)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+__all__ = ["eigenvalue_figure", "side_view_figure", "save", "track_eigenvalues",
+           "LINE_STYLES", "REAL_COLOR", "IMAG_COLOR", "FORMATS"]
