@@ -24,12 +24,14 @@ def _check(vec) -> tuple[int, int]:
     s = critical_speeds(vec)
     vals = bikecore.eigenvalues(vec, GRID)
     scale = np.maximum(1.0, np.abs(vals).max(axis=1))
-    unstable = (vals.real > 1e-9 * scale[:, None]).sum(axis=1)
+    unstable = (vals.real > 0).sum(axis=1)
+    # Grid speeds with a real part too close to zero to tell its sign.
+    unclear = (np.abs(vals.real) < 1e-9 * scale[:, None]).any(axis=1)
     events = [(c.speed, -2 if c.stabilizing else 2) for c in s.hopf]
     events += [(c.speed, -1 if c.stabilizing else 1) for c in s.real]
     speeds = np.array([e[0] for e in events]) if events else np.zeros(0)
     # Skip grid intervals with a crossing too close to a grid speed to judge.
-    near = np.zeros(GRID.size, dtype=bool)
+    near = unclear.copy()
     for v in speeds:
         near |= np.abs(GRID - v) < 1e-6
     for k in range(GRID.size - 1):
