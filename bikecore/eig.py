@@ -108,15 +108,15 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     out_vecs = np.empty_like(vecs)
     out_labels = np.empty(vals.shape, dtype="<U11")
     which = np.searchsorted(edges, v, side="right") - 1
-    for k in range(v.size):
-        i = which[k]
-        order = _canonical_order(vals[k], n_pairs[i])
-        out_vals[k] = vals[k, order]
-        out_vecs[k] = _normalize(vecs[k][:, order])
-        out_labels[k] = interval_labels[i]
-        # Numerically real eigenvalues of a real interval: drop round-off.
+    for i in np.unique(which):
+        rows = np.flatnonzero(which == i)
+        order = _canonical_orders(vals[rows], n_pairs[i])
+        out_vals[rows] = np.take_along_axis(vals[rows], order, axis=1)
+        out_vecs[rows] = _normalize(np.take_along_axis(vecs[rows], order[:, None, :], axis=2))
+        out_labels[rows] = interval_labels[i]
+        # Real eigenvalues: drop the round-off imaginary parts.
         n_real = 4 - 2 * n_pairs[i]
-        out_vals[k, :n_real] = out_vals[k, :n_real].real
+        out_vals[rows, :n_real] = out_vals[rows, :n_real].real
     return Modes(v, out_vals, out_vecs, out_labels, crit)
 
 
@@ -135,26 +135,37 @@ def _count_pairs(row: NDArray[np.complex128]) -> int:
     return int(np.sum(np.abs(row.imag) > 1e-9 * scale) // 2)
 
 
+def _canonical_orders(rows: NDArray[np.complex128], n_pairs: int) -> NDArray[np.intp]:
+    """Reals ascending first, then complex pairs (positive imaginary first).
+
+    ``rows`` has shape (m, 4) and ``n_pairs`` complex pairs in every row.
+    """
+    by_imag = np.argsort(-np.abs(rows.imag), axis=1, kind="stable")
+    cplx, real = by_imag[:, :2 * n_pairs], by_imag[:, 2 * n_pairs:]
+    key = np.take_along_axis(rows.real, real, axis=1)
+    real = np.take_along_axis(real, np.argsort(key, axis=1, kind="stable"), axis=1)
+    if n_pairs:
+        # Pairs by ascending real part (rounded, so a pair stays together),
+        # each with its positive imaginary member first.
+        vals = np.take_along_axis(rows, cplx, axis=1)
+        key = np.lexsort((-vals.imag, np.round(vals.real, 9)), axis=1)
+        cplx = np.take_along_axis(cplx, key, axis=1)
+    return np.concatenate([real, cplx], axis=1)
+
+
 def _canonical_order(row: NDArray[np.complex128], n_pairs: int) -> NDArray[np.intp]:
-    """Reals ascending first, then complex pairs (positive imaginary first)."""
-    by_imag = np.argsort(-np.abs(row.imag), kind="stable")
-    complex_idx = by_imag[:2 * n_pairs]
-    real_idx = by_imag[2 * n_pairs:]
-    real_idx = real_idx[np.argsort(row[real_idx].real, kind="stable")]
-    pairs = sorted(complex_idx, key=lambda j: (round(float(row[j].real), 12),
-                                               -row[j].imag))
-    return np.array(list(real_idx) + pairs, dtype=np.intp)
+    """:func:`_canonical_orders` for a single row."""
+    return _canonical_orders(row[None, :], n_pairs)[0]
 
 
 def _normalize(vecs: NDArray[np.complex128]) -> NDArray[np.complex128]:
-    out = vecs.copy()
-    for j in range(4):
-        q = out[:2, j]
-        big = int(np.argmax(np.abs(q)))
-        norm = np.linalg.norm(q)
-        if norm > 0:
-            out[:, j] *= np.conj(q[big]) / abs(q[big]) / norm
-    return out
+    """Scale eigenvectors (columns of each (4, 4) block) as :class:`Modes` says."""
+    q = vecs[..., :2, :]
+    big = np.argmax(np.abs(q), axis=-2)[..., None, :]
+    top = np.take_along_axis(q, big, axis=-2)
+    norm = np.linalg.norm(q, axis=-2, keepdims=True)
+    scale = np.conj(top) / np.abs(top) / norm
+    return vecs * scale
 
 
 def _interval_labels(vec, crit, events, reps, rep_vals, n_pairs) -> list[list[str]]:

@@ -31,9 +31,19 @@ from matplotlib.patches import Arc, Circle, Patch, Wedge
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
-from bikecore import errors
-from bikecore.errors import FileFormatError, SpeedError
-from bikecore.model import PARAMETERS, ParameterInput, eigenvalues, parameter_vector, speed_vector
+from bikecore.errors import (
+    FileFormatError,
+    OutputExistsError,
+    ParameterTypeError,
+    SpeedError,
+)
+from bikecore.model import (
+    PARAMETERS,
+    ParameterInput,
+    eigenvalues,
+    parameter_vector,
+    speed_vector,
+)
 from bikecore.speeds import critical_speeds
 
 #: Colour of the real parts of the eigenvalues.
@@ -52,11 +62,12 @@ _STABLE_COLOR = "#d9ecd9"  # light green: every eigenvalue has a negative real p
 _EDGE_COLOR = "#4f8f4f"  # its edges, the weave and capsize speeds
 
 
-def _new_axes(ax: Axes | None, figsize: tuple[float, float]) -> tuple[Figure, Axes]:
+def _new_axes(ax: Axes | None, figsize: tuple[float, float],
+              layout: str = "constrained") -> tuple[Figure, Axes]:
     """Return ``ax`` and its figure, or a new figure on an Agg canvas."""
     if ax is not None:
         return ax.figure, ax
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize, layout=layout)
     FigureCanvasAgg(fig)
     return fig, fig.add_subplot()
 
@@ -78,13 +89,13 @@ def _as_bikes(bikes: Any, labels: Sequence[str] | None) -> list[tuple[str, Param
             else:
                 items.append((f"bicycle {k + 1}", bike))
     if not items:
-        raise errors.ParameterTypeError(
+        raise ParameterTypeError(
             "bikes is empty: give a list of (label, parameters) or a dict "
             "label -> parameters with at least one bicycle")
     if labels is not None:
         labels = list(labels)
         if len(labels) != len(items):
-            raise errors.ParameterTypeError(
+            raise ParameterTypeError(
                 f"labels has {len(labels)} entries for {len(items)} bicycles: "
                 f"give one label per bicycle")
         items = [(str(lab), p) for lab, (_, p) in zip(labels, items)]
@@ -156,9 +167,10 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
     black and the non-negative imaginary parts gray (each complex pair
     once), the first bicycle solid, the second dashed, the third dotted,
     as in Figures 4 and 5 of the recumbent (Midracer) design study and in
-    Meijaard et al. (2007). Each bicycle's self-stable speed ranges are shaded lightly
-    and its weave speed (o) and capsize speed (s) are marked on the zero
-    line, with their values in the legend.
+    Meijaard et al. (2007). Each bicycle's self-stable speed ranges are
+    shaded lightly, its weave speed (o) and capsize speed (square) are
+    marked on the zero line and by vertical lines in its line style, and
+    their values are given in the legend.
 
     Parameters
     ----------
@@ -278,24 +290,29 @@ def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
     style = dict(fontsize="small", fontstyle="italic", zorder=5)
     ax.text(v[i], branches[i, weave].real - 0.03 * span, "weave", ha="center",
             va="top", **style)
-    ax.text(v[i], branches[i, weave].imag + 0.03 * span, "weave (imaginary)",
-            ha="center", va="bottom", color=IMAG_COLOR, rotation=0, **style)
+    imag = np.abs(branches[:, weave].imag)
+    up = np.flatnonzero(imag > hi - 0.3 * span)
+    m = up[0] if up.size else i
+    ax.text(v[m] - 0.02 * (v[-1] - v[0]), imag[m], "weave", ha="right", va="bottom",
+            color=IMAG_COLOR, **style)
     ax.text(v[i], branches[i, capsize].real + 0.03 * span, "capsize", ha="center",
             va="bottom", **style)
-    target = lo + 0.12 * span
-    below = np.flatnonzero(branches[:, caster].real < target)
-    j = below[0] if below.size else i
-    ax.text(v[j] + 0.02 * (v[-1] - v[0]), branches[j, caster].real, "castering",
-            ha="left", va="center", **style)
+    down = np.flatnonzero(branches[:, caster].real < lo + 0.07 * span)
+    j = down[0] if down.size else i
+    ax.text(v[j] - 0.02 * (v[-1] - v[0]), branches[j, caster].real, "castering",
+            ha="right", va="top", **style)
 
 
-def _mass_symbol(ax: Axes, x: float, y: float, r: float, gid: str) -> None:
+def _mass_symbol(ax: Axes, x: float, y: float, r: float, gid: str,
+                 zorder: float = 5, linewidth: float = 0.8) -> None:
     """Draw the quartered-circle mass centre symbol of radius ``r`` at (x, y)."""
-    ax.add_patch(Circle((x, y), r, facecolor="white", edgecolor="black",
-                        linewidth=0.8, zorder=5, gid=gid))
     for start in (0.0, 180.0):
         ax.add_patch(Wedge((x, y), r, start, start + 90.0, facecolor="black",
-                           edgecolor="black", linewidth=0.8, zorder=6))
+                           edgecolor="none", zorder=zorder))
+    ax.add_patch(Circle((x, y), r, facecolor="none", edgecolor="black",
+                        linewidth=linewidth, zorder=zorder, gid=gid))
+    ax.add_patch(Circle((x, y), r, facecolor="white", edgecolor="none",
+                        zorder=zorder - 0.1))
 
 
 def _dimension(ax: Axes, x0: float, x1: float, y: float, text: str, gid: str) -> None:
@@ -316,9 +333,9 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     and ``x = w``), the steer axis (dash-dot) through the ground at
     ``x = w + c`` tilted ``lam`` back from vertical, the mass centres of the
     rear frame B ``(xB, zB)``, the front assembly H ``(xH, zH)``, the wheels
-    and the whole bicycle with the quartered-circle symbol (area
-    proportional to mass), and the wheelbase, trail and head angle
-    ``90° - lam``. Height is drawn upward, that is ``-z``.
+    and the whole bicycle with the quartered-circle symbol (its size growing
+    with the cube root of the mass, like balls of one density), and the
+    wheelbase, trail and head angle ``90° - lam``. Height is drawn upward, that is ``-z``.
 
     Parameters
     ----------
@@ -346,12 +363,14 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     >>> fig.axes[0].get_aspect()
     1.0
     """
-    q = dict(zip(PARAMETERS, parameter_vector(p).tolist()))
-    if np.ndim(parameter_vector(p)) != 1:
-        raise errors.ParameterTypeError(
-            "side_view_figure draws one bicycle: give one parameter set")
+    vec = parameter_vector(p)
+    if vec.ndim != 1:
+        raise ParameterTypeError(
+            f"parameter array has shape {vec.shape}: side_view_figure draws one "
+            f"bicycle, a vector of {len(PARAMETERS)} values")
+    q = dict(zip(PARAMETERS, vec.tolist()))
     w, c, lam, rR, rF = q["w"], q["c"], q["lam"], q["rR"], q["rF"]
-    fig, ax = _new_axes(ax, (6.4, 4.4))
+    fig, ax = _new_axes(ax, (6.4, 4.4), layout="compressed")  # for equal aspect
 
     masses = {"R": (q["mR"], 0.0, rR), "B": (q["mB"], q["xB"], -q["zB"]),
               "H": (q["mH"], q["xH"], -q["zH"]), "F": (q["mF"], w, rF)}
@@ -359,7 +378,7 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     x_total = sum(m * x for m, x, _ in masses.values()) / m_total
     y_total = sum(m * y for m, _, y in masses.values()) / m_total
 
-    top = max(2 * rR, 2 * rF, *(y for _, _, y in masses.values())) + 0.1
+    top = max(2 * rR, 2 * rF, *(y for _, _, y in masses.values())) + 0.15
     x_lo = min(-rR, q["xB"], q["xH"]) - 0.08
     x_hi = max(w + rF, w + c, q["xH"]) + 0.08
 
@@ -386,25 +405,34 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
                      theta2=180.0, linewidth=0.8, gid="head angle"))
     mid = math.radians(135.0 + math.degrees(lam) / 2)
     ax.text(w + c + 1.08 * r_arc * math.cos(mid), 1.08 * r_arc * math.sin(mid),
-            f"{head:.1f}°", ha="right", va="bottom", fontsize="small")
+            f"head angle {head:.1f}°", ha="right", va="bottom", fontsize="small")
 
     _dimension(ax, 0.0, w, -0.07, f"wheelbase w = {w:.3g} m", "wheelbase")
     _dimension(ax, w, w + c, -0.17, f"trail c = {1000 * c:.0f} mm", "trail")
 
-    # Mass centres, symbol area proportional to mass.
+    # Mass centres: the size of a symbol grows with the cube root of the mass,
+    # like balls of one density; the wheels' centres are their axles.
     size = 0.05 * w
-    names = {"R": "R", "B": "B", "H": "H", "F": "F"}
+    where = {"B": ((-4, 4), "right", "bottom"), "H": ((-6, 0), "right", "center")}
     for key, (m, x, y) in masses.items():
         if m <= 0:
             continue
-        r = size * math.sqrt(m / m_total)
-        _mass_symbol(ax, x, y, max(r, 0.008), gid=f"mass centre {key}")
-        if key in ("B", "H"):
-            ax.text(x + max(r, 0.008) + 0.015, y, f"{names[key]} ({m:.3g} kg)",
-                    ha="left", va="center", fontsize="small")
-    _mass_symbol(ax, x_total, y_total, 0.6 * size, gid="mass centre total")
-    ax.text(x_total - 0.6 * size - 0.015, y_total, f"total ({m_total:.3g} kg)",
-            ha="right", va="center", fontsize="small")
+        r = max(size * (m / m_total) ** (1 / 3), 0.008)
+        _mass_symbol(ax, x, y, r, gid=f"mass centre {key}")
+        if key in where:
+            offset, ha, va = where[key]
+            ax.annotate(f"{key} ({m:.3g} kg)", (x - r, y + (r if key == "B" else 0)),
+                        xytext=offset, textcoords="offset points", ha=ha, va=va,
+                        fontsize="small")
+    r = 0.7 * size
+    _mass_symbol(ax, x_total, y_total, r, gid="mass centre total", zorder=7,
+                 linewidth=1.4)
+    ax.annotate(f"total ({m_total:.3g} kg)", (x_total + r, y_total - r), xytext=(3, -3),
+                textcoords="offset points", ha="left", va="top", fontsize="small")
+    if gyration:
+        ax.text(0.01, 0.015, "thin circles: radii of gyration of the wheels",
+                transform=ax.transAxes, ha="left", va="bottom", fontsize="x-small",
+                color="0.35")
 
     ax.set_aspect("equal")
     ax.set_xlim(x_lo, x_hi)
@@ -421,8 +449,7 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
 
     The figure is written to a temporary file in the same folder and moved
     into place in one step, so an interrupted write leaves no partial file.
-    PDF and SVG files carry no creation date, so the same figure writes the
-    same bytes.
+    PDF and SVG files carry no creation date.
 
     Parameters
     ----------
@@ -442,20 +469,18 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
     ------
     bikecore.errors.FileFormatError
         The suffix is not one of ``.png``, ``.pdf``, ``.svg``.
-    FileExistsError
-        ``path`` exists and ``force`` is false (``OutputExistsError`` where
-        :mod:`bikecore.errors` defines one).
+    bikecore.errors.OutputExistsError
+        ``path`` exists and ``force`` is false (a :class:`FileExistsError`).
     """
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
         raise FileFormatError(
-            f"cannot save a figure as {str(path)!r}: suffix {path.suffix!r} is "
-            f"not one of {', '.join(FORMATS)}")
-    exists_error = getattr(errors, "OutputExistsError", FileExistsError)
+            f"figure file {str(path)!r} has suffix {path.suffix!r}: a figure is "
+            f"saved as {', '.join(FORMATS)}")
     if path.exists() and not force:
-        raise exists_error(
-            f"{str(path)!r} exists: pass force=True to replace it")
+        raise OutputExistsError(
+            f"output file {str(path)!r} exists: pass force=True to replace it")
     metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
                                 "svg": {"Date": None}}.get(fmt, {})
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
@@ -464,17 +489,17 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
         with os.fdopen(fd, "wb") as handle:
             fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
                         metadata=metadata)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        # mkstemp makes the file private; give it the old file's mode or 644.
+        os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
         if force:
             os.replace(tmp, path)
         else:
             try:
                 os.link(tmp, path)  # fails if path appeared meanwhile
             except FileExistsError as err:
-                raise exists_error(
-                    f"{str(path)!r} exists: pass force=True to replace it") from err
+                raise OutputExistsError(
+                    f"output file {str(path)!r} exists: pass force=True to "
+                    f"replace it") from err
             except OSError:  # no hard links on this file system
                 os.replace(tmp, path)
             else:

@@ -185,30 +185,38 @@ def _hurwitz(P: NDArray):
 
 
 def _discriminant_in_V(P: NDArray) -> NDArray:
-    """Discriminant in s of P(s, v), as coefficients in V = v**2."""
-    pm = np.polynomial.polynomial
-    a = [P[k] for k in range(5)]  # a[k] as polynomials in v
-    a0, a1, a2, a3, a4 = a
+    """Discriminant in s of P(s, v), as coefficients in V = v**2.
 
-    def mul(*polys):
-        out = np.array([1.0])
-        for q in polys:
-            out = pm.polymul(out, q)
+    The discriminant of ``a4 s^4 + a3 s^3 + a2 s^2 + a1 s + a0`` is the
+    classical 16-term polynomial in the coefficients; each ``a_k`` is here
+    a polynomial in v, so the products are convolutions.
+    """
+    conv = np.convolve
+    a0, a1, a2, a3, a4 = (P[k] for k in range(5))
+    a00, a11, a22, a33, a44 = (conv(a, a) for a in (a0, a1, a2, a3, a4))
+    a10, a20, a21, a30, a31, a32 = (conv(a1, a0), conv(a2, a0), conv(a2, a1),
+                                    conv(a3, a0), conv(a3, a1), conv(a3, a2))
+
+    def prod(*polys: NDArray) -> NDArray:
+        out = polys[0]
+        for q in polys[1:]:
+            out = conv(out, q)
         return out
 
     terms = [
-        (256, (a4, a4, a4, a0, a0, a0)), (-192, (a4, a4, a3, a1, a0, a0)),
-        (-128, (a4, a4, a2, a2, a0, a0)), (144, (a4, a4, a2, a1, a1, a0)),
-        (-27, (a4, a4, a1, a1, a1, a1)), (144, (a4, a3, a3, a2, a0, a0)),
-        (-6, (a4, a3, a3, a1, a1, a0)), (-80, (a4, a3, a2, a2, a1, a0)),
-        (18, (a4, a3, a2, a1, a1, a1)), (16, (a4, a2, a2, a2, a2, a0)),
-        (-4, (a4, a2, a2, a2, a1, a1)), (-27, (a3, a3, a3, a3, a0, a0)),
-        (18, (a3, a3, a3, a2, a1, a0)), (-4, (a3, a3, a3, a1, a1, a1)),
-        (-4, (a3, a3, a2, a2, a2, a0)), (1, (a3, a3, a2, a2, a1, a1)),
+        (256, (a44, a4, a00, a0)), (-192, (a44, a31, a00)),
+        (-128, (a44, a22, a00)), (144, (a44, a20, a11)),
+        (-27, (a44, a11, a11)), (144, (a4, a33, a20, a0)),
+        (-6, (a4, a33, a11, a0)), (-80, (a4, a32, a21, a0)),
+        (18, (a4, a32, a11, a1)), (16, (a4, a22, a22, a0)),
+        (-4, (a4, a22, a21, a1)), (-27, (a33, a33, a00)),
+        (18, (a33, a3, a21, a0)), (-4, (a33, a3, a11, a1)),
+        (-4, (a33, a22, a20)), (1, (a33, a22, a11)),
     ]
-    disc = np.zeros(1)
+    disc = np.zeros(25)
     for coef, polys in terms:
-        disc = pm.polyadd(disc, coef * mul(*polys))
+        term = prod(*polys)
+        disc[:term.size] += coef * term
     return disc[::2]  # the discriminant is even in v
 
 
