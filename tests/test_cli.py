@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from bikecore.cli import main
@@ -27,7 +28,7 @@ def test_matrices_json(capsys, reference):
     (obj,) = objects(out)
     assert obj["bike"] == "benchmark"
     for name in ("M", "C1", "K0", "K2"):
-        assert obj[name] == pytest.approx(reference["matrices"][name], abs=1e-12)
+        np.testing.assert_allclose(obj[name], reference["matrices"][name], atol=1e-12)
 
 
 def test_eig_json_with_speed_list_and_range(capsys, reference):
@@ -40,11 +41,9 @@ def test_eig_json_with_speed_list_and_range(capsys, reference):
     assert len(obj["eigenvalues"]) == 3 and all(len(r) == 4 for r in obj["eigenvalues"])
     assert all(len(pair) == 2 for r in obj["eigenvalues"] for pair in r)
     assert obj["modes"][1].count("weave") == 2
-    v1 = sorted(complex(*z) for z in obj["eigenvalues"][1])
-    published = sorted(complex(*z) for z in reference["eigenvalues"]["v1"])
-    assert [abs(a - b) for a, b in zip(sorted(v1, key=lambda z: (z.real, z.imag)),
-                                       sorted(published, key=lambda z: (z.real, z.imag)))] \
-        == pytest.approx([0] * 4, abs=1e-11)
+    v1 = np.sort_complex([complex(*z) for z in obj["eigenvalues"][1]])
+    published = np.sort_complex([complex(*z) for z in reference["eigenvalues"]["v1"]])
+    np.testing.assert_allclose(v1, published, atol=1e-11)
     code, out, _ = run(capsys, "eig", "benchmark", "--speeds", "0:10:11", "--json")
     assert objects(out)[0]["speeds"] == pytest.approx(list(range(11)))
 

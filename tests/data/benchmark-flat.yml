@@ -1,0 +1,33 @@
+# A made-up bicycle in the older, flat layout of BicycleParameters' YAML
+# parameter sets, with its redundant entries.
+IBxx: 10.0
+IBxz: -1.5
+IByy: 12.0
+IBzz: 3.0
+IFxx: 0.085
+IFyy: 0.15
+IFzz: 0.085
+IHxx: 0.25
+IHxz: -0.07
+IHyy: 0.24
+IHzz: 0.09
+IRxx: 0.09
+IRyy: 0.15
+IRzz: 0.09
+c: 0.07
+g: 9.81
+lam: 0.35
+mB: 90.0
+mF: 2.1
+mH: 3.5
+mR: 3.2
+rF: 0.345
+rR: 0.34
+v: 3.0
+w: 1.12
+xB: 0.32
+xH: 0.87
+yB: 0.0
+yH: 0.0
+zB: -1.0
+zH: -0.75
