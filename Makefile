@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo test derive lint bench bench-derive clean
+.PHONY: demo test derive bench-derive bench-analysis clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,10 @@ derive: $(STAMP)
 
 bench-derive: $(STAMP)
 	$(PY) bench/derive_vs_sympy.py
+
+bench-analysis: $(STAMP)
+	$(PY) -m pip install --quiet bicycleparameters
+	$(PY) bench/analysis_vs_bicycleparameters.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -108,20 +108,28 @@ def characteristic_coefficients(M: NDArray, C1: NDArray, K0: NDArray,
     numpy.ndarray
         Shape (5, 5) or (n, 5, 5).
     """
-    g = np.asarray(g, dtype=float)[..., None, None]
+    G = np.asarray(g, dtype=float)[..., None, None] * K0
+
+    def det(A: NDArray) -> NDArray:
+        return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+
+    def mixed(A: NDArray, B: NDArray) -> NDArray:
+        # det(A + B) - det(A) - det(B)
+        return (A[..., 0, 0] * B[..., 1, 1] + B[..., 0, 0] * A[..., 1, 1]
+                - A[..., 0, 1] * B[..., 1, 0] - B[..., 0, 1] * A[..., 1, 0])
+
     shape = np.broadcast_shapes(M.shape, C1.shape, K0.shape, K2.shape)[:-2]
-    X = np.zeros(shape + (2, 2, 3, 3))
-    X[..., 2, 0] = M
-    X[..., 1, 1] = C1
-    X[..., 0, 0] = g * K0
-    X[..., 0, 2] = K2
     P = np.zeros(shape + (5, 5))
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                for m in range(3):
-                    P[..., i + k, j + m] += (X[..., 0, 0, i, j] * X[..., 1, 1, k, m]
-                                             - X[..., 0, 1, i, j] * X[..., 1, 0, k, m])
+    # det(M s^2 + v C1 s + G + v^2 K2), collected by powers of s and v.
+    P[..., 4, 0] = det(M)
+    P[..., 3, 1] = mixed(M, C1)
+    P[..., 2, 0] = mixed(M, G)
+    P[..., 2, 2] = mixed(M, K2) + det(C1)
+    P[..., 1, 1] = mixed(C1, G)
+    P[..., 1, 3] = mixed(C1, K2)
+    P[..., 0, 0] = det(G)
+    P[..., 0, 2] = mixed(G, K2)
+    P[..., 0, 4] = det(K2)
     return P
 
 
