@@ -161,7 +161,9 @@ def _number(where: str, value: Any, field: Field) -> float:
         "angle": -180 <= x <= 180,
     }[field.allowed]
     if not ok:
-        raise ParameterError(f"{where} = {x}: {_ALLOWED_TEXT[field.allowed]}{unit}")
+        in_degrees = field.allowed in ("head", "angle")  # the text says degrees
+        raise ParameterError(
+            f"{where} = {x}: {_ALLOWED_TEXT[field.allowed]}{'' if in_degrees else unit}")
     return x
 
 
@@ -471,6 +473,11 @@ def _parse(text: str, where: str) -> dict[str, Any]:
             raise FileFormatError(
                 f"{where}: invalid TOML at line {n}, column {found.group(2)}: "
                 f"{_LINE.sub('', msg).strip()}: {line!r}") from err
+        if "(at end of document)" in msg:
+            n = max(1, len(text.splitlines()))
+            raise FileFormatError(
+                f"{where}: invalid TOML at the end, line {n}: "
+                f"{msg.replace('(at end of document)', '').strip()}") from err
         raise FileFormatError(f"{where}: invalid TOML: {msg}") from err
 
 

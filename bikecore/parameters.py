@@ -108,6 +108,8 @@ def _show(value: Any) -> str:
         return repr(value)
     if isinstance(value, float):
         return repr(value)
+    if isinstance(value, np.generic):  # the same on every numpy version
+        return _show(value.item())
     try:
         return _repr.repr(value)
     except Exception:  # noqa: BLE001 - a repr that fails must not hide the error
@@ -674,7 +676,10 @@ def read_toml(path: PathLike) -> ParameterSet:
             message = (f"{duplicate} ({message})" if duplicate else
                        f"{message}: a key or table is defined twice")
         raise FileFormatError(f"{path}: invalid TOML: {message}") from None
-    except (ValueError, RecursionError) as err:
+    except RecursionError:
+        raise FileFormatError(
+            f"{path}: invalid TOML: nested too deeply") from None
+    except ValueError as err:  # e.g. a 5000-digit integer
         raise FileFormatError(f"{path}: invalid TOML: {err}") from None
     for key in doc:
         if key not in _TOML_TOP:
@@ -1012,8 +1017,9 @@ def read_bicycleparameters_yaml(path: PathLike) -> ParameterSet:
     """
     path = _as_path(path)
     text = _read_text(path, "a YAML mapping of benchmark parameters")
-    loader = _YamlLoader(text)
+    loader = None
     try:
+        loader = _YamlLoader(text)
         root = loader.get_single_node()
         doc = loader.construct_document(root) if root is not None else None
     except yaml.MarkedYAMLError as err:
@@ -1029,8 +1035,11 @@ def read_bicycleparameters_yaml(path: PathLike) -> ParameterSet:
     except RecursionError:
         raise FileFormatError(
             f"{path}: invalid YAML: nested too deeply") from None
+    except (ValueError, OverflowError) as err:  # e.g. a 5000-digit integer
+        raise FileFormatError(f"{path}: invalid YAML: {err}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     if not isinstance(doc, dict):
         raise FileFormatError(
             f"{path}: the YAML document is a {type(doc).__name__}: expected a "

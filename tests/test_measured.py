@@ -294,6 +294,8 @@ def test_syntax_error_gives_the_line(tmp_path):
     with pytest.raises(FileFormatError, match=rf"invalid TOML at line {line}, column \d+: "
                                               r".*'trail = 0\.065 m "):
         load_measured(text)
+    with pytest.raises(FileFormatError, match=r"invalid TOML at the end, line 2: Unclosed array"):
+        load_measured("name = 'x'\nwheelbase = [1.0\n")
     f = tmp_path / "bad.toml"
     f.write_text(text, encoding="utf-8")
     with pytest.raises(FileFormatError, match=rf"bad\.toml: invalid TOML at line {line}"):
