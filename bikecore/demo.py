@@ -70,7 +70,54 @@ def benchmark_report() -> str:
     return "\n".join(lines)
 
 
+#: Speeds the paper reports (m/s): weave and capsize of each bicycle.
+PAPER_SPEEDS = {"lowracer": (4.5, 9.6), "midracer-short": (4.5, 7.3),
+                "midracer-long": (4.5, 7.5)}
+
+
+def raptobike_report() -> str:
+    """Return the critical speeds of the paper's three recumbents as text."""
+    from bikecore.parameters import load
+
+    lines = ["Raptobike recumbents (the paper's Tables 1-3, resolved as recorded "
+             "in their data files):",
+             f"  {'bicycle':<16}{'weave':>10}{'paper':>8}{'capsize':>10}{'paper':>8}"
+             f"{'weave frequency':>17}"]
+    for name, (w, c) in PAPER_SPEEDS.items():
+        s = critical_speeds(load(name).vector())
+        lines.append(f"  {name:<16}{s.weave:10.3f}{w:8.1f}{s.capsize:10.3f}{c:8.1f}"
+                     f"{s.weave_frequency:13.3f} rad/s")
+    return "\n".join(lines)
+
+
+def write_figures(folder: str, force: bool = True) -> list[str]:
+    """Write the paper's Figures 4 and 5 and side views into ``folder``."""
+    from pathlib import Path
+
+    from bikecore import plots
+    from bikecore.parameters import load
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    bikes = [(name, load(name).values) for name in PAPER_SPEEDS]
+    written = []
+    for fname, fig in (
+            ("figure4-lowracer.png", plots.eigenvalue_figure(bikes[:1])),
+            ("figure5-raptobikes.png", plots.eigenvalue_figure(bikes)),
+            ("benchmark-eigenvalues.png", plots.eigenvalue_figure(
+                [("benchmark", load("benchmark").values)])),
+            *((f"side-{name}.png", plots.side_view_figure(p, name=name))
+              for name, p in bikes)):
+        written.append(str(plots.save(fig, out / fname, force=force)))
+    return written
+
+
 def run(args: argparse.Namespace) -> int:
-    """Print the report; return the exit status."""
+    """Print the reports and write the figures; return the exit status."""
     print(benchmark_report())
+    print()
+    print(raptobike_report())
+    print()
+    for path in write_figures(args.out):
+        print(f"wrote {path}")
     return 0

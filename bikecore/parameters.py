@@ -53,7 +53,7 @@ from bikecore.model import PARAMETERS
 __all__ = [
     "ParameterSet", "validate", "read_toml", "read_bicycleparameters_txt",
     "read_bicycleparameters_yaml", "read_parameter_file", "write_toml",
-    "load", "SHIPPED", "UNITS",
+    "format_toml", "load", "SHIPPED", "UNITS", "TRIANGLE_RTOL",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
