@@ -1185,6 +1185,13 @@ def format_toml(pset: ParameterSet) -> str:
     str
         TOML whose floats read back exactly (shortest round-trip
         representation, at most 17 significant digits).
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``pset`` is not a ParameterSet.
+    ParameterError
+        If its name or source holds a lone surrogate (not writable as UTF-8).
     """
     if not isinstance(pset, ParameterSet):
         raise ParameterTypeError(
