@@ -805,8 +805,10 @@ def _parse_txt_value(text: str, key: str, where: str
                 raise FileFormatError(
                     f"{where}: value {shown} of {key} is not a number: "
                     f"{_TXT_FORM}, e.g. '{key} = 0.08+/-0.01'")
-        nominals.append(float(nominal))
-        sds.append(None if sd is None else float(sd))
+        # Convert the stripped text: float() does not strip every character
+        # that str.strip() does (for example U+001C).
+        nominals.append(float(numbers_[0]))
+        sds.append(None if sd is None else float(numbers_[1]))
     if len(nominals) == 1:
         return nominals[0], sds[0]
     if any(s is None for s in sds) and not all(s is None for s in sds):

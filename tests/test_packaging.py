@@ -23,4 +23,5 @@ def test_wheel_contains_generated_code(tmp_path):
     for name in ("whipple.py", "whipple.c", "whipple.h", "__init__.py"):
         assert f"bikecore/generated/{name}" in names
     assert "bikecore/data/meijaard2007.toml" in names
+    assert "bikecore/data/studies/midracer.toml" in names
     assert not any(n.startswith(("generated/", "derive/", "tests/")) for n in names)
