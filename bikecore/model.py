@@ -16,7 +16,6 @@ and the state-space form ``x' = A x + B f`` with
 from __future__ import annotations
 
 import functools
-
 from collections.abc import Mapping
 from typing import NamedTuple, Union
 

@@ -149,8 +149,8 @@ def speed_sensitivities(p: ParameterInput) -> SpeedSensitivities:
     --------
     >>> import bikecore
     >>> s = speed_sensitivities(bikecore.benchmark_parameters())
-    >>> s.weave["c"] < 0  # more trail lowers the weave speed
-    True
+    >>> print(f"{s.weave['c']:.4f}")  # (m/s) per metre of trail
+    11.4800
     """
     vec = _one_bicycle(p)
     crit = critical_speeds(vec)

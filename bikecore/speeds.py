@@ -145,9 +145,14 @@ def _poly_value(P: NDArray, s: complex, v: float) -> tuple[complex, complex, com
     return val, ds, dv, dss
 
 
-def _positive_square_roots(coeffs_low_to_high: NDArray, P: NDArray,
-                           residual) -> list[float]:
-    """Positive real v with V = v**2 a root of the polynomial in V."""
+def _positive_square_roots(coeffs_low_to_high: NDArray,
+                           residual=None) -> list[float]:
+    """Positive real v with V = v**2 a root of the polynomial in V.
+
+    ``residual(v)`` returns the defining function and its derivative, used
+    to polish each root by Newton's method; without it roots are returned
+    as found.
+    """
     c = np.trim_zeros(np.asarray(coeffs_low_to_high, dtype=float), "b")
     scale = np.abs(c).max() if c.size else 0.0
     if c.size < 2 or scale == 0.0:
@@ -158,7 +163,8 @@ def _positive_square_roots(coeffs_low_to_high: NDArray, P: NDArray,
         if abs(V.imag) > 1e-7 * max(1.0, abs(V.real)) or V.real <= 0:
             continue
         v = math.sqrt(V.real)
-        v = _newton_1d(residual, v)
+        if residual is not None:
+            v = _newton_1d(residual, v)
         if v is not None and 0 < v <= MAX_SPEED:
             out.append(float(v))
     return sorted(set(out))
@@ -265,14 +271,14 @@ def _from_coefficients(P: NDArray) -> CriticalSpeeds:
         return a0[0] + a0[1] * V + a0[2] * V * V, (a0[1] + 2 * a0[2] * V) * 2 * v
 
     real = []
-    for v in _positive_square_roots(a0, P, a0_f):
+    for v in _positive_square_roots(a0, a0_f):
         _, ds, dv, _ = _poly_value(P, 0.0, v)
         real.append(RealCrossing(v, bool((-dv / ds).real < 0)))
 
     # Complex pair through the imaginary axis.
     hq, h_f = _hurwitz(P)
     hopf = []
-    for v in _positive_square_roots(hq, P, h_f):
+    for v in _positive_square_roots(hq, h_f):
         w2 = (P[1, 1] + P[1, 3] * v * v) / P[3, 1]
         if not w2 > 0:
             continue  # a real pair +-sigma, not a crossing
@@ -282,8 +288,8 @@ def _from_coefficients(P: NDArray) -> CriticalSpeeds:
 
     # Two real eigenvalues meeting: real double roots of P in s.
     doubles = []
-    for v in _positive_square_roots(_discriminant_in_V(P), P,
-                                    lambda v: (0.0, 0.0)):
+    # Polished below, in (s, v) together.
+    for v in _positive_square_roots(_discriminant_in_V(P)):
         found = _double_root(P, v)
         if found is not None:
             doubles.append(found)
@@ -345,7 +351,8 @@ def _stable_ranges(P: NDArray, crossings: list[float]) -> list[tuple[float, floa
     edges = [0.0] + sorted(set(crossings)) + [math.inf]
     out: list[tuple[float, float]] = []
     for lo, hi in zip(edges[:-1], edges[1:]):
-        mid = 0.5 * (lo + hi) if math.isfinite(hi) else lo + 1.0 + lo
+        # Stability is constant between crossings: test one speed in each.
+        mid = 0.5 * (lo + hi) if math.isfinite(hi) else 2.0 * lo + 1.0
         roots = np.polynomial.polynomial.polyroots(P @ (mid ** np.arange(5)))
         if (roots.real < 0).all():
             if out and out[-1][1] == lo:

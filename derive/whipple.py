@@ -94,7 +94,6 @@ class _Phases:
         self._t = now
 
 
-
 class _Jet:
     """First-order expansion of expressions along a perturbation.
 
@@ -118,9 +117,7 @@ class _Jet:
         if isinstance(expr, sm.Derivative) or isinstance(
                 expr, sm.core.function.AppliedUndef):
             raise ValueError(f"{expr} has no perturbation seed")
-        if not expr.free_symbols and not expr.atoms(sm.Function):
-            out = (expr, sm.S.Zero)
-        elif expr.is_Symbol:
+        if expr.is_Atom:  # numbers and parameters do not move
             out = (expr, sm.S.Zero)
         elif expr.is_Add:
             parts = [self(a) for a in expr.args]
