@@ -25,11 +25,11 @@ derive: $(STAMP)
 	$(PY) derive/generate.py generated
 
 bench-derive: $(STAMP)
-	$(PY) bench/derive_vs_sympy.py
+	$(PY) -m bikecore.benchmarks.derive
 
 bench-analysis: $(STAMP)
 	$(PY) -m pip install --quiet bicycleparameters
-	$(PY) bench/analysis_vs_bicycleparameters.py
+	$(PY) -m bikecore.benchmarks.analysis
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -358,7 +358,7 @@ def load_study(name_or_path: PathLike,
                bicycles: Mapping[str, Mapping[str, float]] | None = None) -> Study:
     """Read and check a design study from TOML.
 
-    The format is described in ``docs/design.md``; ``midracer`` and
+    The format is described in ``bikecore/docs/design.md``; ``midracer`` and
     ``midracer-text-sensitivities`` are shipped (:func:`list_studies`).
 
     Parameters
@@ -698,7 +698,7 @@ def study_from_dict(data: Mapping[str, Any],
     Parameters
     ----------
     data : mapping
-        What ``tomllib`` reads from a study file (see ``docs/design.md``);
+        What ``tomllib`` reads from a study file (see ``bikecore/docs/design.md``);
         not changed.
     bicycles : mapping, optional
         Bicycle name -> benchmark parameters, as for :func:`load_study`.

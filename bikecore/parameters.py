@@ -16,7 +16,7 @@ by the file's suffix and :func:`write_toml` writes a set back atomically.
 :func:`load` resolves the name of a shipped bicycle (:data:`SHIPPED`) or a
 file path. Every reader uses a safe parser (``tomllib``, a ``yaml.SafeLoader``
 subclass) and raises only :class:`~bikecore.errors.BikecoreError` subclasses;
-no function changes its inputs. See ``docs/file-formats.md`` for the formats.
+no function changes its inputs. See ``bikecore/docs/file-formats.md`` for the formats.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ with the same interpreter that runs this script (``sys.executable``):
 
         python derive/generate.py OUTDIR
 
-    run from the project root (the parent of this ``bench/`` directory), with
+    run from the project root (two levels above this file), with
     ``PYTHONHASHSEED=0``, into a fresh temporary OUTDIR for every run.
 
 (b) sympy -- SymPy's own linearized Whipple bicycle test, located in the
@@ -36,7 +36,7 @@ How to run (from the project root)::
 
     make bench-derive
     # or directly:
-    .venv/bin/python bench/derive_vs_sympy.py [--repeat N] [--sympy-repeat M] [--skip-sympy]
+    .venv/bin/python -m bikecore.benchmarks.derive [--repeat N] [--sympy-repeat M] [--skip-sympy]
 
 Options:
     --repeat N        runs of derive/generate.py (default 3; 0 skips it)
@@ -63,7 +63,7 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
 GENERATE = Path("derive") / "generate.py"  # relative to PROJECT_ROOT
 SYMPY_TEST = Path("physics") / "mechanics" / "tests" / "test_kane3.py"
 TAIL_LINES = 40

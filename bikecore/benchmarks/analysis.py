@@ -14,7 +14,7 @@ Measures, for the benchmark bicycle of Meijaard et al. (2007):
 Prints medians over repeated runs and the ratios. Needs the
 ``bicycleparameters`` package (``pip install bicycleparameters``).
 
-Run: ``make bench-analysis`` or ``python bench/analysis_vs_bicycleparameters.py``.
+Run: ``make bench-analysis`` or ``python -m bikecore.benchmarks.analysis``.
 """
 
 from __future__ import annotations
