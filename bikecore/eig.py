@@ -25,8 +25,16 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore.model import ParameterInput, _one_bicycle, speed_vector, state_matrices
-from bikecore.speeds import CriticalSpeeds, critical_speeds
+from bikecore import quartic
+from bikecore.model import (
+    PARAMETERS,
+    ParameterInput,
+    _one_bicycle,
+    canonical_matrices,
+    speed_vector,
+    state_matrices,
+)
+from bikecore.speeds import CriticalSpeeds, characteristic_coefficients, critical_speeds
 
 #: Every label :func:`modes` may give.
 MODE_LABELS = ("weave", "capsize", "caster", "real", "oscillatory")
@@ -93,7 +101,10 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     vec = _one_bicycle(p)
     v = speed_vector(speeds)
     crit = critical_speeds(vec)
-    vals, vecs = np.linalg.eig(state_matrices(vec, v))
+    M, C1, K0, K2 = canonical_matrices(vec)
+    g = vec[PARAMETERS.index("g")]
+    P = characteristic_coefficients(M, C1, K0, K2, g)
+    vals, vecs = quartic.eigen(M, C1, K0, K2, g, P, v)
     events = sorted(d.speed for d in crit.double_roots)
     edges = np.array([-math.inf] + events + [math.inf])
 
@@ -117,6 +128,12 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
         # Real eigenvalues: drop the round-off imaginary parts.
         n_real = 4 - 2 * n_pairs[i]
         out_vals[rows, :n_real] = out_vals[rows, :n_real].real
+        # Complex pairs of a real matrix are exact conjugates.
+        for j in range(n_real, 4, 2):
+            z = out_vals[rows, j]
+            z = 0.5 * (z + np.conj(out_vals[rows, j + 1]))
+            out_vals[rows, j], out_vals[rows, j + 1] = z, np.conj(z)
+            out_vecs[rows, :, j + 1] = np.conj(out_vecs[rows, :, j])
     return Modes(v, out_vals, out_vecs, out_labels, crit)
 
 

@@ -43,7 +43,15 @@ class Canonical(NamedTuple):
 
 @functools.cache
 def _canonical_function() -> ca.Function:
-    return _generated.canonical_matrices()
+    """The four matrices stacked in one output, column by column.
+
+    One 16-vector output costs a single conversion to NumPy per call,
+    about half the cost of the generated four-output function.
+    """
+    p = ca.SX.sym("p", len(PARAMETERS))
+    mats = _generated.canonical_expressions(p)
+    return ca.Function("canonical_matrices_stacked", [p],
+                       [ca.vertcat(*(ca.vec(m) for m in mats))], ["p"], ["MCKK"])
 
 
 @functools.cache
@@ -171,11 +179,13 @@ def canonical_matrices(p: ParameterInput) -> Canonical:
     vec = parameter_vector(p)
     f = _canonical_function()
     if vec.ndim == 1:
-        out = f(vec)
-        return Canonical(*(np.asarray(o) for o in out))
-    out = f.map(vec.shape[0])(vec.T)
-    return Canonical(*(np.asarray(o).reshape(2, -1, 2).transpose(1, 0, 2)
-                       for o in out))
+        flat = np.asarray(f(vec)).reshape(4, 2, 2)
+    else:
+        # (16, n): bicycle k in column k.
+        flat = np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(-1, 4, 2, 2)
+        flat = np.moveaxis(flat, 1, 0)
+    # Each matrix was stacked column by column.
+    return Canonical(*np.swapaxes(flat, -1, -2).copy())
 
 
 def state_space(p: ParameterInput, speeds: ArrayLike

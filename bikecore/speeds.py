@@ -26,6 +26,7 @@ al. (2007), doi:10.1098/rspa.2007.1857, Section 3 and Table 2.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -78,18 +79,44 @@ class CriticalSpeeds:
     ``stable_range`` is the first speed interval in which every eigenvalue
     has a negative real part (its upper end may be ``inf``); all crossings
     and stable intervals are kept, in increasing speed, in the other fields.
+    The double roots (and so ``bifurcation``) are found on first use.
     """
 
     weave: float | None
     weave_frequency: float | None
     capsize: float | None
-    bifurcation: float | None
-    bifurcation_eigenvalue: float | None
     stable_range: tuple[float, float] | None
     hopf: tuple[HopfCrossing, ...] = field(default=())
     real: tuple[RealCrossing, ...] = field(default=())
-    double_roots: tuple[DoubleRoot, ...] = field(default=())
     stable_ranges: tuple[tuple[float, float], ...] = field(default=())
+    #: Coefficients of P(s, v), see :func:`characteristic_coefficients`.
+    coefficients: NDArray = field(default_factory=lambda: np.zeros((5, 5)),
+                                  repr=False, compare=False)
+
+    @functools.cached_property
+    def double_roots(self) -> tuple[DoubleRoot, ...]:
+        """Speeds where two real eigenvalues meet, in increasing order."""
+        P = self.coefficients
+        found = (_double_root(P, v) for v in _positive_square_roots(_discriminant_in_V(P)))
+        return tuple(d for d in found if d is not None)
+
+    @functools.cached_property
+    def _bifurcation(self) -> DoubleRoot | None:
+        births = [d for d in self.double_roots if d.birth]
+        if self.weave is not None:
+            below = [d for d in births if d.speed <= self.weave]
+            return below[-1] if below else None
+        return births[0] if births else None
+
+    @property
+    def bifurcation(self) -> float | None:
+        """Speed at which the weave pair is born (m/s)."""
+        return None if self._bifurcation is None else self._bifurcation.speed
+
+    @property
+    def bifurcation_eigenvalue(self) -> float | None:
+        """The double eigenvalue at :attr:`bifurcation` (1/s)."""
+        return None if self._bifurcation is None else self._bifurcation.eigenvalue
 
 
 def characteristic_coefficients(M: NDArray, C1: NDArray, K0: NDArray,
@@ -135,29 +162,45 @@ def characteristic_coefficients(M: NDArray, C1: NDArray, K0: NDArray,
 
 def _poly_value(P: NDArray, s: complex, v: float) -> tuple[complex, complex, complex, complex]:
     """P, dP/ds, dP/dv and d2P/ds2 at (s, v)."""
-    k = np.arange(5)
-    sk = s ** k
-    vj = v ** k
-    val = sk @ P @ vj
-    ds = (k[1:] * s ** (k[1:] - 1)) @ P[1:] @ vj
-    dv = sk @ P[:, 1:] @ (k[1:] * v ** (k[1:] - 1))
-    dss = (k[2:] * (k[2:] - 1) * s ** (k[2:] - 2)) @ P[2:] @ vj
+    a = [sum(P[k, j] * v**j for j in range(5)) for k in range(5)]
+    da = [sum(j * P[k, j] * v ** (j - 1) for j in range(1, 5)) for k in range(5)]
+    val = (((a[4] * s + a[3]) * s + a[2]) * s + a[1]) * s + a[0]
+    ds = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
+    dv = (((da[4] * s + da[3]) * s + da[2]) * s + da[1]) * s + da[0]
+    dss = (12 * a[4] * s + 6 * a[3]) * s + 2 * a[2]
     return val, ds, dv, dss
 
 
-def _positive_square_roots(coeffs_low_to_high: NDArray,
-                           residual=None) -> list[float]:
+def _quadratic_roots(c0: float, c1: float, c2: float) -> list[float]:
+    """Real roots of c0 + c1 x + c2 x**2, without cancellation."""
+    if c2 == 0:
+        return [] if c1 == 0 else [-c0 / c1]
+    disc = c1 * c1 - 4 * c2 * c0
+    if disc < 0:
+        return []
+    q = -0.5 * (c1 + math.copysign(math.sqrt(disc), c1))
+    if q == 0:
+        return [0.0]
+    return [q / c2, c0 / q]
+
+
+def _positive_square_roots(coeffs_low_to_high, residual=None) -> list[float]:
     """Positive real v with V = v**2 a root of the polynomial in V.
 
     ``residual(v)`` returns the defining function and its derivative, used
     to polish each root by Newton's method; without it roots are returned
     as found.
     """
-    c = np.trim_zeros(np.asarray(coeffs_low_to_high, dtype=float), "b")
-    scale = np.abs(c).max() if c.size else 0.0
-    if c.size < 2 or scale == 0.0:
+    c = [float(x) for x in coeffs_low_to_high]
+    while c and c[-1] == 0.0:
+        c.pop()
+    scale = max((abs(x) for x in c), default=0.0)
+    if len(c) < 2 or scale == 0.0:
         return []
-    roots = np.polynomial.polynomial.polyroots(c / scale)
+    if len(c) <= 3:
+        roots = [complex(V) for V in _quadratic_roots(*(c + [0.0] * (3 - len(c))))]
+    else:
+        roots = list(np.polynomial.polynomial.polyroots(np.array(c) / scale))
     out = []
     for V in roots:
         if abs(V.imag) > 1e-7 * max(1.0, abs(V.real)) or V.real <= 0:
@@ -185,8 +228,9 @@ def _newton_1d(f, v: float, steps: int = 30) -> float | None:
 
 def _hurwitz(P: NDArray):
     """Hurwitz determinant divided by v**2, and its derivative, as f(v)."""
-    a4, a3_, b0, b2, c1, c3 = P[4, 0], P[3, 1], P[2, 0], P[2, 2], P[1, 1], P[1, 3]
-    d0, d2, d4 = P[0, 0], P[0, 2], P[0, 4]
+    a4, a3_, b0, b2, c1, c3 = (float(P[k, j]) for k, j in
+                               ((4, 0), (3, 1), (2, 0), (2, 2), (1, 1), (1, 3)))
+    d0, d2, d4 = float(P[0, 0]), float(P[0, 2]), float(P[0, 4])
     q2 = a3_ * b2 * c3 - a4 * c3**2 - a3_**2 * d4
     q1 = a3_ * (b0 * c3 + b2 * c1) - 2 * a4 * c1 * c3 - a3_**2 * d2
     q0 = a3_ * b0 * c1 - a4 * c1**2 - a3_**2 * d0
@@ -195,7 +239,7 @@ def _hurwitz(P: NDArray):
         V = v * v
         return q0 + q1 * V + q2 * V * V, (q1 + 2 * q2 * V) * 2 * v
 
-    return np.array([q0, q1, q2]), f
+    return [q0, q1, q2], f
 
 
 def _discriminant_in_V(P: NDArray) -> NDArray:
@@ -263,56 +307,41 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
 
 
 def _from_coefficients(P: NDArray) -> CriticalSpeeds:
+    Pl = P.tolist()
     # Real eigenvalue through zero: a0(v) = 0, and ds/dv = -a0'(v) / a1(v).
-    a0 = np.array([P[0, 0], P[0, 2], P[0, 4]])
+    d0, d2, d4 = Pl[0][0], Pl[0][2], Pl[0][4]
 
     def a0_f(v: float) -> tuple[float, float]:
         V = v * v
-        return a0[0] + a0[1] * V + a0[2] * V * V, (a0[1] + 2 * a0[2] * V) * 2 * v
+        return d0 + d2 * V + d4 * V * V, (d2 + 2 * d4 * V) * 2 * v
 
     real = []
-    for v in _positive_square_roots(a0, a0_f):
-        _, ds, dv, _ = _poly_value(P, 0.0, v)
-        real.append(RealCrossing(v, bool((-dv / ds).real < 0)))
+    for v in _positive_square_roots((d0, d2, d4), a0_f):
+        a1 = Pl[1][1] * v + Pl[1][3] * v**3
+        real.append(RealCrossing(v, bool(a0_f(v)[1] / a1 > 0)))
 
     # Complex pair through the imaginary axis.
     hq, h_f = _hurwitz(P)
     hopf = []
     for v in _positive_square_roots(hq, h_f):
-        w2 = (P[1, 1] + P[1, 3] * v * v) / P[3, 1]
+        w2 = (Pl[1][1] + Pl[1][3] * v * v) / Pl[3][1]
         if not w2 > 0:
             continue  # a real pair +-sigma, not a crossing
         omega = math.sqrt(w2)
         _, ds, dv, _ = _poly_value(P, 1j * omega, v)
         hopf.append(HopfCrossing(v, float(omega), bool((-dv / ds).real < 0)))
 
-    # Two real eigenvalues meeting: real double roots of P in s.
-    doubles = []
-    # Polished below, in (s, v) together.
-    for v in _positive_square_roots(_discriminant_in_V(P)):
-        found = _double_root(P, v)
-        if found is not None:
-            doubles.append(found)
-
-    ranges = _stable_ranges(P, [c.speed for c in real] + [c.speed for c in hopf])
+    ranges = _stable_ranges(Pl, [c.speed for c in real] + [c.speed for c in hopf])
     weave = next((c for c in hopf if c.stabilizing), None)
     above = weave.speed if weave else 0.0
     capsize = next((c for c in real if not c.stabilizing and c.speed > above), None)
-    births = [d for d in doubles if d.birth]
-    if weave is not None:
-        below = [d for d in births if d.speed <= weave.speed]
-        bif = below[-1] if below else None
-    else:
-        bif = births[0] if births else None
     return CriticalSpeeds(
         weave=weave.speed if weave else None,
         weave_frequency=weave.frequency if weave else None,
         capsize=capsize.speed if capsize else None,
-        bifurcation=bif.speed if bif else None,
-        bifurcation_eigenvalue=bif.eigenvalue if bif else None,
         stable_range=ranges[0] if ranges else None,
-        hopf=tuple(hopf), real=tuple(real), double_roots=tuple(doubles),
-        stable_ranges=tuple(ranges))
+        hopf=tuple(hopf), real=tuple(real), stable_ranges=tuple(ranges),
+        coefficients=P)
 
 
 def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
@@ -346,17 +375,25 @@ def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
     return DoubleRoot(float(v), float(s), bool(dv / dss > 0))
 
 
-def _stable_ranges(P: NDArray, crossings: list[float]) -> list[tuple[float, float]]:
+def _stable_ranges(Pl: list[list[float]], crossings: list[float]) -> list[tuple[float, float]]:
     """Speed intervals in which every eigenvalue has a negative real part."""
     edges = [0.0] + sorted(set(crossings)) + [math.inf]
     out: list[tuple[float, float]] = []
     for lo, hi in zip(edges[:-1], edges[1:]):
         # Stability is constant between crossings: test one speed in each.
         mid = 0.5 * (lo + hi) if math.isfinite(hi) else 2.0 * lo + 1.0
-        roots = np.polynomial.polynomial.polyroots(P @ (mid ** np.arange(5)))
-        if (roots.real < 0).all():
+        if _hurwitz_stable([sum(Pl[k][j] * mid**j for j in range(5)) for k in range(5)]):
             if out and out[-1][1] == lo:
                 out[-1] = (out[-1][0], hi)
             else:
                 out.append((lo, hi))
     return out
+
+
+def _hurwitz_stable(a: list[float]) -> bool:
+    """Routh-Hurwitz: every root of sum(a[k] s**k) has a negative real part."""
+    if a[4] < 0:
+        a = [-x for x in a]
+    a0, a1, a2, a3, a4 = a
+    return (a4 > 0 and a3 > 0 and a2 > 0 and a1 > 0 and a0 > 0
+            and a3 * a2 - a4 * a1 > 0 and a3 * a2 * a1 - a4 * a1 * a1 - a0 * a3 * a3 > 0)
