@@ -1263,7 +1263,7 @@ def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
     path = _as_path(path)
     if not force and (path.exists() or path.is_symlink()):
         raise OutputExistsError(
-            f"output file {path} exists already: pass force=True to "
+            f"output file {path} exists already: pass force=True (--force on the command line) to "
             f"overwrite it")
     folder = path.parent
     try:
@@ -1286,12 +1286,12 @@ def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
                 os.link(tmp, path)  # fails, atomically, if path exists
             except FileExistsError:
                 raise OutputExistsError(
-                    f"output file {path} exists already: pass force=True to "
+                    f"output file {path} exists already: pass force=True (--force on the command line) to "
                     f"overwrite it") from None
             except OSError:  # no hard links here: check, then replace
                 if path.exists():
                     raise OutputExistsError(
-                        f"output file {path} exists already: pass force=True "
+                        f"output file {path} exists already: pass force=True (--force on the command line) "
                         f"to overwrite it") from None
                 os.replace(tmp, path)
     except BikecoreError:

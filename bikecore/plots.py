@@ -480,7 +480,7 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
             f"saved as {', '.join(FORMATS)}")
     if path.exists() and not force:
         raise OutputExistsError(
-            f"output file {str(path)!r} exists: pass force=True to replace it")
+            f"output file {str(path)!r} exists: pass force=True (--force on the command line) to replace it")
     metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
                                 "svg": {"Date": None}}.get(fmt, {})
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
@@ -498,7 +498,7 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
                 os.link(tmp, path)  # fails if path appeared meanwhile
             except FileExistsError as err:
                 raise OutputExistsError(
-                    f"output file {str(path)!r} exists: pass force=True to "
+                    f"output file {str(path)!r} exists: pass force=True (--force on the command line) to "
                     f"replace it") from err
             except OSError:  # no hard links on this file system
                 os.replace(tmp, path)

@@ -646,7 +646,7 @@ def test_no_overwrite(tmp_path):
     path = tmp_path / "bike.toml"
     path.write_text("keep me\n")
     with pytest.raises(OutputExistsError, match=exact(
-            f"output file {path} exists already: pass force=True to "
+            f"output file {path} exists already: pass force=True (--force on the command line) to "
             f"overwrite it")) as info:
         bp.write_toml(ps, path)
     assert isinstance(info.value, FileExistsError)
