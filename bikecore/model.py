@@ -152,7 +152,7 @@ def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
-def canonical_matrices(p: ParameterInput) -> Canonical:
+def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
     """Return the canonical matrices M, C1, K0, K2 of the bicycle ``p``.
 
     ``M q'' + v C1 q' + (g K0 + v**2 K2) q = f``, ``q = [phi, delta]``.
@@ -162,6 +162,11 @@ def canonical_matrices(p: ParameterInput) -> Canonical:
     p : mapping or array_like
         Benchmark parameters (see :func:`parameter_vector`); an (n, 26)
         array evaluates n bicycles at once.
+    backend : {"auto", "casadi", "c"}
+        For n bicycles: ``"c"`` runs the generated C compiled on first use
+        (:mod:`bikecore.compiled`), ``"casadi"`` the CasADi virtual machine,
+        ``"auto"`` the C where it is available. One bicycle always uses
+        CasADi. The two agree to 1e-14.
 
     Returns
     -------
@@ -176,8 +181,21 @@ def canonical_matrices(p: ParameterInput) -> Canonical:
     >>> print(f"{m.M[0, 0]:.5f}")
     80.81722
     """
+    if backend not in ("auto", "casadi", "c"):
+        raise ParameterTypeError(
+            f"backend {backend!r} is unknown: use 'auto', 'casadi' or 'c'")
     vec = parameter_vector(p)
     f = _canonical_function()
+    if vec.ndim == 2 and backend != "casadi":
+        from bikecore import compiled
+
+        out = compiled.canonical_batch(vec)
+        if out is not None:
+            return Canonical(*np.moveaxis(out, 1, 0))
+        if backend == "c":
+            raise ParameterTypeError(
+                "backend 'c' is not available: no working C compiler was found "
+                "(set CC, or use backend='casadi')")
     if vec.ndim == 1:
         flat = np.asarray(f(vec)).reshape(4, 2, 2)
     else:

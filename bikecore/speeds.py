@@ -397,3 +397,161 @@ def _hurwitz_stable(a: list[float]) -> bool:
     a0, a1, a2, a3, a4 = a
     return (a4 > 0 and a3 > 0 and a2 > 0 and a1 > 0 and a0 > 0
             and a3 * a2 - a4 * a1 > 0 and a3 * a2 * a1 - a4 * a1 * a1 - a0 * a3 * a3 > 0)
+
+
+def critical_speeds_batch(p: NDArray) -> dict[str, NDArray[np.float64]]:
+    """Critical speeds of many bicycles at once, vectorized.
+
+    The same definitions as :func:`critical_speeds` (weave: the lowest
+    stabilizing Hopf crossing; capsize: the lowest destabilizing real
+    crossing above it; the first stable interval), computed for every row
+    with array operations and polished by Newton's method. The speed where
+    the weave pair is born is not computed here.
+
+    Parameters
+    ----------
+    p : array_like
+        Parameter vectors, shape (n, 26), in :data:`bikecore.PARAMETERS` order.
+
+    Returns
+    -------
+    dict
+        Arrays of shape (n,), NaN where the speed does not exist: ``weave``,
+        ``weave_frequency``, ``capsize`` (m/s, rad/s), ``stable_low`` and
+        ``stable_high`` (the first stable interval; ``stable_high`` may be
+        inf).
+
+    Examples
+    --------
+    >>> import numpy as np, bikecore
+    >>> vec = bikecore.parameter_vector(bikecore.benchmark_parameters())
+    >>> out = critical_speeds_batch(np.tile(vec, (3, 1)))
+    >>> print(f"{out['weave'][2]:.10f} {out['capsize'][2]:.10f}")
+    4.2923825363 6.0242620154
+    """
+    from bikecore.model import parameter_vector
+
+    vec = parameter_vector(p)
+    if vec.ndim == 1:
+        vec = vec[None, :]
+    M, C1, K0, K2 = canonical_matrices(vec)
+    return _batch_from_coefficients(characteristic_coefficients(M, C1, K0, K2, vec[:, 3]))
+
+
+def _batch_quadratic_V(c0: NDArray, c1: NDArray, c2: NDArray) -> NDArray:
+    """Both roots V of c0 + c1 V + c2 V**2 per row (NaN where not real), (n, 2)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = c1 * c1 - 4 * c2 * c0
+        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        q = -0.5 * (c1 + np.copysign(sq, c1))
+        r1 = np.where(c2 != 0, q / c2, -c0 / c1)
+        r2 = np.where(c2 != 0, c0 / q, np.nan)
+    return np.stack([r1, r2], axis=1)
+
+
+def _batch_speeds(V: NDArray, f, steps: int = 3) -> NDArray:
+    """Positive speeds from roots V, Newton-polished on ``f(v) -> (F, F')``."""
+    with np.errstate(invalid="ignore"):
+        v = np.sqrt(np.where(V > 0, V, np.nan))
+    for _ in range(steps):
+        val, der = f(v)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(der != 0, val / der, 0.0)
+        v = v - step
+    return np.where((v > 0) & (v <= MAX_SPEED), v, np.nan)
+
+
+def _batch_from_coefficients(P: NDArray) -> dict[str, NDArray[np.float64]]:
+    n = P.shape[0]
+    a4, a3_, b0, b2 = P[:, 4, 0], P[:, 3, 1], P[:, 2, 0], P[:, 2, 2]
+    c1, c3, d0, d2, d4 = P[:, 1, 1], P[:, 1, 3], P[:, 0, 0], P[:, 0, 2], P[:, 0, 4]
+
+    # Real crossings: a0(V) = 0; stabilizing where a0'(v) / a1(v) > 0.
+    def a0_f(v):
+        V = v * v
+        return (d0[:, None] + d2[:, None] * V + d4[:, None] * V * V,
+                (d2[:, None] + 2 * d4[:, None] * V) * 2 * v)
+
+    real_v = _batch_speeds(_batch_quadratic_V(d0, d2, d4), a0_f)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a1 = c1[:, None] * real_v + c3[:, None] * real_v**3
+        real_stab = a0_f(real_v)[1] / a1 > 0
+
+    # Hopf crossings: the Hurwitz quadratic in V, with a1 / a3 > 0.
+    q2 = a3_ * b2 * c3 - a4 * c3**2 - a3_**2 * d4
+    q1 = a3_ * (b0 * c3 + b2 * c1) - 2 * a4 * c1 * c3 - a3_**2 * d2
+    q0 = a3_ * b0 * c1 - a4 * c1**2 - a3_**2 * d0
+
+    def h_f(v):
+        V = v * v
+        return (q0[:, None] + q1[:, None] * V + q2[:, None] * V * V,
+                (q1[:, None] + 2 * q2[:, None] * V) * 2 * v)
+
+    hopf_v = _batch_speeds(_batch_quadratic_V(q0, q1, q2), h_f)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w2 = (c1[:, None] + c3[:, None] * hopf_v**2) / a3_[:, None]
+    hopf_v = np.where(w2 > 0, hopf_v, np.nan)
+    omega = np.sqrt(np.where(w2 > 0, w2, np.nan))
+    # Direction from ds/dv = -P_v / P_s at s = i omega.
+    s = 1j * omega
+    v = hopf_v
+
+    def coeff(k):
+        return sum(P[:, k, j, None] * v**j for j in range(5))
+
+    def dcoeff(k):
+        return sum(j * P[:, k, j, None] * v ** (j - 1) for j in range(1, 5))
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = [coeff(k) for k in range(5)]
+        da = [dcoeff(k) for k in range(5)]
+        Ps = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
+        Pv = (((da[4] * s + da[3]) * s + da[2]) * s + da[1]) * s + da[0]
+        hopf_stab = (-Pv / Ps).real < 0
+
+    big = np.inf
+    weave_v = np.where(hopf_stab & np.isfinite(hopf_v), hopf_v, big).min(axis=1)
+    has_weave = np.isfinite(weave_v)
+    pick = np.argmin(np.where(hopf_stab & np.isfinite(hopf_v), hopf_v, big), axis=1)
+    freq = np.where(has_weave, omega[np.arange(n), pick], np.nan)
+    floor = np.where(has_weave, weave_v, 0.0)
+    cap_ok = (~real_stab) & np.isfinite(real_v) & (real_v > floor[:, None])
+    capsize = np.where(cap_ok, real_v, big).min(axis=1)
+
+    # First stable interval: stability is constant between crossings.
+    edges = np.concatenate([np.zeros((n, 1)), real_v, hopf_v], axis=1)
+    edges = np.sort(np.where(np.isfinite(edges), edges, np.inf), axis=1)
+    uppers = np.concatenate([edges[:, 1:], np.full((n, 1), np.inf)], axis=1)
+    lows = np.full(n, np.nan)
+    highs = np.full(n, np.nan)
+    for k in range(edges.shape[1]):
+        lo, hi = edges[:, k], uppers[:, k]
+        valid = np.isfinite(lo) & (hi > lo)
+        mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lo + 1.0)
+        stable = valid & _batch_hurwitz_stable(P, mid) & np.isnan(lows)
+        lows = np.where(stable, lo, lows)
+        highs = np.where(stable, hi, highs)
+        # Extend over following stable intervals (crossing where nothing changes).
+    # Merge: the interval may continue past its upper edge.
+    for k in range(edges.shape[1]):
+        lo, hi = edges[:, k], uppers[:, k]
+        mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lo + 1.0)
+        cont = (lo == highs) & np.isfinite(lo) & (hi > lo) & _batch_hurwitz_stable(P, mid)
+        highs = np.where(cont, hi, highs)
+    return {
+        "weave": np.where(has_weave, weave_v, np.nan),
+        "weave_frequency": freq,
+        "capsize": np.where(np.isfinite(capsize), capsize, np.nan),
+        "stable_low": lows,
+        "stable_high": highs,
+    }
+
+
+def _batch_hurwitz_stable(P: NDArray, v: NDArray) -> NDArray[np.bool_]:
+    with np.errstate(invalid="ignore", over="ignore"):
+        a = [sum(P[:, k, j] * v**j for j in range(5)) for k in range(5)]
+        sign = np.where(a[4] < 0, -1.0, 1.0)
+        a0, a1, a2, a3, a4 = (sign * x for x in a)
+        return ((a4 > 0) & (a3 > 0) & (a2 > 0) & (a1 > 0) & (a0 > 0)
+                & (a3 * a2 - a4 * a1 > 0)
+                & (a3 * a2 * a1 - a4 * a1 * a1 - a0 * a3 * a3 > 0))

@@ -1,0 +1,122 @@
+"""The generated C, compiled with the system compiler and cached.
+
+For many bicycles at once, the canonical matrices are evaluated by the C
+that ``make derive`` emits (``generated/whipple.c``), compiled on first use
+into a shared library together with a small batch loop, and called through
+ctypes on NumPy arrays. The library is cached under ``$BIKECORE_CACHE``
+(default ``~/.cache/bikecore``), keyed by a hash of the sources and the
+compiler, and written through a temporary file and a rename, so concurrent
+first uses are safe. Where no compiler is found, compilation fails, or
+``BIKECORE_COMPILED=0`` is set, :func:`canonical_batch` returns ``None`` and
+callers use the CasADi virtual machine instead; both give the same numbers
+(to 1e-14, checked in the tests).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+N_PARAMETERS = 26
+
+_BATCH_SOURCE = r"""
+#include "whipple.h"
+
+/* Canonical matrices of n bicycles: p is n x 26 (row-major), out is
+   n x 16: M, C1, K0, K2, each stored column by column. */
+int bikecore_canonical_batch(const double* p, double* out, long long n) {
+    for (long long k = 0; k < n; ++k) {
+        const double* arg[1] = {p + 26 * k};
+        double* res[4] = {out + 16 * k, out + 16 * k + 4, out + 16 * k + 8,
+                          out + 16 * k + 12};
+        if (canonical_matrices(arg, res, 0, 0, 0)) return 1;
+    }
+    return 0;
+}
+"""
+
+
+def _cache_dir() -> Path:
+    root = os.environ.get("BIKECORE_CACHE")
+    return Path(root) if root else Path.home() / ".cache" / "bikecore"
+
+
+def _compiler() -> str | None:
+    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+@functools.cache
+def _library() -> ctypes.CDLL | None:
+    if os.environ.get("BIKECORE_COMPILED", "1") == "0":
+        return None
+    cc = _compiler()
+    if cc is None:
+        return None
+    gen = resources.files("bikecore.generated")
+    sources = {name: gen.joinpath(name).read_text() for name in ("whipple.c", "whipple.h")}
+    key = hashlib.sha256(
+        (sources["whipple.c"] + sources["whipple.h"] + _BATCH_SOURCE + cc).encode()
+    ).hexdigest()[:16]
+    target = _cache_dir() / f"whipple-{key}.so"
+    if not target.exists():
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory() as tmp:
+                folder = Path(tmp)
+                for name, text in sources.items():
+                    (folder / name).write_text(text)
+                (folder / "batch.c").write_text(_BATCH_SOURCE)
+                built = folder / "lib.so"
+                subprocess.run(
+                    [cc, "-O2", "-fPIC", "-shared", "-std=c99", "-o", str(built),
+                     str(folder / "whipple.c"), str(folder / "batch.c"), "-lm"],
+                    check=True, capture_output=True, timeout=120)
+                partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+                shutil.copyfile(built, partial)
+                os.replace(partial, target)
+        except (OSError, subprocess.SubprocessError):
+            return None
+    try:
+        lib = ctypes.CDLL(str(target))
+    except OSError:
+        return None
+    fn = lib.bikecore_canonical_batch
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_longlong]
+    fn.restype = ctypes.c_int
+    return lib
+
+
+def available() -> bool:
+    """Whether the compiled path can be used on this machine."""
+    return _library() is not None
+
+
+def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """Canonical matrices of the rows of ``vec`` (n x 26) via the compiled C.
+
+    Returns an (n, 4, 2, 2) array (M, C1, K0, K2 of each bicycle), or
+    ``None`` when the compiled path is not available.
+    """
+    lib = _library()
+    if lib is None:
+        return None
+    p = np.ascontiguousarray(vec, dtype=np.float64)
+    n = p.shape[0]
+    out = np.empty((n, 16))
+    if lib.bikecore_canonical_batch(p.ctypes.data, out.ctypes.data, n) != 0:
+        return None
+    # Stored column by column: transpose each 2x2 block.
+    return out.reshape(n, 4, 2, 2).swapaxes(-1, -2)

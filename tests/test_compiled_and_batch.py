@@ -1,0 +1,68 @@
+"""Compiled C against the CasADi virtual machine; batched against scalar speeds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from strategies import random_bicycle
+
+import bikecore
+from bikecore import compiled
+from bikecore.speeds import critical_speeds, critical_speeds_batch
+
+
+@pytest.fixture(scope="module")
+def bikes():
+    rng = np.random.default_rng(99)
+    return np.array([bikecore.parameter_vector(random_bicycle(rng)) for _ in range(2000)])
+
+
+def test_compiled_matches_casadi(bikes):
+    if not compiled.available():
+        pytest.skip("no C compiler on this machine")
+    c = bikecore.canonical_matrices(bikes, backend="c")
+    vm = bikecore.canonical_matrices(bikes, backend="casadi")
+    for name, a, b in zip(("M", "C1", "K0", "K2"), c, vm):
+        scale = np.maximum(np.abs(b), 1.0)
+        assert (np.abs(a - b) / scale).max() <= 1e-14, name
+
+
+def test_fallback_without_compiler(bikes, monkeypatch):
+    monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    compiled._library.cache_clear()
+    try:
+        assert not compiled.available()
+        vm = bikecore.canonical_matrices(bikes[:10])  # auto falls back
+        np.testing.assert_array_equal(vm.M[3], bikecore.canonical_matrices(bikes[3]).M)
+        with pytest.raises(bikecore.ParameterTypeError, match="backend 'c' is not available"):
+            bikecore.canonical_matrices(bikes[:10], backend="c")
+    finally:
+        monkeypatch.delenv("BIKECORE_COMPILED")
+        compiled._library.cache_clear()
+
+
+def test_unknown_backend(bikes):
+    with pytest.raises(bikecore.ParameterTypeError, match="backend 'gpu' is unknown"):
+        bikecore.canonical_matrices(bikes[:2], backend="gpu")
+
+
+def test_batched_speeds_match_scalar(bikes):
+    out = critical_speeds_batch(bikes)
+    for i, vec in enumerate(bikes):
+        s = critical_speeds(vec)
+        lo, hi = s.stable_range if s.stable_range else (None, None)
+        for key, want in (("weave", s.weave), ("weave_frequency", s.weave_frequency),
+                          ("capsize", s.capsize), ("stable_low", lo), ("stable_high", hi)):
+            got = out[key][i]
+            if want is None:
+                assert math.isnan(got), (i, key)
+            else:
+                assert got == pytest.approx(want, rel=1e-9), (i, key)
+
+
+def test_batched_speeds_of_the_benchmark(reference, benchmark):
+    out = critical_speeds_batch(bikecore.parameter_vector(benchmark))
+    assert out["weave"][0] == pytest.approx(reference["speeds"]["weave"], abs=1e-10)
+    assert out["capsize"][0] == pytest.approx(reference["speeds"]["capsize"], abs=1e-10)
