@@ -62,6 +62,8 @@ def _bp_bicycle(folder: Path, p: dict[str, float]):
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--batch", type=int, default=100_000,
+                        help="bicycles per batched call (default 100000)")
     args = parser.parse_args(argv)
     try:
         import bicycleparameters as bp
@@ -110,13 +112,31 @@ def main(argv: list[str] | None = None) -> int:
         ours, _ = _median_time(lambda: bikecore.canonical_matrices(vec), args.repeat, 200)
         theirs, _ = _median_time(lambda: benchmark_par_to_canonical(dict(par)), args.repeat, 200)
         rows.append(("canonical matrices, one bicycle", ours, theirs))
+        # Batched: N bicycles per call, as time per bicycle, against the
+        # per-bicycle loop a BicycleParameters user writes.
+        rng = np.random.default_rng(0)
+        n = args.batch
+        batch = vec * rng.uniform(0.9, 1.1, (n, vec.size))
+        bikecore.canonical_matrices(batch[:8])  # compile and load on first use
+        for backend in ("c", "casadi"):
+            t, _ = _median_time(lambda b=backend: bikecore.canonical_matrices(batch, backend=b),
+                                args.repeat, 1)
+            rows.append((f"canonical matrices, batch of {n} ({backend}), per bicycle",
+                         t / n, theirs))
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, "
           f"bicycleparameters {bp.__version__}")
-    print(f"{'task':<42}{'bikecore':>14}{'BicycleParameters':>20}{'ratio':>9}")
+    print(f"{'task':<58}{'bikecore':>14}{'BicycleParameters':>20}{'ratio':>9}")
     for name, a, b in rows:
-        print(f"{name:<42}{a * 1e3:11.3f} ms{b * 1e3:17.3f} ms{b / a:8.1f}x")
+        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:17.5f} ms{b / a:8.1f}x")
+    from bikecore.speeds import critical_speeds_batch
+
+    t, _ = _median_time(lambda: critical_speeds_batch(batch), args.repeat, 1)
+    print(f"critical speeds of {n} bicycles (critical_speeds_batch): {t:.3f} s")
+    per = [a for name, a, _ in rows if "(c)" in name]
+    if per:
+        print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")
     print(f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, capsize {abs(c_bp - s.capsize):.1e} m/s")
     return 0
 
