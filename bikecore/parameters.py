@@ -29,7 +29,6 @@ import numbers
 import os
 import re
 import reprlib
-import tempfile
 import tomllib
 import types
 from collections.abc import Callable, Mapping
@@ -43,12 +42,11 @@ from numpy.typing import NDArray
 from bikecore.errors import (
     BikecoreError,
     FileFormatError,
-    OutputError,
-    OutputExistsError,
     ParameterError,
     ParameterTypeError,
 )
 from bikecore.model import PARAMETERS
+from bikecore.output import write_atomic
 
 __all__ = [
     "ParameterSet", "validate", "read_toml", "read_bicycleparameters_txt",
@@ -1222,12 +1220,6 @@ def format_toml(pset: ParameterSet) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
                ) -> Path:
     """Write ``pset`` to ``path`` in bikecore's TOML format, atomically.
@@ -1260,50 +1252,7 @@ def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
         If ``pset`` is not a ParameterSet.
     """
     text = format_toml(pset).encode("utf-8")
-    path = _as_path(path)
-    if not force and (path.exists() or path.is_symlink()):
-        raise OutputExistsError(
-            f"output file {path} exists already: pass force=True (--force on the command line) to "
-            f"overwrite it")
-    folder = path.parent
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
-                                   dir=folder)
-    except OSError as err:
-        raise OutputError(
-            f"output file {path} cannot be written: {err.strerror or err} "
-            f"(folder {folder})") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
-        if force:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # fails, atomically, if path exists
-            except FileExistsError:
-                raise OutputExistsError(
-                    f"output file {path} exists already: pass force=True (--force on the command line) to "
-                    f"overwrite it") from None
-            except OSError:  # no hard links here: check, then replace
-                if path.exists():
-                    raise OutputExistsError(
-                        f"output file {path} exists already: pass force=True (--force on the command line) "
-                        f"to overwrite it") from None
-                os.replace(tmp, path)
-    except BikecoreError:
-        raise
-    except OSError as err:
-        raise OutputError(
-            f"output file {path} cannot be written: "
-            f"{err.strerror or err}") from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return write_atomic(_as_path(path), lambda handle: handle.write(text), force)
 
 
 # --------------------------------------------------------------------------

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,7 +32,6 @@ from scipy.optimize import linear_sum_assignment
 
 from bikecore.errors import (
     FileFormatError,
-    OutputExistsError,
     ParameterTypeError,
     SpeedError,
 )
@@ -44,6 +42,7 @@ from bikecore.model import (
     parameter_vector,
     speed_vector,
 )
+from bikecore.output import write_atomic
 from bikecore.speeds import critical_speeds
 
 #: Colour of the real parts of the eigenvalues.
@@ -478,37 +477,14 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
         raise FileFormatError(
             f"figure file {str(path)!r} has suffix {path.suffix!r}: a figure is "
             f"saved as {', '.join(FORMATS)}")
-    if path.exists() and not force:
-        raise OutputExistsError(
-            f"output file {str(path)!r} exists: pass force=True (--force on the command line) to replace it")
     metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
                                 "svg": {"Date": None}}.get(fmt, {})
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
-                               dir=path.parent if str(path.parent) else ".")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
-                        metadata=metadata)
-        # mkstemp makes the file private; give it the old file's mode or 644.
-        os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
-        if force:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # fails if path appeared meanwhile
-            except FileExistsError as err:
-                raise OutputExistsError(
-                    f"output file {str(path)!r} exists: pass force=True (--force on the command line) to "
-                    f"replace it") from err
-            except OSError:  # no hard links on this file system
-                os.replace(tmp, path)
-            else:
-                os.unlink(tmp)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+
+    def write(handle: Any) -> None:
+        fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
+                    metadata=metadata)
+
+    return write_atomic(path, write, force)
 
 
 __all__ = ["eigenvalue_figure", "side_view_figure", "save", "track_eigenvalues",

@@ -187,7 +187,7 @@ def test_save_refuses_unknown_suffix(tmp_path):
 def test_save_keeps_existing_file_unless_forced(tmp_path):
     path = tmp_path / "fig.png"
     path.write_bytes(b"old")
-    with pytest.raises(OutputExistsError, match="exists: pass force=True"):
+    with pytest.raises(OutputExistsError, match="exists already: pass force=True"):
         plots.save(Figure(), path)
     assert isinstance(OutputExistsError("x"), FileExistsError)
     assert path.read_bytes() == b"old"
