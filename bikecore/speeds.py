@@ -252,8 +252,7 @@ def _discriminant_in_V(P: NDArray) -> NDArray:
     conv = np.convolve
     a0, a1, a2, a3, a4 = (P[k] for k in range(5))
     a00, a11, a22, a33, a44 = (conv(a, a) for a in (a0, a1, a2, a3, a4))
-    a10, a20, a21, a30, a31, a32 = (conv(a1, a0), conv(a2, a0), conv(a2, a1),
-                                    conv(a3, a0), conv(a3, a1), conv(a3, a2))
+    a20, a21, a31, a32 = conv(a2, a0), conv(a2, a1), conv(a3, a1), conv(a3, a2)
 
     def prod(*polys: NDArray) -> NDArray:
         out = polys[0]

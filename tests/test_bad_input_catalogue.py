@@ -133,7 +133,8 @@ TOKENS = st.sampled_from([
 ])
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(TOKENS, max_size=6), st.text(max_size=12))
 def test_fuzzed_command_lines_never_crash(tmp_path_factory, capsys, argv, extra):
     # Outputs, if any, go to a scratch folder; status is 0 or 2, never a traceback.

@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import bicycles
 
 import bikecore
 from bikecore import parameters as bp
@@ -33,7 +34,6 @@ from bikecore.errors import (
     ParameterError,
     ParameterTypeError,
 )
-from strategies import bicycles
 
 DATA = Path(__file__).parent / "data"
 NAMES = ", ".join(bikecore.PARAMETERS)

@@ -137,7 +137,8 @@ def main(argv: list[str] | None = None) -> int:
     per = [a for name, a, _ in rows if "(c)" in name]
     if per:
         print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")
-    print(f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, capsize {abs(c_bp - s.capsize):.1e} m/s")
+    print(f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, "
+          f"capsize {abs(c_bp - s.capsize):.1e} m/s")
     return 0
 
 

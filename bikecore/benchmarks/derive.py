@@ -1,4 +1,4 @@
-"""Benchmark: regenerating the bikecore Whipple model vs. SymPy's own bicycle test.
+r"""Benchmark: regenerating the bikecore Whipple model vs. SymPy's own bicycle test.
 
 This is a benchmark script, not a test. In one run on the current machine it
 measures the wall-clock time of two things, each in a fresh subprocess started
@@ -111,8 +111,7 @@ def _timed_run(
         cwd=str(cwd),
         env=env,
         stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        capture_output=True,
         text=True,
         errors="replace",
     )
@@ -179,7 +178,8 @@ def machine_info() -> list[tuple[str, str]]:
         ("platform", platform.platform()),
         ("processor", proc_name),
         ("cpu count", cpus),
-        ("python", f"{platform.python_implementation()} {platform.python_version()} ({sys.executable})"),
+        ("python", f"{platform.python_implementation()} "
+                   f"{platform.python_version()} ({sys.executable})"),
         ("sympy", _version("sympy")),
         ("casadi", _version("casadi")),
     ]
@@ -265,7 +265,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"sympy: pytest {test_file}  x{args.sympy_repeat}", flush=True)
             results["sympy"] = bench_sympy(test_file, site, args.sympy_repeat)
         else:
-            results["sympy"] = "skipped (--skip-sympy)" if args.skip_sympy else "skipped (--sympy-repeat 0)"
+            results["sympy"] = ("skipped (--skip-sympy)" if args.skip_sympy
+                                else "skipped (--sympy-repeat 0)")
     except SubprocessFailed as exc:
         print(f"\nerror: {exc}", file=sys.stderr)
         print(f"command: {' '.join(exc.cmd)}", file=sys.stderr)
