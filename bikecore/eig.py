@@ -165,8 +165,8 @@ def _canonical_orders(rows: NDArray[np.complex128], n_pairs: int) -> NDArray[np.
         # Pairs by ascending real part (rounded, so a pair stays together),
         # each with its positive imaginary member first.
         vals = np.take_along_axis(rows, cplx, axis=1)
-        key = np.lexsort((-vals.imag, np.round(vals.real, 9)), axis=1)
-        cplx = np.take_along_axis(cplx, key, axis=1)
+        pair_order = np.lexsort((-vals.imag, np.round(vals.real, 9)), axis=1)
+        cplx = np.take_along_axis(cplx, pair_order, axis=1)
     return np.concatenate([real, cplx], axis=1)
 
 
@@ -239,10 +239,10 @@ def _interval_labels(vec, crit, events, reps, rep_vals, n_pairs) -> list[list[st
         ns, nd = 4 - 2 * n_pairs[known], 4 - 2 * n_pairs[i]
         src_real, src_pairs = src[:ns], src[ns:]
         if nd == ns + 2:  # a pair on the known side is two reals here
-            pair, rest = src_pairs[:2], src_pairs[2:]
+            pair, others = src_pairs[:2], src_pairs[2:]
             j = merge_index(nd, d.eigenvalue, event, -1 if i < ref else 1)
             real = src_real[:j] + [pair[0], pair[0]] + src_real[j:]
-            labels[i] = real + rest
+            labels[i] = real + others
         elif nd == ns - 2:  # two reals on the known side are a pair here
             j = merge_index(ns, d.eigenvalue, event, 1 if i < ref else -1)
             name = src_real[j]

@@ -196,12 +196,13 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
+    flat: NDArray[np.float64]
     if vec.ndim == 1:
         flat = np.asarray(f(vec)).reshape(4, 2, 2)
     else:
         # (16, n): bicycle k in column k.
-        flat = np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(-1, 4, 2, 2)
-        flat = np.moveaxis(flat, 1, 0)
+        stacked = np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(-1, 4, 2, 2)
+        flat = np.moveaxis(stacked, 1, 0)
     # Each matrix was stacked column by column.
     return Canonical(*np.swapaxes(flat, -1, -2).copy())
 
@@ -256,7 +257,7 @@ def eigenvalues(p: ParameterInput, speeds: ArrayLike) -> NDArray[np.complex128]:
         (see :mod:`bikecore.eig` for eigenvalues labelled by mode).
     """
     v = speed_vector(speeds)
-    return np.linalg.eigvals(state_matrices(p, v))
+    return np.asarray(np.linalg.eigvals(state_matrices(p, v)), dtype=complex)
 
 
 def state_matrices(p: ParameterInput, speeds: ArrayLike) -> NDArray[np.float64]:

@@ -31,7 +31,7 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(path: str | os.PathLike[str], write: Callable[[BinaryIO], None],
+def write_atomic(path: str | os.PathLike[str], write: Callable[[BinaryIO], object],
                  force: bool = False) -> Path:
     """Write a file through a temporary file and a rename.
 

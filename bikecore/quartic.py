@@ -120,7 +120,7 @@ def _companion_roots(a: NDArray) -> NDArray[np.complex128]:
     C = np.zeros((n, 4, 4))
     C[:, 1:, :3] = np.eye(3)
     C[:, :, 3] = -a[:, :4] / a[:, 4, None]
-    return np.linalg.eigvals(C)
+    return np.asarray(np.linalg.eigvals(C), dtype=complex)
 
 
 def characteristic_at(P: NDArray, v: NDArray) -> NDArray:

@@ -168,7 +168,7 @@ def speed_sensitivities(p: ParameterInput) -> SpeedSensitivities:
     if crit.capsize is not None:
         dF_dp, dF_dv = (np.asarray(x) for x in f["capsize"](vec, crit.capsize))
         capsize = named(-dF_dp / dF_dv)
-    if crit.bifurcation is not None:
+    if crit.bifurcation is not None and crit.bifurcation_eigenvalue is not None:
         dG_dp, dG_dsv = (np.asarray(x) for x in f["double"](
             vec, crit.bifurcation_eigenvalue, crit.bifurcation))
         dsv = -np.linalg.solve(dG_dsv, dG_dp)

@@ -205,9 +205,9 @@ def _positive_square_roots(coeffs_low_to_high, residual=None) -> list[float]:
     for V in roots:
         if abs(V.imag) > 1e-7 * max(1.0, abs(V.real)) or V.real <= 0:
             continue
-        v = math.sqrt(V.real)
+        v: float | None = math.sqrt(V.real)
         if residual is not None:
-            v = _newton_1d(residual, v)
+            v = _newton_1d(residual, math.sqrt(V.real))
         if v is not None and 0 < v <= MAX_SPEED:
             out.append(float(v))
     return sorted(set(out))
