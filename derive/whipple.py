@@ -24,6 +24,11 @@ nonholonomic partial velocities). The result is
 
     M q'' + v C1 q' + (g K0 + v**2 K2) q = f,  q = [phi, delta],
     f = [T_phi, T_delta].
+
+The nonlinear model (frames, points, bodies, loads, the holonomic and
+velocity constraints and the unconstrained Kane's equations) is built by
+:func:`build_model`, which :func:`derive` linearizes; ``nonlinear.py``
+beside this file evaluates the same model's nonlinear equations of motion.
 """
 
 from __future__ import annotations
@@ -66,6 +71,54 @@ SPEEDS = {
     "u7": "steer rate, q7'",
     "u8": "front wheel rate, q8'",
 }
+
+
+#: Indices (0-based, into u1..u8) of the dependent speeds u1, u2, u3, u5, u8
+#: and of the independent ones, u4 (lean rate), u6 (rear wheel rate) and
+#: u7 (steer rate).
+DEPENDENT_SPEEDS = (0, 1, 2, 4, 7)
+INDEPENDENT_SPEEDS = (3, 5, 6)
+
+
+@dataclass
+class Model:
+    """The nonlinear Whipple bicycle of :func:`build_model`.
+
+    Everything is symbolic: ``q`` and ``u`` are SymPy dynamic symbols
+    q1..q8 and u1..u8 (functions of ``t``), ``torques`` the lean and steer
+    torques T4, T7 (also functions of ``t``), ``parameters`` the benchmark
+    parameters by name.
+    """
+
+    parameters: dict[str, sm.Symbol]
+    q: list[sm.Function]
+    u: list[sm.Function]
+    t: sm.Symbol
+    torques: tuple[sm.Function, sm.Function]
+    #: Reference frames by name: N (ground), A (yaw), E (lean), B (rear
+    #: frame), R (rear wheel), C (steer axis, fixed in B), H (front
+    #: assembly), F (front wheel).
+    frames: dict[str, me.ReferenceFrame]
+    #: Points by name: O (ground origin), P (rear contact), Ro, Bo, Ho, Fo
+    #: (mass centres), S (steer axis on the ground, fixed in B and H), Q
+    #: (front contact), R_contact (rear wheel's material contact point).
+    points: dict[str, me.Point]
+    bodies: list[me.RigidBody]
+    loads: list[tuple]
+    #: Kinematic differential equations (each expression equal to zero).
+    kd: list[sm.Expr]
+    #: Height of the front contact above the rear contact along A.z: zero.
+    holonomic: sm.Expr
+    #: Velocity constraints A(q) u = 0, 5x1: no slip of the rear wheel
+    #: (A.x, A.y) and of the front wheel (A.x, A.y, A.z).
+    velocity_constraints: sm.Matrix
+    #: Kane's method of the unconstrained system (all speeds independent).
+    kane: me.KanesMethod
+    fr: sm.Matrix
+    frstar: sm.Matrix
+    #: fr + frstar, 8x1: zero along any motion in the absence of the
+    #: constraints' forces.
+    F_all: sm.Matrix
 
 
 @dataclass
@@ -178,10 +231,12 @@ def _is_zero(expr: sm.Expr, lam: sm.Symbol) -> bool:
     return _reduce(expr, lam) == 0
 
 
-def derive() -> Derivation:
-    """Derive M, C1, K0 and K2 of the Whipple bicycle symbolically."""
-    phases = _Phases()
+def build_model(phases: _Phases | None = None) -> Model:
+    """Build the nonlinear Whipple bicycle: kinematics, constraints, Kane.
 
+    ``phases``, if given, records the wall time of the kinematics and of
+    Kane's equations.
+    """
     # --- Coordinates and speeds -------------------------------------------
     q1, q2, q3, q4, q5, q6, q7, q8 = me.dynamicsymbols("q1:9")
     u1, u2, u3, u4, u5, u6, u7, u8 = me.dynamicsymbols("u1:9")
@@ -197,7 +252,6 @@ def derive() -> Derivation:
     xB, zB, mB = p["xB"], p["zB"], p["mB"]
     xH, zH, mH = p["xH"], p["zH"], p["mH"]
     rF, mF, IFxx, IFyy = p["rF"], p["mF"], p["IFxx"], p["IFyy"]
-    v = sm.Symbol("v", real=True)  # forward speed of the operating point
 
     # --- Reference frames ---------------------------------------------------
     N = me.ReferenceFrame("N")  # ground: x forward, y right, z down
@@ -228,7 +282,7 @@ def derive() -> Derivation:
                 bx * sm.sin(lam) + bz * sm.cos(lam))
 
     # --- Points -------------------------------------------------------------
-    O = me.Point("O")  # fixed point on the ground
+    O = me.Point("O")  # noqa: E741  (the fixed origin on the ground)
     O.set_vel(N, 0)
     P = O.locatenew("P", q1 * N.x + q2 * N.y)  # rear contact point
     # In the rear wheel's plane (E.x, E.z) the wheel centre is straight above
@@ -317,7 +371,8 @@ def derive() -> Derivation:
         v_rear.dot(A.x), v_rear.dot(A.y),
         v_front.dot(A.x), v_front.dot(A.y), v_front.dot(A.z),
     ])
-    phases.done("kinematics")
+    if phases is not None:
+        phases.done("kinematics")
 
     # --- Kane's equations (unconstrained) --------------------------------------
     # With all eight speeds independent, Fr + Fr* = 0 holds along any motion;
@@ -325,7 +380,29 @@ def derive() -> Derivation:
     kane = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
     fr, frstar = kane.kanes_equations(bodies, loads)
     F_all = fr + frstar
-    phases.done("Kane's equations", f"{sm.count_ops(F_all)} operations")
+    if phases is not None:
+        phases.done("Kane's equations", f"{sm.count_ops(F_all)} operations")
+    frames = {"N": N, "A": A, "E": E, "B": B, "R": R, "C": C, "H": H, "F": F}
+    points = {"O": O, "P": P, "Ro": Ro, "Bo": Bo, "S": S, "Ho": Ho, "Fo": Fo,
+              "Q": Q, "R_contact": R_contact}
+    return Model(p, q, u, t, (T4, T7), frames, points, bodies, loads, kd,
+                 holonomic, velocity_constraints, kane, fr, frstar, F_all)
+
+
+def derive() -> Derivation:
+    """Derive M, C1, K0 and K2 of the Whipple bicycle symbolically."""
+    phases = _Phases()
+    model = build_model(phases)
+    p = model.parameters
+    lam, g, rR, rF = p["lam"], p["g"], p["rR"], p["rF"]
+    q, u, t = model.q, model.u, model.t
+    q1, q2, q3, q4, q5, q6, q7, q8 = q
+    u1, u2, u3, u4, u5, u6, u7, u8 = u
+    T4, T7 = model.torques
+    holonomic = model.holonomic
+    velocity_constraints = model.velocity_constraints
+    F_all = model.F_all
+    v = sm.Symbol("v", real=True)  # forward speed of the operating point
 
     # --- Linearization about upright straight-ahead motion --------------------
     # Every quantity is expanded to first order along a perturbed motion
@@ -370,8 +447,8 @@ def derive() -> Derivation:
     # Dependent speeds u1, u2, u3, u5, u8 (and their rates) to first order,
     # from A(q) u = 0 and its time derivative: A_d0 du_d = -(rest of the
     # first-order terms), with the constraint Jacobian A_d0 at the point.
-    dependent = [0, 1, 2, 4, 7]
-    independent = [3, 5, 6]
+    dependent = list(DEPENDENT_SPEEDS)
+    independent = list(INDEPENDENT_SPEEDS)
     Amat = velocity_constraints.jacobian(u)
     A_jets = [[jet(e) for e in Amat.row(i)] for i in range(Amat.rows)]
     A0 = sm.Matrix([[_reduce(e[0], lam) for e in row] for row in A_jets])
