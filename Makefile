@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo test derive bench-derive bench-analysis clean
+.PHONY: demo test derive bench-derive bench-analysis bench-design bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,11 @@ bench-derive: $(STAMP)
 bench-analysis: $(STAMP)
 	$(PY) -m pip install --quiet bicycleparameters
 	$(PY) -m bikecore.benchmarks.analysis
+
+bench-design: $(STAMP)
+	$(PY) -m bikecore.benchmarks.design
+
+bench: bench-analysis bench-design
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -20,7 +20,7 @@ import numpy as np
 from bikecore.errors import BikecoreError, SpeedError
 
 SUBCOMMANDS = ("list", "matrices", "eig", "speeds", "sensitivity", "plot",
-               "convert", "demo")
+               "convert", "demo", "design")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -257,6 +257,66 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
+                ) -> dict[str, Any]:
+    """The JSON object of ``bikecore design --json`` for a solved study.
+
+    Keys: ``study``, ``status`` (``"success"`` or a short word naming the
+    failure, see :class:`bikecore.design.DesignResult`), ``message``,
+    ``objective``, ``variables`` (``"<configuration>.<name>"`` -> value,
+    free then coupled), ``weave_speeds`` and ``capsize_speeds``
+    (configuration -> m/s), ``iterations``, ``evaluations`` (IPOPT's call
+    counts by function), ``solve_seconds`` (the solver's wall time) and, with
+    ``--plot``, ``figures``. Numbers that do not exist are null.
+    """
+    obj: dict[str, Any] = {
+        "study": study.name, "status": result.status, "message": result.message,
+        "objective": _num(result.objective),
+        "variables": {k: _num(v) for k, v in result.variables.items()},
+        "weave_speeds": {c: _num(v) for c, v in result.weave_speeds.items()},
+        "capsize_speeds": {c: _num(v) for c, v in result.capsize_speeds.items()},
+        "iterations": int(result.iterations),
+        "evaluations": {k: int(v) for k, v in result.evaluations.items()},
+        "solve_seconds": _num(result.solve_time),
+    }
+    if figures is not None:
+        obj["figures"] = list(figures)
+    return obj
+
+
+def _cmd_design(args: argparse.Namespace) -> int:
+    from bikecore import demo, design
+
+    study = design.load_study(args.study)
+    if args.plot is not None:
+        demo.check_writable(demo.design_figure_paths(study, args.plot), args.force,
+                            hint="pass --force")
+    try:
+        if args.json:
+            result = design.run_study(study)
+            written = None
+            if args.plot is not None:
+                written = [p for p, _ in demo.write_design_figures(
+                    study, result, args.plot, force=args.force)]
+            print(json.dumps(design_json(study, result, written), allow_nan=False))
+        else:
+            result, report, pairs = demo.design_study_report(
+                study, args.plot, force=args.force,
+                compare=False if args.no_compare else None)
+            print(report)
+            for path, what in pairs:
+                print(f"wrote {path}: {what}")
+    except (ArithmeticError, RuntimeError, np.linalg.LinAlgError) as err:
+        message = " ".join(str(err).split())
+        raise BikecoreError(f"study {study.name} could not be solved: "
+                            f"{type(err).__name__}: {message}") from err
+    if not result.success:
+        message = " ".join(result.message.split())
+        print(f"bikecore design: {study.name}: {result.status}: {message}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the ``bikecore`` command."""
     parser = _Parser(prog="bikecore", description=__doc__.splitlines()[0])
@@ -295,6 +355,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("demo", "the benchmark bicycle's matrices, eigenvalues and speeds",
             _cmd_demo, bikes=False, json_=False)
     p.add_argument("--out", default="out", help="folder for the figures (default out)")
+    p = sub.add_parser(
+        "design", help="solve a design study (IPOPT, exact derivatives)",
+        description="Solve a design study with IPOPT and exact derivatives: the "
+        "objective, the design, each configuration's weave and capsize speeds. "
+        "Exit status 0 if it succeeds, 1 if the solver fails or a target is not "
+        "met, 2 for bad input.")
+    p.add_argument("study", metavar="STUDY",
+                   help="shipped study name (e.g. midracer) or a TOML study file")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="DIR",
+                   help="write the figures into DIR: eigenvalues against speed at the "
+                   "optimum and at each named design, and the design map")
+    p.add_argument("--force", action="store_true", help="overwrite existing figures")
+    p.add_argument("--no-compare", action="store_true",
+                   help="do not run Nelder-Mead beside IPOPT in the report")
+    p.set_defaults(func=_cmd_design)
     return parser
 
 
