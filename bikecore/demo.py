@@ -82,6 +82,7 @@ def benchmark_report() -> str:
         worst = max(worst, dev)
         lines.append(f"  {label:<20}{got:18.14f} {unit:<6} published "
                      f"{pub[key]:.14f}  difference {dev:.1e}")
+    assert s.stable_range is not None
     lo, hi = s.stable_range
     lines += [f"  {'self-stable range':<20}{lo:.6f} to {hi:.6f} m/s", "",
               f"Largest difference from the published values: {worst:.1e}"]

@@ -328,7 +328,7 @@ def measured_to_benchmark(m: Mapping[str, Any]) -> dict[str, float]:
     v = validate_measured(m)
     bodies = [_body_tensor(v[k]) for k in ("rear_frame", "rider") if k in v]
     mB = sum(b[0] for b in bodies)
-    rB = sum(b[0] * b[1] for b in bodies) / mB
+    rB = np.asarray(sum(b[0] * b[1] for b in bodies)) / mB
     IB = sum(b[2] + _shift(b[0], b[1] - rB) for b in bodies)
     mH, rH, IH = _body_tensor(v["front_frame"])
     rw, fw = v["rear_wheel"], v["front_wheel"]

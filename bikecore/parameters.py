@@ -817,7 +817,7 @@ def _parse_txt_value(text: str, key: str, where: str
     if sds[0] is None:
         return mean, None
     # Standard deviation of the mean of independent values.
-    return mean, math.sqrt(math.fsum(s * s for s in sds)) / len(sds)
+    return mean, math.sqrt(math.fsum(s * s for s in sds if s is not None)) / len(sds)
 
 
 def read_bicycleparameters_txt(path: PathLike) -> ParameterSet:

@@ -19,7 +19,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -62,10 +62,11 @@ _EDGE_COLOR = "#4f8f4f"  # its edges, the weave and capsize speeds
 
 
 def _new_axes(ax: Axes | None, figsize: tuple[float, float],
-              layout: str = "constrained") -> tuple[Figure, Axes]:
+              layout: Literal["constrained", "compressed", "tight"] = "constrained"
+              ) -> tuple[Figure, Axes]:
     """Return ``ax`` and its figure, or a new figure on an Agg canvas."""
     if ax is not None:
-        return ax.figure, ax
+        return cast(Figure, ax.figure), ax
     fig = Figure(figsize=figsize, layout=layout)
     FigureCanvasAgg(fig)
     return fig, fig.add_subplot()
@@ -251,7 +252,7 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
         if k == 0 and mode_labels:
             _label_modes(ax, v, branches, ylim)
         handles.append(Line2D(
-            [], [], color=REAL_COLOR, linestyle=style, linewidth=1.3,
+            [], [], color=REAL_COLOR, linestyle=cast(Any, style), linewidth=1.3,
             label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
                    f"$v_c$ = {_fmt_speed(crit.capsize)} m/s")))
     ax.axhline(0.0, color=REAL_COLOR, linewidth=0.6, zorder=1)
@@ -286,7 +287,7 @@ def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
     lo, hi = ylim if ylim is not None else ax.get_ylim()
     span = hi - lo
     i = int(0.85 * (len(v) - 1))
-    style = dict(fontsize="small", fontstyle="italic", zorder=5)
+    style: dict[str, Any] = dict(fontsize="small", fontstyle="italic", zorder=5)
     ax.text(v[i], branches[i, weave].real - 0.03 * span, "weave", ha="center",
             va="top", **style)
     imag = np.abs(branches[:, weave].imag)

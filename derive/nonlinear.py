@@ -45,6 +45,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import sympy as sm
@@ -155,7 +156,7 @@ class NonlinearWhipple:
         self._F_udot = sm.lambdify([geometry, ps], F_udot, "numpy", cse=True)
         self._F_rest = sm.lambdify([geometry, us, Ts, ps], F_rest, "numpy",
                                    cse=True)
-        self._point_functions: dict[str, object] = {}
+        self._point_functions: dict[str, tuple[Any, Any]] = {}
         self.compile_seconds = time.perf_counter() - t0
 
     # --- Configuration --------------------------------------------------------
