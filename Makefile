@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo test derive bench-derive bench-analysis bench-design bench clean
+.PHONY: demo test lint derive bench-derive bench-analysis bench-design bench-sweep bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest
 
+# Reports only; changes nothing.
+lint: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m mypy
+
 derive: $(STAMP)
 	$(PY) derive/generate.py generated
 
@@ -28,13 +33,17 @@ bench-derive: $(STAMP)
 	$(PY) -m bikecore.benchmarks.derive
 
 bench-analysis: $(STAMP)
-	$(PY) -m pip install --quiet bicycleparameters
+	$(PY) -m pip install --quiet -e ".[bench]"
 	$(PY) -m bikecore.benchmarks.analysis
 
 bench-design: $(STAMP)
 	$(PY) -m bikecore.benchmarks.design
 
-bench: bench-analysis bench-design
+bench-sweep: $(STAMP)
+	$(PY) -m bikecore.benchmarks.sweep
+
+# `make bench DERIVE=1` also times `make derive` beside SymPy's own test (a minute or two).
+bench: bench-analysis bench-design bench-sweep $(if $(DERIVE),bench-derive)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
