@@ -90,6 +90,11 @@ def _num(x: Any) -> Any:
     return x if math.isfinite(x) else None
 
 
+def _num_dict(values: dict[str, float] | None) -> dict[str, Any] | None:
+    """JSON-ready mapping of numbers, or None."""
+    return None if values is None else {k: _num(v) for k, v in values.items()}
+
+
 def _emit(args: argparse.Namespace, obj: dict[str, Any], table: Callable[[], str]) -> None:
     if args.json:
         print(json.dumps(obj, allow_nan=False))
@@ -209,8 +214,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
         pset = _load(bike)
         sens = speed_sensitivities(pset.vector())
         obj = {"bike": bike,
-               "weave": None if sens.weave is None else {k: _num(v) for k, v in sens.weave.items()},
-               "capsize": None if sens.capsize is None else {k: _num(v) for k, v in sens.capsize.items()}}
+               "weave": _num_dict(sens.weave), "capsize": _num_dict(sens.capsize)}
 
         def table(sens=sens, bike=bike) -> str:
             from bikecore.model import PARAMETERS
