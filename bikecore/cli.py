@@ -20,7 +20,7 @@ import numpy as np
 from bikecore.errors import BikecoreError, SpeedError
 
 SUBCOMMANDS = ("list", "matrices", "eig", "speeds", "sensitivity", "plot",
-               "convert", "demo", "design")
+               "convert", "demo", "design", "sweep", "sweep-plot")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -375,6 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-compare", action="store_true",
                    help="do not run Nelder-Mead beside IPOPT in the report")
     p.set_defaults(func=_cmd_design)
+    from bikecore.sweep import add_parsers
+
+    add_parsers(sub, _Parser)
     return parser
 
 
