@@ -130,6 +130,7 @@ TOKENS = st.sampled_from([
     "speeds", "eig", "matrices", "sensitivity", "convert", "plot", "list", "--json",
     "--speeds", "0:10:3", "1,2", "nan", "-1", "::", "benchmark", "lowracer", "nosuch",
     "--out", "--force", "--kind", "side", "eig", "", "-", "--", "\x00", "é", "1e400",
+    "sweep", "sweep-plot", "--vary", "lam=0.1:0.5:2", "c=x", "--samples", "3", "design", "zz",
 ])
 
 
