@@ -275,6 +275,7 @@ def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
     """
     obj: dict[str, Any] = {
         "study": study.name, "status": result.status, "message": result.message,
+        "method": result.method,
         "objective": _num(result.objective),
         "variables": {k: _num(v) for k, v in result.variables.items()},
         "weave_speeds": {c: _num(v) for c, v in result.weave_speeds.items()},

@@ -253,7 +253,8 @@ def _counts(result: Any) -> str:
     if result.method == "nelder-mead":
         return f"{ev.get('n_call_f', 0)} objective evaluations"
     short = {"n_call_nlp_f": "f", "n_call_nlp_g": "g", "n_call_nlp_grad_f": "grad f",
-             "n_call_nlp_jac_g": "jac g", "n_call_nlp_hess_l": "hess L"}
+             "n_call_nlp_jac_g": "jac g", "n_call_nlp_hess_l": "hess L",
+             "n_call_residuals_and_jacobian": "residuals and Jacobian"}
     parts = ", ".join(f"{short.get(k, k)} {v}" for k, v in ev.items())
     return f"{sum(ev.values())} calls ({parts})" if ev else "none"
 
@@ -266,7 +267,7 @@ def solver_comparison(result: Any, nm: Any | None = None, ipopt_call: float | No
     :func:`~bikecore.design.run_study` and :func:`~bikecore.design.nelder_mead`,
     if measured; the solver times are the results' own ``solve_time``.
     """
-    rows = [("IPOPT, exact derivatives", result, ipopt_call)]
+    rows = [(f"{_method(result)}, exact derivatives", result, ipopt_call)]
     if nm is not None:
         rows.append(("Nelder-Mead, fminsearch's tolerances", nm, nm_call))
     lines = [f"  {'solver':<38}{'status':>15}{'objective J':>13}{'iterations':>12}"
@@ -278,11 +279,14 @@ def solver_comparison(result: Any, nm: Any | None = None, ipopt_call: float | No
                      f"{_counts(r)}")
     notes = []
     if ipopt_call is not None:
-        notes.append("IPOPT's whole call includes building the study's NLP the first "
-                     "time.")
+        notes.append("The exact-derivative whole call includes building the study's "
+                     "functions the first time.")
+    if result.method == "square system (Newton)":
+        notes.append("As many targets as free variables: Newton's method on the target "
+                     "equations, IPOPT as the fallback.")
     if nm is not None:
-        notes += ["An IPOPT call evaluates the NLP's expressions for all configurations "
-                  "at once; a Nelder-Mead",
+        notes += ["An exact-derivative call evaluates every configuration at once; "
+                  "a Nelder-Mead",
                   "evaluation solves every configuration's critical speeds. "
                   "`make bench-design` compares them repeatedly."]
     return "\n".join(lines + [f"  {n}" for n in notes])
@@ -415,7 +419,9 @@ def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
 
 
 def _method(result: Any) -> str:
-    return {"ipopt": "IPOPT", "nelder-mead": "Nelder-Mead"}.get(result.method, result.method)
+    names = {"ipopt": "IPOPT", "least squares (IPOPT)": "IPOPT",
+             "square system (Newton)": "Newton", "nelder-mead": "Nelder-Mead"}
+    return names.get(result.method, result.method)
 
 
 def _cap(text: str) -> str:

@@ -22,9 +22,14 @@ capsize speeds, the weave frequency and eigenvalues at chosen speeds; a
 least-squares match of eigenvalues to the reference bicycle's over a speed
 range; and the width of the self-stable speed range.
 
-:func:`run_study` solves the study with IPOPT through CasADi's ``nlpsol``
-with exact first and second derivatives. Each configuration's weave speed is
-an NLP variable ``v`` tied to the design by the equality
+:func:`run_study` solves the study with exact derivatives: where the
+objective is a sum of squared target residuals as many as the free variables
+(eq. 3 over two configurations and two variables) it first solves the square
+system "defining equations and residuals = 0" by Newton's method with the
+exact Jacobian, and otherwise, or if that finds no exact match, minimizes the
+objective with IPOPT through CasADi's ``nlpsol`` with exact first and second
+derivatives. Each configuration's weave speed is an unknown ``v`` tied to
+the design by the equality
 ``H(p(x), v) = (a3 a2 a1 - a4 a1**2 - a0 a3**2) / v**2 = 0`` (the Hurwitz
 condition on the coefficients ``a_k`` of ``P(s, v)``) and kept on the branch
 of a real weave frequency by ``a1 / a3 >= OMEGA2_MIN``; a capsize speed is
@@ -49,7 +54,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Union, cast
 
 import casadi as ca
 import numpy as np
@@ -101,9 +106,38 @@ OMEGA2_MIN = 1e-6
 TARGET_TOLERANCE = 1e-6
 
 #: Default IPOPT options (a study's ``[solver]`` table adds to them).
+#: ``run_study`` starts IPOPT at a point inside the bounds that satisfies the
+#: equations defining the auxiliary variables (they are computed there), so
+#: the start is not moved away from the bounds (``bound_push``,
+#: ``bound_frac``; IPOPT's defaults 1e-2) and the barrier parameter starts
+#: small (``mu_init``; default 0.1), rather than first drawing the iterates
+#: towards the middle of the bounds: the settings used for a start that is
+#: already good, as in IPOPT's warm starts (its options documentation
+#: describes all three). For the Midracer this takes 8 iterations instead of
+#: 12, to the same optimum. ``tol`` and ``max_iter`` also apply to the
+#: square-system solve.
 IPOPT_DEFAULTS: dict[str, Any] = {"print_level": 0, "sb": "yes", "tol": 1e-10,
                                   "max_iter": 200,
-                                  "hessian_approximation": "exact"}
+                                  "hessian_approximation": "exact",
+                                  "mu_init": 1e-8, "bound_push": 1e-8,
+                                  "bound_frac": 1e-8}
+
+#: :attr:`DesignResult.method` of the two ways :func:`run_study` solves a study
+#: (and of :func:`nelder_mead`).
+METHOD_SQUARE = "square system (Newton)"
+METHOD_LEAST_SQUARES = "least squares (IPOPT)"
+METHOD_NELDER_MEAD = "nelder-mead"
+
+#: Newton's method on a square system gives up after this many iterations
+#: (or IPOPT's ``max_iter`` if smaller) ...
+SQUARE_MAX_ITER = 30
+#: ... or when a step has been halved this many times without the squared
+#: residuals decreasing enough (Armijo's condition, 1e-4 of the decrease the
+#: linearization predicts) or leaving the bounds.
+SQUARE_MAX_HALVINGS = 12
+#: Key of :attr:`DesignResult.evaluations` for the square-system solve: its
+#: calls, each evaluating the residuals and their exact Jacobian at one point.
+SQUARE_CALLS = "n_call_residuals_and_jacobian"
 
 #: The short words of :attr:`DesignResult.status` for IPOPT's return codes.
 IPOPT_STATUS: dict[str, str] = {
@@ -855,7 +889,7 @@ def _design_vector(study: Study, variables: Mapping[str, float] | None) -> NDArr
     return x
 
 
-def _assignments(study: Study, cfg: str, x: Sequence[Any]) -> list[tuple[int, Any]]:
+def _assignments(study: Study, cfg: str, x: Sequence[Any] | NDArray) -> list[tuple[int, Any]]:
     """(parameter index, value) pairs a design ``x`` sets in configuration ``cfg``."""
     index = {v.key: k for k, v in enumerate(study.variables)}
     out = []
@@ -891,7 +925,7 @@ def design_parameters(study: Study, variables: Mapping[str, float] | None = None
             for cfg in study.configurations}
 
 
-def _config_vector(study: Study, cfg: str, x: Sequence[float]) -> NDArray:
+def _config_vector(study: Study, cfg: str, x: Sequence[float] | NDArray) -> NDArray:
     vec = np.array([study.configurations[cfg][n] for n in PARAMETERS])
     for i, value in _assignments(study, cfg, x):
         vec[i] = value
@@ -934,7 +968,9 @@ def _needs(study: Study) -> _Needs:
         return study._cache["needs"]
     qs = [q for t in study.objective for q in _quantities_of(t)]
     qs += [c.quantity for c in study.constraints]
-    weave, capsize, eigen = {}, {}, {}
+    weave: dict[Any, Any] = {}
+    capsize: dict[Any, Any] = {}
+    eigen: dict[Any, Any] = {}
     for q in qs:
         if q.kind in ("weave_speed", "weave_frequency", "stable_range_width"):
             weave[q.configuration] = None
@@ -956,7 +992,7 @@ def _pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | N
 
 
 def _measure(vec: NDArray, weave: bool, capsize: bool,
-             eigen: Sequence[tuple[float, str]]) -> dict[tuple, Any]:
+             eigen: Sequence[tuple[Any, Any]]) -> dict[tuple, Any]:
     """Quantities of one bicycle from critical_speeds and modes.
 
     Keys ``("weave_speed",)``, ``("capsize_speed",)``,
@@ -1027,6 +1063,37 @@ def _term_value(term: Term, q: Callable[[Quantity], Any],
         target = term.value if term.value is not None else ref[term.quantity.of(None)]
         return w * _square_distance(value, target)
     return w * value if term.term == "minimize" else -w * value
+
+
+def _differences(a: Any, b: Any) -> list[Any]:
+    """``a - b`` as a list of real numbers whose squares sum to ``|a - b|**2``."""
+    if isinstance(a, tuple) or isinstance(b, tuple) or isinstance(a, complex) \
+            or isinstance(b, complex):
+        ar, ai = (a.real, a.imag) if not isinstance(a, tuple) else a
+        br, bi = (b.real, b.imag) if not isinstance(b, tuple) else b
+        return [ar - br, ai - bi]
+    return [a - b]
+
+
+def _term_residuals(term: Term, q: Callable[[Quantity], Any],
+                    ref: Mapping[Quantity, Any]) -> list[Any] | None:
+    """Residuals whose squares sum to the term's value; None for minimize/maximize."""
+    if term.term in ("minimize", "maximize"):
+        return None
+    pairs: list[tuple[Any, Any]] = []
+    w = math.sqrt(term.weight)
+    if term.term == "weave_match":
+        target = term.value if term.value is not None else ref[Quantity("weave_speed", None)]
+        pairs = [(q(Quantity("weave_speed", c)), target) for c in term.configurations]
+    elif term.term == "eigenvalue_match":
+        w = math.sqrt(term.weight / len(term.speeds))
+        pairs = [(q(Quantity("eigenvalue", c, s, m)), ref[Quantity("eigenvalue", None, s, m)])
+                 for c in term.configurations for s in term.speeds for m in term.modes]
+    else:
+        assert term.quantity is not None
+        target = term.value if term.value is not None else ref[term.quantity.of(None)]
+        pairs = [(q(term.quantity), target)]
+    return [w * d for a, b in pairs for d in _differences(a, b)]
 
 
 def _misses(study: Study, q: Callable[[Quantity], Any],
@@ -1178,6 +1245,21 @@ class _Problem:
             ["x", "y", "ref", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])
         self.objective_fn = ca.Function("design_objective", [x, y, r], [f],
                                         ["x", "y", "ref"], ["f"])
+        # The same, reduced to x alone in one call (see _reduced): lam and
+        # Z from the symbolic solution of the (small, block-diagonal) G_y.
+        jac_G = ca.jacobian(G, w)
+        grad_f = ca.jacobian(f, w).T
+        if self.n_y:
+            Gx, Gy = jac_G[:, :n], jac_G[:, n:]
+            lam_red = -ca.solve(Gy.T, grad_f[n:])
+            Z = ca.vertcat(ca.SX.eye(n), -ca.solve(Gy, Gx))
+            g_red = grad_f[:n] + Gx.T @ lam_red
+            h_red = Z.T @ ca.substitute(hess, lam, ca.densify(lam_red)) @ Z
+        else:
+            g_red, h_red = grad_f, hess
+        self.reduced = ca.Function(
+            "design_reduced_derivatives", [ca.vertcat(x, y, r)],
+            [ca.vertcat(f, g_red, ca.vec(h_red))], ["x_y_ref"], ["f_grad_hess"])
 
         # The NLP: variables z = [x / x_scale; y], parameters
         # [x_scale; G_scale; ref]; constraints [G * G_scale; a1/a3; C].
@@ -1191,11 +1273,50 @@ class _Problem:
         self.nlp = {"x": z, "p": ca.vertcat(x_scale, g_scale, r),
                     "f": sub(f), "g": sub(g_all)}
         self.solvers: dict[tuple, ca.Function] = {}
+        self.jac_G_y = ca.Function("defining_equations_jac_y", [x, y], [ca.jacobian(G, y)],
+                                   ["x", "y"], ["jac_G_y"])
+
+        # Bounds, in the variables' own units and scaled for the NLP.
+        self.x_scale = np.array([v.scale for v in study.variables])
+        self.w_lower = np.concatenate([[v.lower for v in study.variables],
+                                       [_y_lower(key) for _, key in self.y_keys]])
+        self.w_upper = np.concatenate([[v.upper for v in study.variables],
+                                       [_y_upper(key) for _, key in self.y_keys]])
+        self.lbx = self.w_lower.copy()
+        self.ubx = self.w_upper.copy()
+        self.lbx[:n] /= self.x_scale
+        self.ubx[:n] /= self.x_scale
+        self.lbg = np.concatenate([np.zeros(self.n_y), np.full(self.n_branch, OMEGA2_MIN),
+                                   [c.lower for c in study.constraints]])
+        self.ubg = np.concatenate([np.zeros(self.n_y), np.full(self.n_branch, np.inf),
+                                   [c.upper for c in study.constraints]])
+
+        # The square system: when the objective is a sum of squared residuals
+        # (targets) and these, with any equality constraints, are as many as
+        # the free variables, the optimum of an exact match solves
+        # [G; residuals; equalities] = 0, square in w = [x; y].
+        self.n_residuals = 0
+        self.square: Callable[[Any], Any] | None = None
+        per_term = [_term_residuals(t, q_sx, r_syms) for t in study.objective]
+        if all(t is not None for t in per_term) \
+                and all(c.lower == c.upper for c in study.constraints):
+            residuals = [e for t in per_term if t is not None for e in t]
+            residuals += [q_sx(c.quantity) - c.lower for c in study.constraints]
+            if n and len(residuals) == n:
+                self.n_residuals = len(residuals)
+                R = ca.vertcat(G, *residuals)
+                # One input and one output: the call from Python is the
+                # solver's overhead, so its arguments are packed,
+                # [w; ref] -> [R; vec(dR/dw) (by columns); a1/a3].
+                self.square = ca.Function(
+                    "design_square_system", [ca.vertcat(w, r)],
+                    [ca.vertcat(R, ca.vec(ca.jacobian(R, w)), B)],
+                    ["w_ref"], ["R_jac_branch"])
 
     def solver(self, options: Mapping[str, Any]) -> ca.Function:
         key = tuple(sorted(options.items()))
         if key not in self.solvers:
-            opts = {"print_time": False, "error_on_fail": False,
+            opts: dict[str, Any] = {"print_time": False, "error_on_fail": False,
                     "ipopt": dict(options)}
             self.solvers[key] = ca.nlpsol("design", "ipopt", self.nlp, opts)
         return self.solvers[key]
@@ -1240,7 +1361,7 @@ class _State:
     values: dict[str, dict[tuple, Any]]  # configuration -> _measure output
 
     def q(self, quantity: Quantity) -> Any:
-        return _lookup(self.values[quantity.configuration], quantity)
+        return _lookup(self.values[cast(str, quantity.configuration)], quantity)
 
 
 def _state(study: Study, x: NDArray) -> _State:
@@ -1284,25 +1405,16 @@ def _reduced(study: Study, x: NDArray, y: NDArray, ref: Mapping[Quantity, Any]
 
     ``y(x)`` is defined by ``G(x, y) = 0``; with ``lam = -G_y^-T f_y``,
     ``dJ/dx = f_x + G_x^T lam`` and ``d2J/dx2 = Z^T (d2L/dw2) Z`` with
-    ``Z = [I; -G_y^-1 G_x]`` and ``L = f + lam^T G``.
+    ``Z = [I; -G_y^-1 G_x]`` and ``L = f + lam^T G``, all in one call of
+    ``_Problem.reduced``. Raises ``numpy.linalg.LinAlgError`` where they are
+    not finite (``G_y`` singular).
     """
     prob = _problem(study)
-    r = _ref_vector(study, ref)
     n = prob.n_x
-    lam0 = np.zeros(prob.n_y)
-    f, grad, _, jac, _ = (np.asarray(a) for a in prob.derivatives(x, y, r, lam0))
-    grad = grad.ravel()
-    if prob.n_y:
-        Gx, Gy = jac[:, :n], jac[:, n:]
-        lam = -np.linalg.solve(Gy.T, grad[n:])
-        hess = np.asarray(prob.derivatives(x, y, r, lam)[4])
-        Z = np.vstack([np.eye(n), -np.linalg.solve(Gy, Gx)])
-        g_red = grad[:n] + Gx.T @ lam
-    else:
-        hess = np.asarray(prob.derivatives(x, y, r, lam0)[4])
-        Z = np.eye(n)
-        g_red = grad
-    return f.item(), g_red, Z.T @ hess @ Z
+    out = prob.reduced(np.concatenate([x, y, _ref_vector(study, ref)])).full().ravel()
+    if not np.all(np.isfinite(out)):
+        raise np.linalg.LinAlgError("the equations defining y(x) are singular")
+    return float(out[0]), out[1:n + 1], out[n + 1:].reshape(n, n, order="F")
 
 
 def _reduced_or_none(study: Study, x: NDArray, y: NDArray, ref: Mapping[Quantity, Any]
@@ -1460,7 +1572,9 @@ class DesignResult:
     study : str
         The study's name.
     method : str
-        ``"ipopt"`` or ``"nelder-mead"``.
+        How it was found: :data:`METHOD_SQUARE` (``"square system (Newton)"``),
+        :data:`METHOD_LEAST_SQUARES` (``"least squares (IPOPT)"``), see
+        :func:`run_study`, or :data:`METHOD_NELDER_MEAD` (``"nelder-mead"``).
     status : str
         ``"success"``, or a short word naming the failure: one of the values
         of :data:`IPOPT_STATUS`, ``"undefined_at_start"`` (a quantity does
@@ -1480,19 +1594,26 @@ class DesignResult:
     start : dict
         The start design (free variables).
     objective : float
-        Objective at the solution, computed directly.
+        Objective at the solution, computed directly (for the Midracer, the
+        eq. 3 value from the critical speeds).
     iterations : int
+        Newton's, IPOPT's or Nelder-Mead's iterations (after a failed
+        square-system solve, IPOPT's).
     evaluations : dict
-        Counts of evaluations: IPOPT's ``n_call_nlp_f``, ``n_call_nlp_g``,
-        ``n_call_nlp_grad_f``, ``n_call_nlp_jac_g``, ``n_call_nlp_hess_l``;
-        Nelder-Mead's ``n_call_f``.
+        Counts of evaluations, as the solvers report them: the square
+        system's ``n_call_residuals_and_jacobian`` (each call evaluates the
+        residuals and their exact Jacobian at one point); IPOPT's
+        ``n_call_nlp_f``, ``n_call_nlp_g``, ``n_call_nlp_grad_f``,
+        ``n_call_nlp_jac_g``, ``n_call_nlp_hess_l`` (with the square system's
+        count if it was tried first); Nelder-Mead's ``n_call_f``.
     solve_time : float
-        Wall time of the solve, s (for IPOPT without building the NLP).
+        Wall time of the solve, s, without building the solvers (for a
+        least-squares result after a failed square-system solve, both).
     constraint_violation : float
-        Largest violation of the NLP's constraints and bounds at the
-        solution (defining equations scaled to the units of their variable,
-        m/s or 1/s; constraints in their quantities' units); 0 for
-        Nelder-Mead apart from its bounds.
+        Largest violation of the constraints and bounds at the solution
+        (defining equations scaled to the units of their variable, m/s or
+        1/s; constraints in their quantities' units); 0 for Nelder-Mead
+        apart from its bounds.
     weave_speeds, capsize_speeds : dict
         Configuration -> weave and capsize speed (m/s, ``None`` if none) at
         the solution, from :func:`bikecore.speeds.critical_speeds`.
@@ -1549,11 +1670,12 @@ class DesignResult:
             lines.append(f"  {k:28s} {v:.9g}")
         lines.append(f"  objective {self.objective:.3e}, {self.iterations} iterations, "
                      f"evaluations {self.evaluations}, {self.solve_time * 1e3:.1f} ms")
-        for cfg, v in self.weave_speeds.items():
-            c = self.capsize_speeds.get(cfg)
-            lines.append(f"  {cfg}: weave {_fmt_speed(v)} m/s, capsize {_fmt_speed(c)} m/s")
+        for cfg, weave in self.weave_speeds.items():
+            cap = self.capsize_speeds.get(cfg)
+            lines.append(f"  {cfg}: weave {_fmt_speed(weave)} m/s, capsize {_fmt_speed(cap)} m/s")
         if self.hessian_eigenvalues is not None:
-            lines.append(f"  reduced Hessian eigenvalues {np.array2string(self.hessian_eigenvalues, precision=4)}; "
+            eigs = np.array2string(self.hessian_eigenvalues, precision=4)
+            lines.append(f"  reduced Hessian eigenvalues {eigs}; "
                          f"flattest direction {self.flattest_direction}")
         return "\n".join(lines)
 
@@ -1581,14 +1703,10 @@ def _conditioning(study: Study, hessian: NDArray | None
     return vals, dict(zip(study.keys, (float(a) for a in d))), cond
 
 
-def _finish(study: Study, method: str, status: str, message: str, x: NDArray,
-            x0: NDArray, iterations: int, evaluations: dict[str, int], solve_time: float,
-            violation: float, y_nlp: NDArray | None = None) -> DesignResult:
-    """Check a solution, evaluate it directly and fill in a result."""
-    state = _state(study, x)
-    ref = _reference_values(study)
+def _verdict(study: Study, state: _State, ref: Mapping[Quantity, Any], status: str,
+             message: str, y_nlp: NDArray | None) -> tuple[str, str, float, NDArray | None]:
+    """Check a solution evaluated directly: status, message, objective and y there."""
     value, _, missing = _numeric_objective(study, state, ref)
-    weave, capsize = _speeds_of(state)
     y, _ = _y_vector(study, state)
     if status == "success" and missing:
         status, message = "branch_changed", f"missing at the solution: {', '.join(missing)}"
@@ -1604,29 +1722,166 @@ def _finish(study: Study, method: str, status: str, message: str, x: NDArray,
         if miss:
             status = "target_not_met"
             message = f"minimum found (objective {value:.3g}), but " + "; ".join(miss)
+    return status, message, value, y
+
+
+def _finish(study: Study, method: str, status: str, message: str, x: NDArray,
+            x0: NDArray, iterations: int, evaluations: dict[str, int], solve_time: float,
+            violation: float, y_nlp: NDArray | None = None, state: _State | None = None,
+            checked: tuple[str, str, float, NDArray | None] | None = None,
+            note: str = "") -> DesignResult:
+    """Check a solution, evaluate it directly and fill in a result.
+
+    ``state`` and ``checked`` (the output of :func:`_verdict`) are given when
+    the solution has been evaluated and checked already; ``note`` is added to
+    the message.
+    """
+    state = _state(study, x) if state is None else state
+    ref = _reference_values(study)
+    if checked is None:
+        checked = _verdict(study, state, ref, status, message, y_nlp)
+    status, message, value, y = checked
+    weave, capsize = _speeds_of(state)
     gradient = hessian = None
     if y is not None:
         gradient, hessian = _reduced_or_none(study, x, y, ref)
     vals, flat, cond = _conditioning(study, hessian)
-    return DesignResult(study.name, method, status, message, _all_variables(study, x),
+    return DesignResult(study.name, method, status, message + note,
+                        _all_variables(study, x),
                         dict(zip(study.keys, (float(a) for a in x0))), value, iterations,
                         evaluations, solve_time, violation, weave, capsize,
                         _quantity_table(study, state, ref), state.parameters, gradient,
                         hessian, vals, flat, cond)
 
 
-def run_study(study: Study, start: Mapping[str, float] | None = None,
-              options: Mapping[str, Any] | None = None) -> DesignResult:
-    """Solve a design study with IPOPT, exact first and second derivatives.
+@dataclass
+class _Newton:
+    """The outcome of Newton's method on a study's square system."""
 
-    The NLP's variables are the free design variables (divided by their
-    scales) and, for each configuration, the weave and capsize speeds and
-    eigenvalues the study uses. Its constraints are the equations that
-    define those (``H(p(x), v) = 0`` for a weave speed, ``a0(p(x), v) = 0``
-    for a capsize speed, ``P(s, v) = 0`` for an eigenvalue, each divided by
-    its derivative with respect to its variable at the start), ``a1 / a3 >=``
-    :data:`OMEGA2_MIN` at each weave speed, and the study's constraints.
-    The auxiliary variables start at the values computed at the start design.
+    converged: bool
+    message: str
+    w: NDArray  #: the last iterate, [x; y] in the variables' own units
+    iterations: int
+    calls: int  #: evaluations of the residuals with their Jacobian
+    seconds: float
+    violation: float  #: largest defining-equation or branch-condition violation
+    g_scale: NDArray | None  #: None if G_y is singular at the start
+
+
+def _solve_square(prob: _Problem, w0: NDArray, r: Sequence[float], tol: float,
+                  max_iter: int) -> _Newton:
+    """Newton's method with backtracking on ``R(w) = [G; residuals; equalities] = 0``.
+
+    Every call of ``prob.square`` evaluates the residuals and their exact
+    Jacobian at one point; a trial step is evaluated only if it stays within
+    the bounds. The defining equations ``G`` are scaled by their derivative
+    with respect to their variable at the start (as for IPOPT), so that every
+    residual is in the units of a quantity; Newton's steps do not depend on
+    this scaling, the merit ``|R|**2`` and the test ``max |R| <= tol`` do.
+    """
+    fn = prob.square
+    assert fn is not None
+    lo, hi = prob.w_lower, prob.w_upper
+    n_x, n_y = prob.n_x, prob.n_y
+    m = w0.size
+    ref = np.asarray(r, dtype=float)
+    n_eq = len(prob.study.constraints)
+
+    def call(w: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        out = fn(np.concatenate([w, ref])).full().ravel()
+        return out[:m], out[m:m + m * m].reshape(m, m, order="F"), out[m + m * m:]
+
+    t0 = time.perf_counter()
+    R, J, B = call(w0)
+    calls, iterations = 1, 0
+    row = np.abs(J[:n_y, n_x:]).max(axis=1) if n_y else np.zeros(0)
+    if not np.all(np.isfinite(row)) or np.any(row == 0):
+        return _Newton(False, "singular at the start", w0, 0, calls,
+                       time.perf_counter() - t0, math.inf, None)
+    scale = np.ones(m)
+    scale[:n_y] = 1.0 / row
+    w = w0
+    sR = R * scale
+    merit = float(sR @ sR)
+    message = ""
+    while True:
+        if not math.isfinite(merit):  # (a Jacobian that is not finite: the step is not)
+            message = "a residual is not finite"
+            break
+        if np.max(np.abs(sR)) <= tol:
+            if B.size and np.min(B) < OMEGA2_MIN:
+                message = (f"converged where a weave frequency is not real "
+                           f"(a1/a3 = {np.min(B):.3g})")
+                break
+            violation = float(max(np.max(np.abs(sR[:n_y]), initial=0.0),
+                                  np.max(np.abs(sR[m - n_eq:]), initial=0.0) if n_eq else 0.0))
+            return _Newton(True, f"converged in {iterations} iterations", w, iterations,
+                           calls, time.perf_counter() - t0, violation, scale[:n_y])
+        if iterations >= max_iter:
+            message = f"no convergence in {iterations} iterations"
+            break
+        try:
+            step = np.linalg.solve(J, -R)
+        except np.linalg.LinAlgError:
+            message = "the Jacobian is singular"
+            break
+        if not np.all(np.isfinite(step)):
+            message = "the Jacobian is singular or not finite"
+            break
+        alpha = 1.0
+        for _ in range(SQUARE_MAX_HALVINGS + 1):
+            trial = w + alpha * step
+            if np.all(trial >= lo) and np.all(trial <= hi):
+                Rt, Jt, Bt = call(trial)
+                calls += 1
+                sRt = Rt * scale
+                mt = float(sRt @ sRt)
+                if mt <= (1.0 - 2e-4 * alpha) * merit:  # Armijo on |R|**2 / 2
+                    break
+            alpha *= 0.5
+        else:
+            message = (f"no step along Newton's direction decreases the residuals "
+                       f"within the bounds (iteration {iterations + 1})")
+            break
+        w, R, J, B, sR, merit = trial, Rt, Jt, Bt, sRt, mt
+        iterations += 1
+    return _Newton(False, message, w, iterations, calls, time.perf_counter() - t0,
+                   math.inf, scale[:n_y])
+
+
+def run_study(study: Study, start: Mapping[str, float] | None = None,
+              options: Mapping[str, Any] | None = None, *,
+              method: str = "auto") -> DesignResult:
+    """Solve a design study with exact first and second derivatives.
+
+    The unknowns are the free design variables and, for each configuration,
+    the weave and capsize speeds and eigenvalues the study uses, tied to the
+    design by the equations that define them (``H(p(x), v) = 0`` for a weave
+    speed, ``a0(p(x), v) = 0`` for a capsize speed, ``P(s, v) = 0`` for an
+    eigenvalue, each divided by its derivative with respect to its variable
+    at the start), with ``a1 / a3 >=`` :data:`OMEGA2_MIN` at each weave
+    speed. The auxiliary variables start at the values computed at the start
+    design.
+
+    *Square system* (:data:`METHOD_SQUARE`): when the objective is a sum of
+    squared residuals (``weave_match``, ``target``, ``eigenvalue_match``
+    terms; no ``minimize`` or ``maximize``), the study has no inequality
+    constraints, and the residuals and equality constraints are as many as
+    the free variables, an exact match solves the square system
+    ``[G; residuals; equalities] = 0`` in all unknowns. It is solved first,
+    by Newton's method with the exact Jacobian and a backtracking line search
+    within the bounds, to ``max |residual| <=`` the IPOPT option ``tol``
+    within ``min(max_iter,`` :data:`SQUARE_MAX_ITER` ``)`` iterations. Its
+    solution is checked as IPOPT's is (branch, targets); if Newton's method
+    fails or the check does (no exact match, e.g. a bound in the way, or
+    another root), the study is solved as below, from the same start.
+
+    *Least squares* (:data:`METHOD_LEAST_SQUARES`): IPOPT through CasADi's
+    ``nlpsol``, minimizing the objective subject to the defining equations,
+    the branch conditions and the study's constraints, with exact gradients,
+    Jacobians and Hessians of the Lagrangian.
+
+    The solvers are built once per study and kept with it.
 
     Parameters
     ----------
@@ -1635,20 +1890,44 @@ def run_study(study: Study, start: Mapping[str, float] | None = None,
         Free-variable key -> start value, replacing the study's.
     options : mapping, optional
         IPOPT options, added to :data:`IPOPT_DEFAULTS` and the study's
-        ``[solver]`` table.
+        ``[solver]`` table; ``tol`` and ``max_iter`` apply to the square
+        system too.
+    method : {"auto", "least_squares"}, optional
+        ``"auto"`` (default): the square system where the study is one,
+        else (and after it fails) least squares; ``"least_squares"``: IPOPT
+        on the least-squares problem only.
 
     Returns
     -------
     DesignResult
-        Failures (no weave speed at the start, an unreachable target, an
-        infeasible constraint, IPOPT giving up) are a status and a message.
+        ``method`` says which solve gave it; after a failed square-system
+        solve the message says why and ``evaluations`` and ``solve_time``
+        include that solve. Failures (no weave speed at the start, an
+        unreachable target, an infeasible constraint, IPOPT giving up) are a
+        status and a message.
+
+    Raises
+    ------
+    ParameterError
+        If ``start`` is outside the bounds or names an unknown variable, or
+        ``method`` is unknown.
 
     Examples
     --------
     >>> r = run_study(load_study("midracer"))
-    >>> r.status, r.objective < 1e-12
-    ('success', True)
+    >>> r.method, r.status, r.objective < 1e-12
+    ('square system (Newton)', 'success', True)
+    >>> r.evaluations
+    {'n_call_residuals_and_jacobian': 5}
+    >>> ls = run_study(load_study("midracer"), method="least_squares")
+    >>> ls.method, ls.status
+    ('least squares (IPOPT)', 'success')
+    >>> all(abs(ls.variables[k] - v) < 1e-8 * abs(v) for k, v in r.variables.items())
+    True
     """
+    if method not in ("auto", "least_squares"):
+        raise ParameterError(f"method = {method!r}: choose 'auto' (square system where "
+                             f"possible, else least squares) or 'least_squares'")
     x0 = _design_vector(study, start)
     for k, v in enumerate(study.variables):
         if not v.lower <= x0[k] <= v.upper:
@@ -1657,41 +1936,65 @@ def run_study(study: Study, start: Mapping[str, float] | None = None,
                 f"[{v.lower:g}, {v.upper:g}]")
     opts = {**IPOPT_DEFAULTS, **study.solver, **(options or {})}
     prob = _problem(study)
+    square = prob.square is not None and method == "auto"
+    tried = METHOD_SQUARE if square else METHOD_LEAST_SQUARES
     state = _state(study, x0)
     ref = _reference_values(study)
     y0, missing = _y_vector(study, state)
     missing = _missing_reference(study, ref) + missing
     if missing:
         return _failed(study, x0, "undefined_at_start",
-                       f"missing at the start design: {', '.join(missing)}")
+                       f"missing at the start design: {', '.join(missing)}", tried)
     assert y0 is not None
     r = _ref_vector(study, ref)
-    x_scale = np.array([v.scale for v in study.variables])
-    _, _, _, jac, _ = prob.derivatives(x0, y0, r, np.zeros(prob.n_y))
-    Gy = np.asarray(jac)[:, prob.n_x:]
-    row = np.abs(Gy).max(axis=1) if prob.n_y else np.zeros(0)
-    if np.any(~np.isfinite(row)) or np.any(row == 0):
-        return _failed(study, x0, "undefined_at_start",
-                       "a critical speed or eigenvalue is singular at the start design "
-                       "(a double eigenvalue?)")
-    g_scale = 1.0 / row
-    lbx = np.concatenate([[v.lower / v.scale for v in study.variables],
-                          [_y_lower(key) for _, key in prob.y_keys]])
-    ubx = np.concatenate([[v.upper / v.scale for v in study.variables],
-                          [_y_upper(key) for _, key in prob.y_keys]])
-    lbg = np.concatenate([np.zeros(prob.n_y), np.full(prob.n_branch, OMEGA2_MIN),
-                          [c.lower for c in study.constraints]])
-    ubg = np.concatenate([np.zeros(prob.n_y), np.full(prob.n_branch, np.inf),
-                          [c.upper for c in study.constraints]])
+    singular = ("a critical speed or eigenvalue is singular at the start design "
+                "(a double eigenvalue?)")
+
+    newton: _Newton | None = None
+    note = ""
+    g_scale: NDArray | None = None
+    if square:
+        newton = _solve_square(prob, np.concatenate([x0, y0]), r, float(opts["tol"]),
+                               min(int(opts["max_iter"]), SQUARE_MAX_ITER))
+        if newton.g_scale is None:
+            return _failed(study, x0, "undefined_at_start", singular, tried)
+        g_scale = newton.g_scale
+        counts = {SQUARE_CALLS: newton.calls}
+        if newton.converged:
+            x = newton.w[:prob.n_x]
+            sol_state = _state(study, x)
+            checked = _verdict(study, sol_state, ref, "success", f"Newton: {newton.message}",
+                               newton.w[prob.n_x:])
+            if checked[0] == "success":
+                return _finish(study, METHOD_SQUARE, "success", "", x, x0,
+                               newton.iterations, counts, newton.seconds, newton.violation,
+                               state=sol_state, checked=checked)
+            note = (f"; the square system was tried first: Newton's method converged "
+                    f"in {newton.iterations} iterations ({newton.calls} calls), but "
+                    f"{checked[0]}: {checked[1]}")
+        else:
+            note = (f"; the square system was tried first: Newton's method gave up, "
+                    f"{newton.message} ({newton.calls} calls)")
+
+    if g_scale is None:
+        Gy = np.asarray(prob.jac_G_y(x0, y0))
+        row = np.abs(Gy).max(axis=1) if prob.n_y else np.zeros(0)
+        if np.any(~np.isfinite(row)) or np.any(row == 0):
+            return _failed(study, x0, "undefined_at_start", singular, tried)
+        g_scale = 1.0 / row
+    x_scale = prob.x_scale
+    lbx, ubx, lbg, ubg = prob.lbx, prob.ubx, prob.lbg, prob.ubg
     p = np.concatenate([x_scale, g_scale, r])
     z0 = np.concatenate([x0 / x_scale, y0])
+    earlier = newton.seconds if newton is not None else 0.0
     try:
         solver = prob.solver(opts)
         t0 = time.perf_counter()
         sol = solver(x0=z0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-        elapsed = time.perf_counter() - t0
+        elapsed = time.perf_counter() - t0 + earlier
     except RuntimeError as err:
-        return _failed(study, x0, "solver_error", f"IPOPT failed: {err}")
+        return _failed(study, x0, "solver_error", f"IPOPT failed: {err}{note}",
+                       METHOD_LEAST_SQUARES)
     stats = solver.stats()
     z = np.asarray(sol["x"]).ravel()
     g = np.asarray(sol["g"]).ravel()
@@ -1703,11 +2006,15 @@ def run_study(study: Study, start: Mapping[str, float] | None = None,
     counts = {k: int(stats.get(k, 0)) for k in (
         "n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g",
         "n_call_nlp_hess_l")}
+    if newton is not None:
+        counts[SQUARE_CALLS] = newton.calls
     x = z[:prob.n_x] * x_scale
     if not np.all(np.isfinite(x)):
-        return _failed(study, x0, status if status != "success" else "invalid_number", message)
-    return _finish(study, "ipopt", status, message, x, x0, int(stats.get("iter_count", 0)),
-                   counts, elapsed, violation, z[prob.n_x:])
+        return _failed(study, x0, status if status != "success" else "invalid_number",
+                       message + note, METHOD_LEAST_SQUARES)
+    return _finish(study, METHOD_LEAST_SQUARES, status, message, x, x0,
+                   int(stats.get("iter_count", 0)), counts, elapsed, violation,
+                   z[prob.n_x:], note=note)
 
 
 def _y_lower(key: tuple) -> float:
@@ -1720,13 +2027,14 @@ def _y_upper(key: tuple) -> float:
     return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
 
 
-def _failed(study: Study, x0: NDArray, status: str, message: str) -> DesignResult:
+def _failed(study: Study, x0: NDArray, status: str, message: str,
+            method: str = METHOD_LEAST_SQUARES) -> DesignResult:
     state = _state(study, x0)
     weave, capsize = _speeds_of(state)
     ref = _reference_values(study)
     value, _, _ = _numeric_objective(study, state, ref)
     start = dict(zip(study.keys, (float(a) for a in x0)))
-    return DesignResult(study.name, "ipopt", status, message, _all_variables(study, x0),
+    return DesignResult(study.name, method, status, message, _all_variables(study, x0),
                         start, value, 0, {}, 0.0, math.nan, weave, capsize,
                         _quantity_table(study, state, ref), state.parameters)
 
@@ -1798,7 +2106,7 @@ def nelder_mead(study: Study, start: Mapping[str, float] | None = None, *,
         status = "max_iterations"
     else:
         status = "solver_error"
-    return _finish(study, "nelder-mead", status, f"Nelder-Mead: {res.message}",
+    return _finish(study, METHOD_NELDER_MEAD, status, f"Nelder-Mead: {res.message}",
                    np.asarray(res.x, dtype=float), x0, int(res.nit), {"n_call_f": calls},
                    elapsed, 0.0)
 
@@ -1871,7 +2179,7 @@ def _weave_targets(study: Study) -> dict[str, float]:
         elif t.term == "target" and t.quantity is not None \
                 and t.quantity.kind == "weave_speed":
             value = t.value if t.value is not None else ref[t.quantity.of(None)]
-            out.setdefault(t.quantity.configuration, value)
+            out.setdefault(cast(str, t.quantity.configuration), value)
     return {c: v for c, v in out.items() if v is not None}
 
 
@@ -2011,7 +2319,8 @@ def _newton_two(study: Study, cfgs: tuple[str, str], targets: Mapping[str, float
         except np.linalg.LinAlgError:
             return None
         x = x - step
-        if max(abs(r) for r in res) < 1e-12 and np.all(np.abs(step) < 1e-10 * np.maximum(1, np.abs(x))):
+        small = np.all(np.abs(step) < 1e-10 * np.maximum(1, np.abs(x)))
+        if max(abs(r) for r in res) < 1e-12 and small:
             return x
     return None
 
@@ -2127,6 +2436,8 @@ def design_figure(study: Study, curves: WeaveCurves | None = None,
 __all__ = [
     "DESIGN_ALIASES", "QUANTITIES", "TERMS", "EIGENVALUE_MODES", "OMEGA2_MIN",
     "TARGET_TOLERANCE", "IPOPT_DEFAULTS", "IPOPT_STATUS", "UNDEFINED_PENALTY",
+    "METHOD_SQUARE", "METHOD_LEAST_SQUARES", "METHOD_NELDER_MEAD", "SQUARE_MAX_ITER",
+    "SQUARE_MAX_HALVINGS", "SQUARE_CALLS",
     "Variable", "Coupling", "Quantity", "Term", "Constraint", "Study",
     "Evaluation", "DesignResult", "Crossing", "WeaveCurves", "ObjectiveMap",
     "list_studies", "load_study", "study_from_dict", "design_parameters",

@@ -35,6 +35,11 @@ def solved(study: design.Study) -> design.DesignResult:
 
 
 @pytest.fixture(scope="module")
+def least_squares(study: design.Study) -> design.DesignResult:
+    return design.run_study(study, method="least_squares")
+
+
+@pytest.fixture(scope="module")
 def midracer_data() -> dict:
     path = resources.files("bikecore.data").joinpath("studies", "midracer.toml")
     return tomllib.loads(path.read_text(encoding="utf-8"))
@@ -142,7 +147,9 @@ def test_gradient_of_every_term_kind(midracer_data):
 
 # -- IPOPT and Nelder-Mead -------------------------------------------------------
 
-def test_ipopt_meets_both_weave_targets(study, solved):
+@pytest.mark.parametrize("which", ["solved", "least_squares"])
+def test_ipopt_meets_both_weave_targets(study, which, request):
+    solved = request.getfixturevalue(which)
     assert solved.status == "success", solved.message
     assert solved.objective <= 1e-12
     ref = critical_speeds(study.reference).weave
@@ -152,8 +159,13 @@ def test_ipopt_meets_both_weave_targets(study, solved):
     assert v["long.head_angle"] == pytest.approx(v["short.head_angle"] + 2.6)
     assert v["long.trail"] == pytest.approx(v["short.trail"] - 0.015)
     assert 0 < solved.iterations < 50
-    assert set(solved.evaluations) >= {"n_call_nlp_f", "n_call_nlp_grad_f",
-                                       "n_call_nlp_jac_g", "n_call_nlp_hess_l"}
+    if which == "solved":  # an exact match exists: the square system is solved
+        assert solved.method == design.METHOD_SQUARE
+        assert set(solved.evaluations) == {design.SQUARE_CALLS}
+    else:
+        assert solved.method == design.METHOD_LEAST_SQUARES
+        assert set(solved.evaluations) >= {"n_call_nlp_f", "n_call_nlp_grad_f",
+                                           "n_call_nlp_jac_g", "n_call_nlp_hess_l"}
     assert solved.constraint_violation < 1e-8
     # Conditioning: the two weave curves cross at a shallow angle, so the
     # objective is flat almost along the head angle.
@@ -170,9 +182,139 @@ def test_nelder_mead_solves_the_same_problem(study, solved):
     assert nm.status == "success", nm.message
     assert nm.start == solved.start
     assert nm.objective < 1e-8
-    assert nm.evaluations["n_call_f"] > solved.evaluations["n_call_nlp_f"]
+    assert nm.evaluations["n_call_f"] > sum(solved.evaluations.values())
     for key in study.keys:
         assert nm.variables[key] == pytest.approx(solved.variables[key], rel=1e-4)
+
+
+# -- the square system ------------------------------------------------------------
+
+def test_square_system_meets_both_targets_from_the_start(study):
+    s = design.load_study("midracer")  # fresh: nothing built or solved yet
+    r = design.run_study(s)
+    assert r.method == design.METHOD_SQUARE
+    assert r.status == "success", r.message
+    assert r.start == study.start == {"short.head_angle": 72.0, "short.trail": 0.065}
+    assert r.objective <= 1e-12
+    # The objective is eq. 3 computed directly from the critical speeds.
+    ref = critical_speeds(s.reference).weave
+    assert r.objective == pytest.approx(
+        sum((critical_speeds(p).weave - ref) ** 2 for p in r.parameters.values()),
+        rel=1e-9, abs=1e-28)
+    assert set(r.evaluations) == {design.SQUARE_CALLS}
+    assert 0 < r.evaluations[design.SQUARE_CALLS] <= 8
+    assert r.iterations == r.evaluations[design.SQUARE_CALLS] - 1  # no step rejected
+    assert r.constraint_violation < 1e-10
+    assert 0 < r.solve_time < 1
+    # Only the square system was built, once: IPOPT was never needed.
+    prob = design._problem(s)
+    assert prob.solvers == {}
+    square = prob.square
+    design.run_study(s)
+    assert design._problem(s) is prob and prob.square is square
+
+
+def test_square_system_gives_the_least_squares_optimum(study, solved):
+    # IPOPT on the least-squares problem, to a tighter tolerance than its
+    # default, from the same start.
+    ls = design.run_study(study, method="least_squares", options={"tol": 1e-12})
+    assert ls.method == design.METHOD_LEAST_SQUARES and ls.status == "success"
+    assert set(ls.variables) == set(solved.variables)
+    for key, value in solved.variables.items():
+        assert abs(ls.variables[key] - value) <= 1e-8, key
+    assert solved.objective <= ls.objective + 1e-20
+
+
+def test_no_exact_match_falls_back_to_least_squares():
+    s = design.load_study("midracer-text-sensitivities")
+    r = design.run_study(s)
+    assert design._problem(s).square is not None  # a square system ...
+    assert r.method == design.METHOD_LEAST_SQUARES  # ... without a solution in the bounds
+    assert r.status == "target_not_met"
+    assert 1e-3 < r.objective < 1e-2
+    assert "the square system was tried first" in r.message
+    assert r.evaluations[design.SQUARE_CALLS] > 0
+    assert {"n_call_nlp_f", "n_call_nlp_hess_l"} <= set(r.evaluations)
+    # The same compromise as IPOPT alone, from the same start.
+    alone = design.run_study(s, method="least_squares")
+    assert alone.status == r.status
+    assert design.SQUARE_CALLS not in alone.evaluations
+    for key in s.keys:
+        assert r.variables[key] == alone.variables[key]
+    assert r.variables["short.head_angle"] == pytest.approx(81.18, abs=0.01)
+
+
+def test_unreachable_square_target_falls_back(midracer_data):
+    data = _variant(midracer_data, objective=[{"term": "weave_match", "value": 20.0}])
+    r = design.run_study(design.study_from_dict(data))
+    assert r.method == design.METHOD_LEAST_SQUARES
+    assert r.status == "target_not_met"
+    assert "square system was tried first" in r.message
+
+
+def test_which_studies_are_square(midracer_data):
+    def square(**changes):
+        return design._problem(design.study_from_dict(_variant(midracer_data, **changes))).square
+
+    assert square() is not None
+    # One residual for two variables, three for two, or a term that is not
+    # a squared residual: least squares.
+    assert square(objective=[{"term": "weave_match", "configurations": ["short"]}]) is None
+    assert square(objective=[{"term": "weave_match"},
+                             {"term": "target", "quantity": "capsize_speed",
+                              "configuration": "short", "value": 8.0}]) is None
+    assert square(objective=[{"term": "weave_match", "configurations": ["short"]},
+                             {"term": "minimize", "quantity": "capsize_speed",
+                              "configuration": "long"}]) is None
+    # An inequality constraint: least squares; an equality counts as a residual.
+    assert square(constraints=[{"quantity": "capsize_speed", "configuration": "long",
+                                "upper": 9.0}]) is None
+    assert square(objective=[{"term": "weave_match", "configurations": ["short"]}],
+                  constraints=[{"quantity": "capsize_speed", "configuration": "long",
+                                "equal": 8.6}]) is not None
+    # A complex eigenvalue target is two residuals.
+    assert square(objective=[{"term": "target", "quantity": "eigenvalue",
+                              "configuration": "short", "speed": 6.0,
+                              "value": [-1.0, 3.0]}]) is not None
+
+
+def test_square_equality_constraint_is_met(midracer_data):
+    data = _variant(midracer_data,
+                    objective=[{"term": "weave_match", "configurations": ["short"]}],
+                    constraints=[{"quantity": "capsize_speed", "configuration": "long",
+                                  "equal": 8.6}])
+    r = design.run_study(design.study_from_dict(data))
+    assert r.method == design.METHOD_SQUARE, r.message
+    assert r.status == "success"
+    assert r.objective <= 1e-12
+    assert r.capsize_speeds["long"] == pytest.approx(8.6, abs=1e-8)
+    ls = design.run_study(design.study_from_dict(data), method="least_squares")
+    assert ls.status == "success"
+    for key in r.variables:
+        assert r.variables[key] == pytest.approx(ls.variables[key], rel=1e-6)
+
+
+def test_residuals_square_to_the_objective(midracer_data):
+    data = _variant(midracer_data, objective=[
+        {"term": "weave_match", "weight": 2.0},
+        {"term": "target", "quantity": "weave_frequency", "configuration": "long",
+         "value": "reference", "weight": 0.5},
+        {"term": "target", "quantity": "eigenvalue", "configuration": "short",
+         "speed": 6.0, "mode": "weave", "value": [-1.0, 3.0]},
+        {"term": "eigenvalue_match", "speeds": [3.0, 6.0], "modes": ["weave", "capsize"],
+         "weight": 0.1}])
+    s = design.study_from_dict(data)
+    x = {"short.head_angle": 71.0, "short.trail": 0.055}
+    state = design._state(s, design._design_vector(s, x))
+    ref = design._reference_values(s)
+    for term, value in zip(s.objective, design.evaluate(s, x, derivatives=False).terms):
+        res = design._term_residuals(term, state.q, ref)
+        assert sum(r ** 2 for r in res) == pytest.approx(value, rel=1e-12)
+
+
+def test_unknown_method_is_refused(study):
+    with pytest.raises(ParameterError, match=r"method = 'newton': choose 'auto'"):
+        design.run_study(study, method="newton")
 
 
 def test_other_targets_are_met_exactly(midracer_data):
@@ -181,6 +323,7 @@ def test_other_targets_are_met_exactly(midracer_data):
          "speed": 6.0, "mode": "weave", "value": [-1.0, 3.0]}])
     r = design.run_study(design.study_from_dict(data))
     assert r.status == "success", r.message
+    assert r.method == design.METHOD_SQUARE  # re and im: two residuals, two variables
     assert r.objective <= 1e-12
     s = r.quantities["short.eigenvalue[weave at 6 m/s]"]
     assert s == pytest.approx(complex(-1.0, 3.0), abs=1e-6)

@@ -75,7 +75,8 @@ def test_study_file_and_readable_report(capsys, tmp_path, midracer_text):
     code, out, err = run(capsys, "design", str(path), "--no-compare")
     assert code == 0, err
     assert "lowracer (reference)" in out
-    assert "paper: short" in out and "optimum (IPOPT): long" in out
+    # An exact match exists, so run_study solves the square system.
+    assert "paper: short" in out and "optimum (Newton): long" in out
     assert "2.18e-03" in out  # the paper's design on the same objective
     assert "reduced Hessian eigenvalues" in out and "flattest direction" in out
     assert "Nelder-Mead" not in out

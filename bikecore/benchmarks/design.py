@@ -1,38 +1,60 @@
-"""Design-study speed: IPOPT with exact derivatives against Nelder-Mead, in one run.
+"""Design-study speed: the exact-gradient solves against Nelder-Mead, in one run.
 
 Solves the Midracer study (``bikecore/data/studies/midracer.toml``: the
 short version's head angle and trail such that both Midracer versions weave
 at the Lowracer's speed, eq. 3 of "On the design of a recumbent bicycle with
 a perspective on handling qualities") from the study's start with
 
-1. :func:`bikecore.design.run_study`: IPOPT through CasADi, exact gradients,
-   Jacobians and Hessians;
-2. :func:`bikecore.design.nelder_mead`: scipy's Nelder-Mead, the algorithm of
+1. :func:`bikecore.design.run_study` as it runs by default: where an exact
+   match can exist (the objective is a sum of as many squared target
+   residuals as there are free variables) it solves the square system
+   ``[defining equations; residuals] = 0`` by Newton's method with the
+   exact Jacobian (falling back to 2 if that fails);
+2. ``run_study(method="least_squares")``: IPOPT through CasADi on the
+   least-squares problem, exact gradients, Jacobians and Hessians;
+3. :func:`bikecore.design.nelder_mead`: scipy's Nelder-Mead, the algorithm of
    the paper's ``fminsearch``, with ``fminsearch``'s tolerances
    (``TolX = TolFun = 1e-4``);
-3. the same with tight tolerances (``xatol = 1e-10, fatol = 1e-16``);
-4. the same stopped at the fewest evaluations after which its best design
+4. the same with tight tolerances (``xatol = 1e-10, fatol = 1e-16``);
+5. the same stopped at the fewest evaluations after which its best design
    has ``J <= 1e-12`` (found by bisection on ``maxfev``; the runs share one
    trajectory, so this is the evaluation at which Nelder-Mead first reaches
    the threshold, a count it can only know in hindsight).
 
-Each is repeated (``--repeat``, default 7, interleaved) and the medians are
-printed with the ratios Nelder-Mead / IPOPT.
+All start from the same point, the study's start. Each is repeated
+(``--repeat``, default 7, interleaved) and the medians are printed with the
+ratios Nelder-Mead / exact-gradient solve.
 
-Model evaluations are counted as follows. IPOPT: every call of the NLP's
-functions (objective, constraints, objective gradient, constraint Jacobian,
-Lagrangian Hessian) as reported by the solver's statistics; each evaluates
-the study's expressions for both configurations. Also shown is the number of
-distinct design points IPOPT evaluated, read from one extra, untimed solve
-with CasADi's ``monitor`` option (the NLP inputs of every call). Nelder-Mead:
-its objective evaluations, each of which computes the critical speeds of
-both configurations with :func:`bikecore.speeds.critical_speeds`.
+Model evaluations are counted three ways.
 
-Wall time is that of the whole call (checks of the start, the solve, and the
-direct evaluation and exact reduced Hessian of the solution, the same for
-both methods); the solver time is the ``solve_time`` of each result (IPOPT's
-solve without building the NLP; Nelder-Mead's ``minimize``). The NLP is
-built once per study, in the first call, which is timed separately.
+* Solver calls, as the solvers report them: the square system's calls
+  (each evaluates the residuals of both configurations and their exact
+  Jacobian at one point); IPOPT's calls of the NLP's functions (objective,
+  constraints, objective gradient, constraint Jacobian, Lagrangian Hessian,
+  from its statistics); Nelder-Mead's objective evaluations (each computes
+  the critical speeds of both configurations with
+  :func:`bikecore.speeds.critical_speeds`).
+* Distinct design points the solver evaluated: for the square system, the
+  points of its calls, recorded in one extra, untimed solve; for IPOPT, read
+  from one extra, untimed solve with CasADi's ``monitor`` option; for
+  Nelder-Mead, its evaluations. The whole call evaluates no other design
+  (it evaluates the start and the solution again, see below).
+* Every evaluation of the model in the whole call, counted in one extra,
+  untimed call: the solver's calls, plus the direct evaluations of the
+  critical speeds of all configurations (``run_study`` at the start, for the
+  auxiliary variables' start values, and at the solution, to check it; for
+  Nelder-Mead at the solution again), plus the CasADi calls of the study's
+  expressions outside the solver (``run_study``'s scaling at the start for
+  IPOPT; the call of the exact reduced gradient and Hessian at the solution,
+  for every method).
+
+Wall time is that of the whole call (for ``run_study`` the evaluation and
+checks of the start; the solve; and, the same for every method, the direct
+evaluation and exact reduced Hessian of the solution); the solver time is
+the ``solve_time`` of each result (Newton's iterations or IPOPT's solve,
+without building them; Nelder-Mead's ``minimize``). The study's
+expressions and solvers are built once per study, in the first call, which
+is timed separately.
 
 Run: ``make bench-design`` or ``python -m bikecore.benchmarks.design``.
 """
@@ -49,6 +71,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from importlib.metadata import version
 from typing import Any
 
@@ -67,7 +90,8 @@ TIGHT = {"xatol": 1e-10, "fatol": 1e-16}
 _FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
-def ipopt_design_points(study_name: str) -> tuple[int, int, design.DesignResult]:
+def ipopt_design_points(study_name: str, method: str = "least_squares"
+                        ) -> tuple[int, int, design.DesignResult]:
     """Distinct design points and NLP calls of one IPOPT solve, from CasADi's monitor.
 
     Solves a freshly loaded study (so that its NLP is built here) with
@@ -91,7 +115,7 @@ def ipopt_design_points(study_name: str) -> tuple[int, int, design.DesignResult]
     setattr(design.ca, "nlpsol", monitored)  # noqa: B010  (design.ca is casadi)
     try:
         with contextlib.redirect_stdout(log):
-            result = design.run_study(study)
+            result = design.run_study(study, method=method)
     finally:
         setattr(design.ca, "nlpsol", original)  # noqa: B010
     text = log.getvalue()
@@ -105,6 +129,98 @@ def ipopt_design_points(study_name: str) -> tuple[int, int, design.DesignResult]
     points = f_points | {(x, "") for func, x in calls
                          if func != "nlp_f" and x not in f_xs}
     return len(points), len(calls), result
+
+
+def square_design_points(study_name: str) -> tuple[int, int, design.DesignResult]:
+    """Distinct design points and calls of one square-system solve, recorded.
+
+    Solves a freshly loaded study with the square system's function (an
+    internal of :mod:`bikecore.design`) wrapped so that every call records
+    its design point (all digits).
+
+    Returns
+    -------
+    (points, calls, result); ``(0, 0, result)`` if the study has no square
+    system.
+    """
+    study = design.load_study(study_name)
+    prob = design._problem(study)
+    if prob.square is None:
+        return 0, 0, design.run_study(study)
+    inner = prob.square
+    seen: list[tuple[float, ...]] = []
+
+    def recording(w_ref: Any) -> Any:
+        seen.append(tuple(float(a) for a in np.asarray(w_ref).ravel()[:prob.n_x]))
+        return inner(w_ref)
+
+    prob.square = recording
+    try:
+        result = design.run_study(study)
+    finally:
+        prob.square = inner
+    return len(set(seen)), len(seen), result
+
+
+@dataclass
+class WholeCall:
+    """Every evaluation of the model in one whole call (see the module docstring)."""
+
+    solver: int  #: the solver's own calls (its reported counts)
+    direct: int  #: direct evaluations of all configurations' critical speeds
+    casadi: int  #: CasADi calls of the study's expressions outside the solver
+    result: design.DesignResult
+
+    @property
+    def total(self) -> int:
+        """Every evaluation."""
+        return self.solver + self.direct + self.casadi
+
+
+def whole_call_evaluations(study: design.Study,
+                           func: Callable[[], design.DesignResult]) -> WholeCall:
+    """Count every evaluation of the model in one call of ``func`` (untimed).
+
+    Wraps (for this call only) :mod:`bikecore.design`'s direct evaluation of
+    one configuration and the CasADi functions of the study's problem that
+    are called outside a solver, all internals of :mod:`bikecore.design`.
+    """
+    prob = design._problem(study)
+    n_cfg = len(study.configurations)
+    counts = {"measure": 0, "casadi": 0, "square": 0}
+    measure = design._measure
+
+    def counted_measure(*args: Any, **kwargs: Any) -> Any:
+        counts["measure"] += 1
+        return measure(*args, **kwargs)
+
+    def counter(fn: Any, key: str) -> Callable[..., Any]:
+        def wrapped(*args: Any, **kwargs: Any) -> Any:
+            counts[key] += 1
+            return fn(*args, **kwargs)
+        return wrapped
+
+    saved = {name: getattr(prob, name) for name in ("derivatives", "reduced", "jac_G_y",
+                                                    "square")}
+    setattr(design, "_measure", counted_measure)  # noqa: B010
+    for name in ("derivatives", "reduced", "jac_G_y"):
+        setattr(prob, name, counter(saved[name], "casadi"))
+    if saved["square"] is not None:
+        prob.square = counter(saved["square"], "square")
+    try:
+        result = func()
+    finally:
+        setattr(design, "_measure", measure)  # noqa: B010
+        for name, fn in saved.items():
+            setattr(prob, name, fn)
+    reported = _calls(result)
+    # The square system's calls are the solver's, reported in its counts.
+    assert counts["square"] == result.evaluations.get(design.SQUARE_CALLS, 0)
+    direct, rest = divmod(counts["measure"], n_cfg)
+    assert rest == 0
+    if result.method == design.METHOD_NELDER_MEAD:
+        direct -= reported  # its evaluations are direct evaluations, counted once
+    return WholeCall(reported, direct, counts["casadi"], result)
 
 
 def nelder_mead_first_reaching(study: design.Study, threshold: float,
@@ -156,6 +272,23 @@ def _ms(t: float) -> str:
     return f"{t * 1e3:.2f} ms"
 
 
+def _met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+@dataclass
+class Row:
+    """One method's line of the table."""
+
+    label: str
+    result: design.DesignResult
+    calls: int
+    points: int
+    whole: int  #: every model evaluation of the whole call
+    wall: float
+    solve: float
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7,
@@ -169,113 +302,177 @@ def main(argv: list[str] | None = None) -> int:
 
     study = design.load_study(args.study)
     n_cfg = len(study.configurations)
-    first_wall, first = _timed(lambda: design.run_study(study))  # builds the NLP
+    # First calls, each on a fresh study: they build its expressions and solvers.
+    first_wall, first = _timed(lambda: design.run_study(study))
+    ls_study = design.load_study(args.study)
+    first_ls_wall, first_ls = _timed(lambda: design.run_study(ls_study,
+                                                              method="least_squares"))
+    design.run_study(study, method="least_squares")  # builds IPOPT for `study` too
     design.nelder_mead(study)  # warm-up
     methods: dict[str, Callable[[], design.DesignResult]] = {
-        "ipopt": lambda: design.run_study(study),
+        "auto": lambda: design.run_study(study),
+        "ls": lambda: design.run_study(study, method="least_squares"),
         "nm": lambda: design.nelder_mead(study),
         "nm_tight": lambda: design.nelder_mead(study, xatol=TIGHT["xatol"],
                                                fatol=TIGHT["fatol"]),
     }
+    # Nelder-Mead's first evaluation count reaching the target (untimed search).
+    upper = max(_calls(methods["nm"]()), _calls(methods["nm_tight"]()))
+    first_reach = nelder_mead_first_reaching(study, TARGET_OBJECTIVE, upper)
+    if first_reach is not None:
+        fev = _calls(first_reach)
+        methods["nm_reach"] = lambda: design.nelder_mead(study, maxfev=fev, xatol=0.0,
+                                                         fatol=0.0)
     walls: dict[str, list[float]] = {k: [] for k in methods}
     solves: dict[str, list[float]] = {k: [] for k in methods}
     results: dict[str, design.DesignResult] = {}
-    for _ in range(repeat):
+    for _ in range(repeat):  # interleaved, so that every method sees the same load
         for key, func in methods.items():
             wall, r = _timed(func)
             walls[key].append(wall)
             solves[key].append(r.solve_time)
             results[key] = r
-    points, monitored_calls, monitored = ipopt_design_points(args.study)
-    upper = max(_calls(results["nm"]), _calls(results["nm_tight"]))
-    first_reach = nelder_mead_first_reaching(study, TARGET_OBJECTIVE, upper)
-    reach_walls: list[float] = []
-    if first_reach is not None:
-        fev = _calls(first_reach)
-        for _ in range(repeat):
-            wall, r = _timed(lambda: design.nelder_mead(study, maxfev=fev, xatol=0.0,
-                                                        fatol=0.0))
-            reach_walls.append(wall)
-            first_reach = r
+
+    # Untimed runs that count.
+    auto = results["auto"]
+    square = auto.method == design.METHOD_SQUARE
+    if square:
+        auto_points, auto_calls, recorded = square_design_points(args.study)
+        assert auto_calls == _calls(auto), (auto_calls, auto.evaluations)
+    else:  # the square system is not used or failed: IPOPT gave the result
+        auto_points, _, recorded = ipopt_design_points(args.study, method="auto")
+        auto_points += auto.evaluations.get(design.SQUARE_CALLS, 0)
+    ls_points, ls_monitored, monitored = ipopt_design_points(args.study)
+    whole = {k: whole_call_evaluations(study, f) for k, f in methods.items()}
 
     med = {k: statistics.median(v) for k, v in walls.items()}
     med_solve = {k: statistics.median(v) for k, v in solves.items()}
-    ip = results["ipopt"]
-    ip_calls = _calls(ip)
+    rows = {
+        "auto": Row(f"run_study: {auto.method}", auto, _calls(auto), auto_points,
+                    whole["auto"].total, med["auto"], med_solve["auto"]),
+        "ls": Row("run_study(method='least_squares'): IPOPT", results["ls"],
+                  _calls(results["ls"]), ls_points, whole["ls"].total, med["ls"],
+                  med_solve["ls"]),
+        "nm": Row("Nelder-Mead, TolX = TolFun = 1e-4", results["nm"],
+                  _calls(results["nm"]), _calls(results["nm"]), whole["nm"].total,
+                  med["nm"], med_solve["nm"]),
+        "nm_tight": Row("Nelder-Mead, xatol 1e-10, fatol 1e-16", results["nm_tight"],
+                        _calls(results["nm_tight"]), _calls(results["nm_tight"]),
+                        whole["nm_tight"].total, med["nm_tight"], med_solve["nm_tight"]),
+    }
+    if first_reach is not None:
+        r = results["nm_reach"]
+        rows["nm_reach"] = Row(f"Nelder-Mead, stopped at first J <= {TARGET_OBJECTIVE:g}",
+                               r, _calls(r), _calls(r), whole["nm_reach"].total,
+                               med["nm_reach"], med_solve["nm_reach"])
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, scipy {version('scipy')}, "
           f"casadi {version('casadi')}")
-    print(f"study {study.name}: {study.title}; from the start "
+    print(f"study {study.name}: {study.title}; every method from the start "
           + ", ".join(f"{v.key} = {v.start:g} {v.unit}" for v in study.variables)
           + f"; medians of {repeat} runs")
     print()
-    rows: list[tuple[str, design.DesignResult, str, str, float, float]] = [
-        ("IPOPT, exact derivatives", ip, f"{ip_calls} NLP calls", str(points),
-         med["ipopt"], med_solve["ipopt"]),
-        ("Nelder-Mead, TolX = TolFun = 1e-4", results["nm"],
-         f"{_calls(results['nm'])} objective", str(_calls(results["nm"])),
-         med["nm"], med_solve["nm"]),
-        ("Nelder-Mead, xatol 1e-10, fatol 1e-16", results["nm_tight"],
-         f"{_calls(results['nm_tight'])} objective", str(_calls(results["nm_tight"])),
-         med["nm_tight"], med_solve["nm_tight"]),
-    ]
-    if first_reach is not None:
-        rows.append((f"Nelder-Mead, stopped at first J <= {TARGET_OBJECTIVE:g}", first_reach,
-                     f"{_calls(first_reach)} objective", str(_calls(first_reach)),
-                     statistics.median(reach_walls), first_reach.solve_time))
-    print(f"{'method':<44}{'status':>16}{'objective':>11}{'iter':>6}"
-          f"{'model evaluations':>20}{'points':>8}{'whole call':>13}{'solver':>12}")
-    for label, r, evals, pts, wall, solve in rows:
-        print(f"{label:<44}{r.status:>16}{r.objective:>11.2e}{r.iterations:>6}"
-              f"{evals:>20}{pts:>8}{_ms(wall):>13}{_ms(solve):>12}")
-    print(f"IPOPT's first call, which builds the study's NLP: {_ms(first_wall)} "
-          f"(status {first.status}).")
-    ev = ip.evaluations
-    print("IPOPT's NLP calls: " + ", ".join(f"{k} {v}" for k, v in ev.items())
-          + f"; each evaluates the expressions of all {n_cfg} configurations. "
-          f"Distinct design points: {points} (one monitored solve, {monitored_calls} "
-          f"calls, status {monitored.status}).")
+    print(f"{'method':<46}{'status':>16}{'objective':>11}{'iter':>6}{'solver calls':>14}"
+          f"{'points':>8}{'whole-call evals':>18}{'whole call':>12}{'solver':>11}")
+    for row in rows.values():
+        r = row.result
+        print(f"{row.label:<46}{r.status:>16}{r.objective:>11.2e}{r.iterations:>6}"
+              f"{row.calls:>14}{row.points:>8}{row.whole:>18}{_ms(row.wall):>12}"
+              f"{_ms(row.solve):>11}")
+    print()
+    print(f"First calls, which build the study's expressions and solvers: run_study "
+          f"{_ms(first_wall)} ({first.method}, {first.status}); "
+          f"run_study(method='least_squares') {_ms(first_ls_wall)} ({first_ls.status}).")
+    ev = auto.evaluations
+    if square:
+        print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
+              f"the residuals of all {n_cfg} configurations and their exact Jacobian, at "
+              f"{auto_points} distinct design points (one recorded solve, status "
+              f"{recorded.status}); {auto.iterations} Newton iterations.")
+    else:
+        print(f"run_study did not solve a square system ({auto.message}); its calls: "
+              + ", ".join(f"{k} {v}" for k, v in ev.items()) + ".")
+    print("IPOPT's NLP calls (least squares): "
+          + ", ".join(f"{k} {v}" for k, v in results["ls"].evaluations.items())
+          + f"; each evaluates the expressions of all {n_cfg} configurations. Distinct "
+          f"design points: {ls_points} (one monitored solve, {ls_monitored} calls, status "
+          f"{monitored.status}).")
     inside = _nlp_function_time(study)
     if inside is not None:
-        print(f"Of IPOPT's solver time in the last solve ({_ms(ip.solve_time)}), "
-              f"{_ms(inside)} is spent in the NLP's functions, the rest in IPOPT itself "
-              f"(its linear algebra, line search and bookkeeping).")
+        print(f"Of IPOPT's solver time in the last solve ({_ms(results['ls'].solve_time)}), "
+              f"{_ms(inside)} is spent in the NLP's functions, the rest in IPOPT itself.")
+    print("Whole-call evaluations: " + "; ".join(
+        f"{rows[k].label.split(':')[0] if k != 'ls' else 'least squares'}: "
+        f"{w.solver} solver + {w.direct} direct (critical speeds of all {n_cfg} "
+        f"configurations) + {w.casadi} CasADi outside the solver"
+        for k, w in whole.items() if k in ("auto", "ls", "nm")) + ".")
     print(f"A Nelder-Mead evaluation computes the critical speeds of all {n_cfg} "
-          f"configurations ({n_cfg} critical_speeds solves); its points are its "
-          f"evaluations.")
+          f"configurations; its points are its evaluations.")
     print()
 
-    print(f"{'Ratios Nelder-Mead / IPOPT':<46}{'evaluations/calls':>19}"
-          f"{'evaluations/points':>20}{'whole call':>12}{'solver':>9}")
-    verdicts = []
-    for label, r, _, _, wall, solve in rows[1:]:
-        nm_evals = _calls(r)
-        a, b = nm_evals / ip_calls, nm_evals / points
-        c, d = wall / med["ipopt"], solve / med_solve["ipopt"]
-        print(f"  {label:<44}{a:>18.1f}x{b:>19.1f}x{c:>11.1f}x{d:>8.1f}x")
-        verdicts.append((label, r, a, b, c, d))
-    print()
+    nm_rows = [k for k in ("nm", "nm_tight", "nm_reach") if k in rows]
+    for key, name in (("auto", f"run_study ({auto.method})"),
+                      ("ls", "least squares (IPOPT)")):
+        base = rows[key]
+        print(f"{'Ratios Nelder-Mead / ' + name:<62}{'solver calls':>13}{'points':>8}"
+              f"{'whole-call evals':>18}{'whole call':>12}{'solver':>8}")
+        for k in nm_rows:
+            row = rows[k]
+            print(f"  {row.label:<60}{row.calls / base.calls:>12.1f}x"
+                  f"{row.points / base.points:>7.1f}x{row.whole / base.whole:>17.1f}x"
+                  f"{row.wall / base.wall:>11.1f}x{row.solve / base.solve:>7.1f}x")
+        print()
 
-    print(f"Target: objective <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model "
-          f"evaluations and >= {TARGET_RATIO:g}x less wall time than Nelder-Mead.")
-    reached = ip.objective <= TARGET_OBJECTIVE
-    print(f"  IPOPT's objective {ip.objective:.2e}: "
-          f"{'meets' if reached else 'does not meet'} J <= {TARGET_OBJECTIVE:g}.")
-    overall = reached
-    for label, r, a, b, c, d in verdicts:
-        if not r.objective <= TARGET_OBJECTIVE:
-            print(f"  {label}: reaches only J = {r.objective:.2e}; not a reference "
-                  f"for the target.")
+    base = rows["auto"]
+    print(f"Target: the exact-gradient solve (run_study, as it runs by default) reaches "
+          f"J <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model evaluations "
+          f"and >= {TARGET_RATIO:g}x less wall time than Nelder-Mead from the same start.")
+    reached = auto.objective <= TARGET_OBJECTIVE
+    print(f"  objective: J = {auto.objective:.2e} ({auto.method}, {auto.status}): "
+          f"{_met(reached)}.")
+    verdict: dict[str, list[bool]] = {"solver calls": [], "distinct points": [],
+                                      "whole-call evaluations": [], "whole-call time": [],
+                                      "solver time": []}
+    for k in nm_rows:
+        row = rows[k]
+        if not row.result.objective <= TARGET_OBJECTIVE:
+            print(f"  against {row.label}: it reaches only J = {row.result.objective:.2e}; "
+                  f"not a reference for the target.")
             continue
-        ok_evals, ok_wall = a >= TARGET_RATIO, c >= TARGET_RATIO
-        overall = overall and ok_evals and ok_wall
-        print(f"  against {label} (J = {r.objective:.1e}): evaluations {a:.1f}x "
-              f"counting every IPOPT call ({'met' if ok_evals else 'NOT met'}; "
-              f"{b:.1f}x counting distinct points, {'met' if b >= TARGET_RATIO else 'not met'}), "
-              f"wall time {c:.1f}x ({'met' if ok_wall else 'NOT met'}; solver time only "
-              f"{d:.1f}x)")
-    print(f"  Overall: the target is {'MET' if overall else 'NOT MET'}.")
+        ratios = {"solver calls": row.calls / base.calls,
+                  "distinct points": row.points / base.points,
+                  "whole-call evaluations": row.whole / base.whole,
+                  "whole-call time": row.wall / base.wall,
+                  "solver time": row.solve / base.solve}
+        for name, value in ratios.items():
+            verdict[name].append(value >= TARGET_RATIO)
+        print(f"  against {row.label} (J = {row.result.objective:.1e}):")
+        print(f"    evaluations: {row.calls} / {base.calls} solver calls = "
+              f"{ratios['solver calls']:.1f}x ({_met(ratios['solver calls'] >= TARGET_RATIO)});"
+              f" {row.points} / {base.points} distinct points = "
+              f"{ratios['distinct points']:.1f}x "
+              f"({_met(ratios['distinct points'] >= TARGET_RATIO)}); {row.whole} / "
+              f"{base.whole} whole-call evaluations = "
+              f"{ratios['whole-call evaluations']:.1f}x "
+              f"({_met(ratios['whole-call evaluations'] >= TARGET_RATIO)})")
+        print(f"    wall time: whole call {_ms(row.wall)} / {_ms(base.wall)} = "
+              f"{ratios['whole-call time']:.1f}x "
+              f"({_met(ratios['whole-call time'] >= TARGET_RATIO)}); solver only "
+              f"{_ms(row.solve)} / {_ms(base.solve)} = {ratios['solver time']:.1f}x "
+              f"({_met(ratios['solver time'] >= TARGET_RATIO)})")
+    print("  Summary, against every Nelder-Mead run that reaches the objective:")
+    print(f"    objective <= {TARGET_OBJECTIVE:g}: {_met(reached)}")
+    for name, oks in verdict.items():
+        what = "evaluations" if name in ("solver calls", "distinct points",
+                                         "whole-call evaluations") else "wall time"
+        if not oks:
+            state = "no reference"
+        elif all(oks):
+            state = f"met (against all {len(oks)})"
+        else:
+            state = f"NOT met (met against {sum(oks)} of {len(oks)})"
+        print(f"    >= {TARGET_RATIO:g}x {what}, by {name}: {state}")
     return 0
 
 
