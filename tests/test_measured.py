@@ -324,3 +324,22 @@ def test_unknown_shipped_name():
 def test_shipped_files_exist_for_every_name():
     folder = Path(resources.files("bikecore.data"))
     assert {p.stem for p in folder.glob("*racer*.toml")} == set(SHIPPED)
+
+
+@pytest.mark.parametrize("body", ["rear_frame", "rider", "front_frame"])
+def test_each_body_of_a_measured_set_checks_the_triangle_inequality(body):
+    m = shipped_measured("lowracer")
+    data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in m.items()}
+    data[body]["Izz"] = 10 * (data[body]["I11"] + data[body]["I22"])
+    with pytest.raises(ParameterError, match=rf"{body}\.Izz = .* exceeds I11 \+ I22 = .*: the "
+                       "principal moments of a rigid body must each be at most the sum"):
+        measured_to_benchmark(data)
+
+
+def test_combined_rear_body_is_validated_as_a_benchmark_set():
+    # The combined rear frame and rider become body B; the result passes the
+    # benchmark validation (positive definite, triangle inequality).
+    from bikecore.parameters import validate
+
+    p = measured_to_benchmark(shipped_measured("lowracer"))
+    validate(p)
