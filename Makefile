@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo test lint derive bench-derive bench-analysis bench-design bench-sweep bench clean
+.PHONY: demo test test-fast lint derive bench-derive bench-analysis bench-design bench-sweep bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest
+
+# Everything but the tests marked slow (those that take seconds).
+test-fast: $(STAMP)
+	$(PY) -m pytest -m "not slow"
 
 # Reports only; changes nothing.
 lint: $(STAMP)

@@ -1,0 +1,116 @@
+"""Recorded command-line outputs for the shipped bicycles and studies.
+
+Each case runs ``bikecore`` in a subprocess and records its exit status,
+standard output, standard error and the files it writes (text files whole,
+other files by SHA-256). Wall-clock times are the only thing masked. The
+recordings in ``tests/data/golden/`` were made before the package was
+reshaped; ``tests/test_golden.py`` checks that the outputs stay the same.
+
+Record again (only when an output is meant to change) with
+``python tests/golden.py record``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+GOLDEN = Path(__file__).parent / "data" / "golden"
+BIKES = ("benchmark", "lowracer", "midracer-short", "midracer-long")
+STUDIES = ("midracer", "midracer-text-sensitivities")
+DATA = Path(__file__).parent / "data"
+
+
+def cases() -> dict[str, list[str]]:
+    """Case name -> argument list ({out} is a fresh folder, {data} tests/data)."""
+    out: dict[str, list[str]] = {"list": ["list"], "help": ["--help"]}
+    for bike in BIKES:
+        out[f"matrices-{bike}"] = ["matrices", bike]
+        out[f"matrices-{bike}-json"] = ["matrices", bike, "--json"]
+        out[f"eig-{bike}"] = ["eig", bike, "--speeds", "0:10:11"]
+        out[f"eig-{bike}-json"] = ["eig", bike, "--speeds=0,0.5,4.3,6.1,12", "--json"]
+        out[f"speeds-{bike}"] = ["speeds", bike]
+        out[f"speeds-{bike}-json"] = ["speeds", bike, "--json"]
+        out[f"sensitivity-{bike}"] = ["sensitivity", bike]
+        out[f"sensitivity-{bike}-json"] = ["sensitivity", bike, "--json"]
+        out[f"convert-{bike}"] = ["convert", bike, "--out", "{out}/bike.toml"]
+    out["speeds-files-json"] = ["speeds", "{data}/ExampleBenchmark.txt",
+                                "{data}/benchmark-example.yml", "{data}/example.toml",
+                                "--json"]
+    out["convert-txt"] = ["convert", "{data}/SplitforkBenchmark.txt", "--out",
+                          "{out}/split.toml"]
+    for study in STUDIES:
+        out[f"design-{study}"] = ["design", study]
+        out[f"design-{study}-json"] = ["design", study, "--json"]
+    out["design-midracer-no-compare"] = ["design", "midracer", "--no-compare"]
+    out["sweep-grid"] = ["sweep", "benchmark", "--vary", "lam=0.1:0.6:7",
+                         "--vary", "c=0:0.15:5", "--out", "{out}/grid.nc", "--quiet",
+                         "--json", "--workers", "1"]
+    out["sweep-samples"] = ["sweep", "{data}/ExampleBenchmark.txt", "--samples", "50",
+                            "--seed", "3", "--out", "{out}/samples.nc", "--quiet",
+                            "--workers", "1"]
+    out["demo"] = ["demo", "--out", "{out}/figures"]
+    # Bad input: one line on standard error, exit status 2.
+    out["bad-bike"] = ["speeds", "no-such-bike"]
+    out["bad-speeds"] = ["eig", "benchmark", "--speeds", "1:2"]
+    out["bad-study"] = ["design", "no-such-study"]
+    out["bad-vary"] = ["sweep", "benchmark", "--vary", "zz=0:1:3", "--out", "{out}/x.nc"]
+    out["bad-command"] = ["frobnicate"]
+    return out
+
+
+_TIME = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:e[-+]?\d+)? ?(?:ms|us|µs|s)\b")
+_JSON_SECONDS = re.compile(r'("\w*seconds\w*": )[-+0-9.eE]+')
+
+
+def mask(text: str) -> str:
+    """Mask wall-clock times, the only part of an output that may vary."""
+    return _JSON_SECONDS.sub(r"\1<seconds>", _TIME.sub("<time>", text))
+
+
+def run_case(argv: list[str]) -> str:
+    """Run one case; return its recording as text."""
+    with tempfile.TemporaryDirectory() as tmp:
+        args = [a.replace("{out}", tmp).replace("{data}", str(DATA)) for a in argv]
+        env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
+        proc = subprocess.run([sys.executable, "-m", "bikecore", *args],
+                              capture_output=True, text=True, env=env, cwd=tmp,
+                              timeout=600)
+        files = []
+        for path in sorted(Path(tmp).rglob("*")):
+            if not path.is_file():
+                continue
+            rel = path.relative_to(tmp).as_posix()
+            if path.suffix in (".toml", ".txt", ".json"):
+                files.append(f"--- file {rel}\n{path.read_text()}")
+            elif path.suffix == ".nc":
+                files.append(f"--- file {rel} sha256 "
+                             f"{hashlib.sha256(path.read_bytes()).hexdigest()}")
+            else:
+                files.append(f"--- file {rel}")  # figures: presence only
+        text = (f"$ bikecore {' '.join(argv)}\n--- exit {proc.returncode}\n"
+                f"--- stdout\n{proc.stdout}--- stderr\n{proc.stderr}"
+                + "".join(f + "\n" for f in files))
+        return mask(text.replace(tmp, "{out}").replace(str(DATA), "{data}"))
+
+
+def record() -> None:
+    """Record every case into tests/data/golden/."""
+    GOLDEN.mkdir(parents=True, exist_ok=True)
+    for name, argv in cases().items():
+        (GOLDEN / f"{name}.txt").write_text(run_case(argv))
+        print(name)
+    (GOLDEN / "cases.json").write_text(json.dumps(cases(), indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["record"]:
+        record()
+    else:
+        sys.exit("usage: python tests/golden.py record")
