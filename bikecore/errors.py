@@ -10,7 +10,24 @@ from __future__ import annotations
 
 
 class BikecoreError(Exception):
-    """Base class of every error bikecore raises on purpose."""
+    """Base class of every error bikecore raises on purpose.
+
+    Parameters
+    ----------
+    message : str
+        What was wrong, what it was, and what is allowed.
+    parameter : str, optional
+        The parameter (or other named input) the message is about, if any.
+    section : str, optional
+        Where in a file that input lives (``"parameters"``,
+        ``"uncertainties"``, ...), so that a file reader can add its line.
+    """
+
+    def __init__(self, message: str = "", *, parameter: str | None = None,
+                 section: str | None = None) -> None:
+        super().__init__(message)
+        self.parameter = parameter
+        self.section = section
 
 
 class ParameterError(BikecoreError, ValueError):

@@ -47,6 +47,7 @@ from bikecore.errors import (
 )
 from bikecore.model import PARAMETERS
 from bikecore.output import write_atomic
+from bikecore.parameters.facts import UNITS
 
 __all__ = [
     "ParameterSet", "validate", "read_toml", "read_bicycleparameters_txt",
@@ -56,16 +57,6 @@ __all__ = [
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-#: The unit of each benchmark parameter (SI; angles in radians).
-UNITS: Mapping[str, str] = types.MappingProxyType({
-    "w": "m", "c": "m", "lam": "rad", "g": "m/s**2",
-    "rR": "m", "mR": "kg", "IRxx": "kg m**2", "IRyy": "kg m**2",
-    "xB": "m", "zB": "m", "mB": "kg", "IBxx": "kg m**2", "IByy": "kg m**2",
-    "IBzz": "kg m**2", "IBxz": "kg m**2",
-    "xH": "m", "zH": "m", "mH": "kg", "IHxx": "kg m**2", "IHyy": "kg m**2",
-    "IHzz": "kg m**2", "IHxz": "kg m**2",
-    "rF": "m", "mF": "kg", "IFxx": "kg m**2", "IFyy": "kg m**2",
-})
 
 #: Relative tolerance of the triangle inequality of principal moments.
 TRIANGLE_RTOL = 1e-12
@@ -92,10 +83,7 @@ _repr.maxlevel = 2
 def _error(cls: type[BikecoreError], message: str, name: str | None = None,
            section: str = "parameters") -> BikecoreError:
     """Return an error; ``name`` and ``section`` let file readers add a line."""
-    err = cls(message)
-    err.parameter = name  # type: ignore[attr-defined]
-    err.section = section  # type: ignore[attr-defined]
-    return err
+    return cls(message, parameter=name, section=section)
 
 
 def _show(value: Any) -> str:
@@ -562,14 +550,10 @@ def _read_text(path: Path, expected: str) -> str:
 def _relocate(err: BikecoreError, path: Path,
               line_of: Callable[[str | None, str], int | None]) -> BikecoreError:
     """Return a copy of ``err`` whose message starts with the file and line."""
-    name = getattr(err, "parameter", None)
-    section = getattr(err, "section", "parameters")
+    name, section = err.parameter, err.section or "parameters"
     line = line_of(name, section) if name is not None else None
     where = f"{path}, line {line}" if line else f"{path}"
-    new = type(err)(f"{where}: {err}")
-    new.parameter = name  # type: ignore[attr-defined]
-    new.section = section  # type: ignore[attr-defined]
-    return new
+    return type(err)(f"{where}: {err}", parameter=name, section=section)
 
 
 def _build(path: Path, line_of: Callable[[str | None, str], int | None],
