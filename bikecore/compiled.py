@@ -27,23 +27,39 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-N_PARAMETERS = 26
+from bikecore.generated import whipple as _generated
 
-_BATCH_SOURCE = r"""
+#: Length of the parameter vector, from the generated code.
+N_PARAMETERS = len(_generated.PARAMETERS)
+
+_BATCH_TEMPLATE = r"""
 #include "whipple.h"
 
-/* Canonical matrices of n bicycles: p is n x 26 (row-major), out is
-   n x 16: M, C1, K0, K2, each stored column by column. */
+/* Canonical matrices of n bicycles: p is n x WHIPPLE_N_PARAMETERS
+   (row-major), out is n x WHIPPLE_N_CANONICAL: the outputs of
+   canonical_matrices one after the other, each stored column by column. */
 int bikecore_canonical_batch(const double* p, double* out, long long n) {
     for (long long k = 0; k < n; ++k) {
-        const double* arg[1] = {p + 26 * k};
-        double* res[4] = {out + 16 * k, out + 16 * k + 4, out + 16 * k + 8,
-                          out + 16 * k + 12};
+        const double* arg[1] = {p + WHIPPLE_N_PARAMETERS * k};
+        double* row = out + WHIPPLE_N_CANONICAL * k;
+        double* res[canonical_matrices_SZ_RES] = {OFFSETS};
         if (canonical_matrices(arg, res, 0, 0, 0)) return 1;
     }
     return 0;
 }
 """
+
+
+@functools.cache
+def _output_sizes() -> tuple[int, ...]:
+    """Number of entries of each output of the generated canonical function."""
+    f = _generated.canonical_matrices()
+    return tuple(f.nnz_out(i) for i in range(f.n_out()))
+
+
+def _batch_source() -> str:
+    offsets = np.concatenate([[0], np.cumsum(_output_sizes())[:-1]])
+    return _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
 
 
 def _cache_dir() -> Path:
@@ -68,7 +84,7 @@ def _library() -> ctypes.CDLL | None:
     gen = resources.files("bikecore.generated")
     sources = {name: gen.joinpath(name).read_text() for name in ("whipple.c", "whipple.h")}
     key = hashlib.sha256(
-        (sources["whipple.c"] + sources["whipple.h"] + _BATCH_SOURCE + cc).encode()
+        (sources["whipple.c"] + sources["whipple.h"] + _batch_source() + cc).encode()
     ).hexdigest()[:16]
     target = _cache_dir() / f"whipple-{key}.so"
     if not target.exists():
@@ -78,7 +94,7 @@ def _library() -> ctypes.CDLL | None:
                 folder = Path(tmp)
                 for name, text in sources.items():
                     (folder / name).write_text(text)
-                (folder / "batch.c").write_text(_BATCH_SOURCE)
+                (folder / "batch.c").write_text(_batch_source())
                 built = folder / "lib.so"
                 subprocess.run(
                     [cc, "-O2", "-fPIC", "-shared", "-std=c99", "-o", str(built),
@@ -115,8 +131,9 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
         return None
     p = np.ascontiguousarray(vec, dtype=np.float64)
     n = p.shape[0]
-    out = np.empty((n, 16))
+    sizes = _output_sizes()
+    out = np.empty((n, sum(sizes)))
     if lib.bikecore_canonical_batch(p.ctypes.data, out.ctypes.data, n) != 0:
         return None
     # Stored column by column: transpose each 2x2 block.
-    return out.reshape(n, 4, 2, 2).swapaxes(-1, -2)
+    return out.reshape(n, len(sizes), 2, 2).swapaxes(-1, -2)

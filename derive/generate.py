@@ -14,7 +14,8 @@ the command line (``generated/`` by ``make derive``):
 
 Every file starts with a header naming this script and "do not edit by
 hand" and carries no timestamp or tool version, so that an unchanged
-derivation rewrites the files byte for byte.
+derivation rewrites the files byte for byte. CasADi's version function
+is left out of the C, and the header has an include guard.
 
 Usage: ``python derive/generate.py OUTDIR``
 """
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import re
 import sys
 import tempfile
 import textwrap
@@ -196,12 +198,44 @@ def _c_sources(module_path: Path, report: dict[str, int]) -> dict[str, str]:
     header = "/* " + " ".join(HEADER_LINES) + " */\n"
     out = {}
     for name, text in sources.items():
-        # CasADi names its version on the first line; say what wrote the
-        # file without it, so the header does not change with the version.
+        # CasADi names its version on the first line and in a version
+        # function; say what wrote the file without either, so that the files
+        # do not change with the version.
         first, rest = text.split("\n", 1)
         assert first.startswith("/* This file was automatically generated"), first
+        rest = _without_version(rest, name)
+        if name == "whipple.h":
+            rest = _header_body(rest, functions)
         out[name] = header + "/* The code below was written by CasADi's code generator.\n" + rest
     return out
+
+
+_VERSION_FUNCTION = re.compile(
+    r"^(CASADI_SYMBOL_EXPORT )?void whipple_casadi_version\(int\* major, int\* minor, "
+    r"int\* patch\)( \{\n(  .*\n)*\}|;)\n", re.MULTILINE)
+
+
+def _without_version(text: str, name: str) -> str:
+    """``text`` without CasADi's version function (definition or declaration)."""
+    stripped, count = _VERSION_FUNCTION.subn("", text)
+    assert count == 1, f"{name}: CasADi's version function not found once"
+    return stripped
+
+
+def _header_body(text: str, functions: list[ca.Function]) -> str:
+    """The header with an include guard and the sizes of the canonical function."""
+    canonical = functions[0]
+    n_out = sum(canonical.nnz_out(i) for i in range(canonical.n_out()))
+    sizes = [
+        "/* Sizes of canonical_matrices: the parameter vector, and its outputs",
+        "   M, C1, K0, K2 together (each 2x2, stored column by column). */",
+        f"#define WHIPPLE_N_PARAMETERS {canonical.nnz_in(0)}",
+        f"#define WHIPPLE_N_CANONICAL {n_out}",
+        "",
+    ]
+    comment_end = text.index("*/\n") + 3
+    return (text[:comment_end] + "#ifndef WHIPPLE_H\n#define WHIPPLE_H\n\n"
+            + "\n".join(sizes) + text[comment_end:] + "\n#endif /* WHIPPLE_H */\n")
 
 
 def generate(outdir: Path) -> list[tuple[str, float, str]]:

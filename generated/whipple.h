@@ -6,6 +6,13 @@
  *   3) user code: owned by the user
  *
  */
+#ifndef WHIPPLE_H
+#define WHIPPLE_H
+
+/* Sizes of canonical_matrices: the parameter vector, and its outputs
+   M, C1, K0, K2 together (each 2x2, stored column by column). */
+#define WHIPPLE_N_PARAMETERS 26
+#define WHIPPLE_N_CANONICAL 16
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -54,9 +61,10 @@ int state_space_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define state_space_SZ_RES 2
 #define state_space_SZ_IW 0
 #define state_space_SZ_W 0
-void whipple_casadi_version(int* major, int* minor, int* patch);
 int whipple_casadi_int_size(void);
 int whipple_casadi_real_size(void);
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
+
+#endif /* WHIPPLE_H */
