@@ -26,15 +26,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bikecore import quartic
-from bikecore.model import (
-    PARAMETERS,
-    ParameterInput,
-    _one_bicycle,
-    canonical_matrices,
-    speed_vector,
-    state_matrices,
-)
-from bikecore.speeds import CriticalSpeeds, characteristic_coefficients, critical_speeds
+from bikecore.model import Linearized, ParameterInput, one_bicycle, speed_vector
+from bikecore.speeds import CriticalSpeeds, DoubleRoot, critical_speeds
 
 #: Every label :func:`modes` may give.
 MODE_LABELS = ("weave", "capsize", "caster", "real", "oscillatory")
@@ -98,22 +91,18 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     >>> [str(x) for x in m.labels[1]]
     ['caster', 'capsize', 'weave', 'weave']
     """
-    vec = _one_bicycle(p)
+    lin = one_bicycle(p)
     v = speed_vector(speeds)
-    crit = critical_speeds(vec)
-    M, C1, K0, K2 = canonical_matrices(vec)
-    g = vec[PARAMETERS.index("g")]
-    P = characteristic_coefficients(M, C1, K0, K2, g)
-    vals, vecs = quartic.eigen(M, C1, K0, K2, g, P, v)
+    crit = critical_speeds(lin)
+    vals, vecs = quartic.eigen(lin, v)
     events = sorted(d.speed for d in crit.double_roots)
     edges = np.array([-math.inf] + events + [math.inf])
 
     # Structure (number of complex pairs) of each interval between events.
     reps = [_representative(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
-    rep_vals = np.linalg.eigvals(state_matrices(vec, reps))
-    n_pairs = [_count_pairs(r) for r in rep_vals]
+    n_pairs = [_count_pairs(r) for r in np.linalg.eigvals(lin.state_matrices(reps))]
     # Rank-ordered labels of each interval: reals ascending, then pairs.
-    interval_labels = _interval_labels(vec, crit, events, reps, rep_vals, n_pairs)
+    interval_labels = _interval_labels(lin, crit, events, reps, n_pairs)
 
     out_vals = np.empty_like(vals)
     out_vecs = np.empty_like(vecs)
@@ -185,9 +174,67 @@ def _normalize(vecs: NDArray[np.complex128]) -> NDArray[np.complex128]:
     return vecs * scale
 
 
-def _interval_labels(vec, crit, events, reps, rep_vals, n_pairs) -> list[list[str]]:
+def _reference_labels(lin: Linearized, speed: float, n_pairs: int) -> list[str]:
+    """Labels at one speed, from the eigenvectors.
+
+    Capsize is the most lean-dominated real eigenvalue, caster the most
+    steer-dominated of the other reals; then the pairs.
+    """
+    vals, vecs = np.linalg.eig(lin.state_matrices([speed])[0])
+    order = _canonical_order(vals, n_pairs)
+    vecs = vecs[:, order]
+    n_real = 4 - 2 * n_pairs
+    names = ["real"] * n_real
+    if n_real:
+        share = np.abs(vecs[0, :n_real]) / (np.abs(vecs[0, :n_real])
+                                            + np.abs(vecs[1, :n_real]))
+        capsize = int(np.argmax(share))
+        names[capsize] = "capsize"
+        rest = [j for j in range(n_real) if j != capsize]
+        if rest:
+            names[min(rest, key=lambda j: share[j])] = "caster"
+    pair_names = ["weave", "oscillatory"][:n_pairs]
+    return names + [x for name in pair_names for x in (name, name)]
+
+
+def _merge_index(lin: Linearized, reals: int, root: DoubleRoot, sign: float) -> int:
+    """Index of the lower of the two adjacent reals meeting at ``root``.
+
+    ``reals`` real eigenvalues exist just to the ``sign`` side of the
+    double root; they are ranked in ascending order.
+    """
+    speed = root.speed
+    probe = speed + sign * 1e-6 * max(1.0, speed)
+    row = np.linalg.eigvals(lin.state_matrices([probe])[0])
+    row = np.sort(row[np.argsort(np.abs(row.imag), kind="stable")][:reals].real)
+    at = root.eigenvalue
+    gaps = [abs(row[j] - at) + abs(row[j + 1] - at) for j in range(reals - 1)]
+    return int(np.argmin(gaps))
+
+
+def _carry(lin: Linearized, src: list[str], ns: int, nd: int, root: DoubleRoot,
+           upward: bool) -> list[str]:
+    """Labels carried across the double root ``root``.
+
+    From ``src`` (with ``ns`` reals) to the neighbouring interval with
+    ``nd`` reals, going up or down in speed.
+    """
+    src_real, src_pairs = src[:ns], src[ns:]
+    sign = 1 if upward else -1
+    if nd == ns + 2:  # a pair on the known side is two reals here
+        pair, others = src_pairs[:2], src_pairs[2:]
+        j = _merge_index(lin, nd, root, sign)
+        return src_real[:j] + [pair[0], pair[0]] + src_real[j:] + others
+    if nd == ns - 2:  # two reals on the known side are a pair here
+        j = _merge_index(lin, ns, root, -sign)
+        name = src_real[j]
+        return src_real[:j] + src_real[j + 2:] + [name, name] + src_pairs
+    return list(src)
+
+
+def _interval_labels(lin: Linearized, crit: CriticalSpeeds, events: list[float],
+                     reps: list[float], n_pairs: list[int]) -> list[list[str]]:
     n = len(reps)
-    labels: list[list[str] | None] = [None] * n
     # Reference interval: the one holding the weave speed, else the one
     # with a complex pair at the highest speed, else the highest speeds.
     ref = n - 1
@@ -197,57 +244,12 @@ def _interval_labels(vec, crit, events, reps, rep_vals, n_pairs) -> list[list[st
         with_pair = [i for i in range(n) if n_pairs[i] > 0]
         if with_pair:
             ref = with_pair[-1]
-    A = state_matrices(vec, [reps[ref]])[0]
-    vals, vecs = np.linalg.eig(A)
-    order = _canonical_order(vals, n_pairs[ref])
-    vals, vecs = vals[order], vecs[:, order]
-    n_real = 4 - 2 * n_pairs[ref]
-    names = ["real"] * n_real
-    if n_real:
-        share = np.abs(vecs[0, :n_real]) / (np.abs(vecs[0, :n_real])
-                                            + np.abs(vecs[1, :n_real]))
-        capsize = int(np.argmax(share))
-        names[capsize] = "capsize"
-        rest = [j for j in range(n_real) if j != capsize]
-        if rest:
-            # Caster: the most steer-dominated of the others.
-            caster = min(rest, key=lambda j: share[j])
-            names[caster] = "caster"
-    pair_names = ["weave", "oscillatory"][:n_pairs[ref]]
-    labels[ref] = names + [x for name in pair_names for x in (name, name)]
-
-    def merge_index(reals: int, at: float, speed: float, sign: float) -> int:
-        """Index of the lower of the two adjacent reals meeting at ``at``.
-
-        ``reals`` real eigenvalues exist just to the ``sign`` side of the
-        double root at ``speed``; they are ranked in ascending order.
-        """
-        probe = speed + sign * 1e-6 * max(1.0, speed)
-        row = np.linalg.eigvals(state_matrices(vec, [probe])[0])
-        row = np.sort(row[np.argsort(np.abs(row.imag), kind="stable")][:reals].real)
-        gaps = [abs(row[j] - at) + abs(row[j + 1] - at) for j in range(reals - 1)]
-        return int(np.argmin(gaps))
-
+    labels: dict[int, list[str]] = {ref: _reference_labels(lin, reps[ref], n_pairs[ref])}
     roots = {d.speed: d for d in crit.double_roots}
     # Downward and upward from the reference interval.
     for i in list(range(ref - 1, -1, -1)) + list(range(ref + 1, n)):
         known = i + 1 if i < ref else i - 1
         event = events[i] if i < ref else events[i - 1]
-        d = roots[event]
-        src = labels[known]
-        assert src is not None
-        ns, nd = 4 - 2 * n_pairs[known], 4 - 2 * n_pairs[i]
-        src_real, src_pairs = src[:ns], src[ns:]
-        if nd == ns + 2:  # a pair on the known side is two reals here
-            pair, others = src_pairs[:2], src_pairs[2:]
-            j = merge_index(nd, d.eigenvalue, event, -1 if i < ref else 1)
-            real = src_real[:j] + [pair[0], pair[0]] + src_real[j:]
-            labels[i] = real + others
-        elif nd == ns - 2:  # two reals on the known side are a pair here
-            j = merge_index(ns, d.eigenvalue, event, 1 if i < ref else -1)
-            name = src_real[j]
-            real = src_real[:j] + src_real[j + 2:]
-            labels[i] = real + [name, name] + src_pairs
-        else:
-            labels[i] = list(src)
-    return [lab if lab is not None else ["real"] * 4 for lab in labels]
+        labels[i] = _carry(lin, labels[known], 4 - 2 * n_pairs[known], 4 - 2 * n_pairs[i],
+                           roots[event], upward=i > ref)
+    return [labels.get(i, ["real"] * 4) for i in range(n)]

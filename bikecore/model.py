@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import NamedTuple, Union
 
 import casadi as ca
@@ -29,7 +30,10 @@ from bikecore.generated import whipple as _generated
 #: The benchmark parameter names, in the order of every parameter vector.
 PARAMETERS: tuple[str, ...] = tuple(_generated.PARAMETERS)
 
-ParameterInput = Union[Mapping[str, float], ArrayLike]
+#: Position of gravity in the parameter vector (it multiplies K0).
+GRAVITY = PARAMETERS.index("g")
+
+ParameterInput = Union[Mapping[str, float], ArrayLike, "Linearized"]
 
 
 class Canonical(NamedTuple):
@@ -86,6 +90,8 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     >>> parameter_vector(range(26)).shape
     (26,)
     """
+    if isinstance(p, Linearized):
+        return p.vector.copy()
     if isinstance(p, Mapping):
         missing = [n for n in PARAMETERS if n not in p]
         unknown = sorted(str(k) for k in p if k not in PARAMETERS)
@@ -184,6 +190,8 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
     if backend not in ("auto", "casadi", "c"):
         raise ParameterTypeError(
             f"backend {backend!r} is unknown: use 'auto', 'casadi' or 'c'")
+    if isinstance(p, Linearized) and backend == "auto":
+        return p.matrices
     vec = parameter_vector(p)
     f = _canonical_function()
     if vec.ndim == 2 and backend != "casadi":
@@ -227,7 +235,7 @@ def state_space(p: ParameterInput, speeds: ArrayLike
     B : numpy.ndarray
         Shape (4, 2).
     """
-    vec = _one_bicycle(p)
+    vec = one_bicycle(p).vector
     scalar = np.ndim(speeds) == 0
     v = speed_vector(speeds)
     f = _state_space_function()
@@ -266,25 +274,86 @@ def state_matrices(p: ParameterInput, speeds: ArrayLike) -> NDArray[np.float64]:
     Equal to the first output of :func:`state_space`, and faster for many
     speeds: the canonical matrices are evaluated once.
     """
-    vec = _one_bicycle(p)
-    v = speed_vector(speeds)
-    M, C1, K0, K2 = canonical_matrices(vec)
-    g = vec[PARAMETERS.index("g")]
-    M_inv = np.linalg.inv(M)
-    A = np.zeros((v.size, 4, 4))
-    A[:, 0, 2] = A[:, 1, 3] = 1.0
-    A[:, 2:, :2] = -(M_inv @ (g * K0 + v[:, None, None] ** 2 * K2))
-    A[:, 2:, 2:] = -v[:, None, None] * (M_inv @ C1)
-    return A
+    return one_bicycle(p).state_matrices(speeds)
 
 
-def _one_bicycle(p: ParameterInput) -> NDArray[np.float64]:
+@dataclass(frozen=True, eq=False)
+class Linearized:
+    """A bicycle's parameter vector and canonical matrices, computed once.
+
+    Made by :func:`linearize` where a bicycle enters the library, and passed
+    down to the analyses (every function that takes parameters takes one),
+    so that the parameters are checked and the matrices evaluated once.
+    ``vector`` has shape (26,) for one bicycle or (n, 26) for n, and each
+    matrix (2, 2) or (n, 2, 2).
+    """
+
+    vector: NDArray[np.float64]
+    matrices: Canonical
+
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """Gravity, m/s**2: a scalar array, or shape (n,)."""
+        return self.vector[..., GRAVITY]
+
+    @functools.cached_property
+    def coefficients(self) -> NDArray[np.float64]:
+        """Coefficients of the characteristic polynomial, (5, 5) or (n, 5, 5).
+
+        See :func:`bikecore.polynomial.coefficients`.
+        """
+        from bikecore import polynomial
+
+        return polynomial.coefficients(*self.matrices, self.gravity)
+
+    def state_matrices(self, speeds: ArrayLike) -> NDArray[np.float64]:
+        """The state matrix A of one bicycle at each speed, (len(speeds), 4, 4)."""
+        v = speed_vector(speeds)
+        M, C1, K0, K2 = self.matrices
+        M_inv = np.linalg.inv(M)
+        A = np.zeros((v.size, 4, 4))
+        A[:, 0, 2] = A[:, 1, 3] = 1.0
+        A[:, 2:, :2] = -(M_inv @ (self.gravity * K0 + v[:, None, None] ** 2 * K2))
+        A[:, 2:, 2:] = -v[:, None, None] * (M_inv @ C1)
+        return A
+
+
+def linearize(p: ParameterInput) -> Linearized:
+    """Check and convert the parameters ``p`` once, and evaluate the matrices.
+
+    Parameters
+    ----------
+    p : mapping or array_like or Linearized
+        Benchmark parameters of one bicycle or an (n, 26) array (see
+        :func:`parameter_vector`); a :class:`Linearized` is returned as it is.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> lin = linearize(bikecore.benchmark_parameters())
+    >>> print(f"{lin.matrices.M[0, 0]:.5f} {float(lin.gravity)}")
+    80.81722 9.81
+    """
+    if isinstance(p, Linearized):
+        return p
     vec = parameter_vector(p)
-    if vec.ndim != 1:
+    return Linearized(vec, canonical_matrices(vec))
+
+
+def one_bicycle(p: ParameterInput) -> Linearized:
+    """:func:`linearize` for functions that take a single bicycle.
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``p`` holds more than one bicycle.
+    """
+    lin = linearize(p)
+    if lin.vector.ndim != 1:
         raise ParameterTypeError(
-            f"parameter array has shape {vec.shape}: this function takes one "
+            f"parameter array has shape {lin.vector.shape}: this function takes one "
             f"bicycle, a vector of {len(PARAMETERS)} values")
-    return vec
+    return lin
 
 
 def benchmark_parameters() -> dict[str, float]:
@@ -302,7 +371,8 @@ def benchmark_parameters() -> dict[str, float]:
 
 
 __all__ = [
-    "PARAMETERS", "Canonical", "parameter_vector", "speed_vector",
+    "PARAMETERS", "GRAVITY", "Canonical", "Linearized", "linearize", "one_bicycle",
+    "parameter_vector", "speed_vector",
     "canonical_matrices", "state_space", "state_matrices", "eigenvalues",
     "benchmark_parameters",
 ]

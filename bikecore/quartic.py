@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore.model import Linearized
+
 #: Relative tolerance of the check against the coefficients.
 CHECK_RTOL = 1e-10
 
@@ -127,21 +129,21 @@ def characteristic_at(P: NDArray, v: NDArray) -> NDArray:
     """Coefficients of P(s) at each speed: shape (n, 5), lowest power first.
 
     ``P`` holds the coefficients of ``s**k v**j``
-    (:func:`bikecore.speeds.characteristic_coefficients`).
+    (:func:`bikecore.polynomial.coefficients`).
     """
     return (v[:, None] ** np.arange(5)) @ P.T
 
 
-def eigen(M: NDArray, C1: NDArray, K0: NDArray, K2: NDArray, g: float,
-          P: NDArray, v: NDArray) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
-    """Eigenvalues (n, 4) and eigenvectors (n, 4, 4) at speeds ``v``.
+def eigen(lin: Linearized, v: NDArray) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """Eigenvalues (n, 4) and eigenvectors (n, 4, 4) of one bicycle at speeds ``v``.
 
     ``eigenvectors[k, :, j]`` belongs to ``eigenvalues[k, j]``, in the
     state ``[phi, delta, phi', delta']``, with unit-norm ``[phi, delta]``.
     """
-    s = quartic_roots(characteristic_at(P, v))
+    s = quartic_roots(characteristic_at(lin.coefficients, v))
     vv = v[:, None]
-    G = g * K0
+    M, C1, K0, K2 = lin.matrices
+    G = lin.gravity * K0
     X = [[M[i, j] * s**2 + C1[i, j] * vv * s + G[i, j] + K2[i, j] * vv**2
           for j in range(2)] for i in range(2)]
     # Null vector of X from either row; take the better conditioned.

@@ -28,28 +28,20 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from bikecore import model, polynomial
 from bikecore.errors import ParameterError
 from bikecore.generated import whipple as _generated
-from bikecore.model import PARAMETERS, ParameterInput, _one_bicycle, speed_vector
+from bikecore.model import GRAVITY, PARAMETERS, ParameterInput, one_bicycle, speed_vector
 from bikecore.speeds import CriticalSpeeds, critical_speeds
 
 
 def characteristic_expressions(p: ca.SX, v: ca.SX) -> list[ca.SX]:
-    """SX coefficients ``[a0, a1, a2, a3, a4]`` of P(s, v) in powers of s."""
+    """SX coefficients ``[a0, a1, a2, a3, a4]`` of P(s, v) in powers of s.
+
+    From :mod:`bikecore.polynomial` applied to the generated matrices.
+    """
     M, C1, K0, K2 = _generated.canonical_expressions(p)
-    g = p[PARAMETERS.index("g")]
-    R = g * K0 + v**2 * K2
-    Q = v * C1
-    # det(M s^2 + Q s + R), collected by powers of s.
-    a4 = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    a3 = (M[0, 0] * Q[1, 1] + Q[0, 0] * M[1, 1]
-          - M[0, 1] * Q[1, 0] - Q[0, 1] * M[1, 0])
-    a2 = (M[0, 0] * R[1, 1] + Q[0, 0] * Q[1, 1] + R[0, 0] * M[1, 1]
-          - M[0, 1] * R[1, 0] - Q[0, 1] * Q[1, 0] - R[0, 1] * M[1, 0])
-    a1 = (Q[0, 0] * R[1, 1] + R[0, 0] * Q[1, 1]
-          - Q[0, 1] * R[1, 0] - R[0, 1] * Q[1, 0])
-    a0 = R[0, 0] * R[1, 1] - R[0, 1] * R[1, 0]
-    return [a0, a1, a2, a3, a4]
+    return polynomial.at_speed(polynomial.terms(M, C1, K0, K2, p[GRAVITY]), v)
 
 
 @functools.cache
@@ -60,8 +52,8 @@ def _functions() -> dict[str, ca.Function]:
     a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
     coeffs = ca.vertcat(a0, a1, a2, a3, a4)
     # Defining functions of the critical speeds (see the module docstring).
-    hurwitz = (a3 * a2 * a1 - a4 * a1**2 - a0 * a3**2) / v**2
-    poly = a0 + a1 * s + a2 * s**2 + a3 * s**3 + a4 * s**4
+    hurwitz = polynomial.hurwitz_determinant([a0, a1, a2, a3, a4]) / v**2
+    poly = polynomial.value([a0, a1, a2, a3, a4], s)
     dpoly = ca.jacobian(poly, s)
     omega = ca.sqrt(a1 / a3)
     double = ca.vertcat(poly, dpoly)
@@ -152,8 +144,9 @@ def speed_sensitivities(p: ParameterInput) -> SpeedSensitivities:
     >>> print(f"{s.weave['c']:.4f}")  # (m/s) per metre of trail
     11.4800
     """
-    vec = _one_bicycle(p)
-    crit = critical_speeds(vec)
+    lin = one_bicycle(p)
+    vec = lin.vector
+    crit = critical_speeds(lin)
     f = _functions()
 
     def named(row: NDArray) -> dict[str, float]:
@@ -198,19 +191,17 @@ def eigenvalue_sensitivities(p: ParameterInput, speeds: ArrayLike,
         respect to each parameter, in :data:`bikecore.PARAMETERS` order.
         Undefined (inf or NaN) at a double eigenvalue.
     """
-    vec = _one_bicycle(p)
+    lin = one_bicycle(p)
     v = speed_vector(speeds)
     if eigenvalues is None:
-        from bikecore.model import eigenvalues as _eig
-
-        lam = _eig(vec, v)
+        lam = model.eigenvalues(lin, v)
     else:
         lam = np.asarray(eigenvalues, dtype=complex).reshape(v.size, 4)
     f = _functions()["coefficients_jac"]
     out = np.empty((v.size, 4, len(PARAMETERS)), dtype=complex)
     k = np.arange(5)
     for i, speed in enumerate(v):
-        a, da = (np.asarray(x) for x in f(vec, speed))
+        a, da = (np.asarray(x) for x in f(lin.vector, speed))
         a = a.ravel()
         for j, s in enumerate(lam[i]):
             powers = s ** k

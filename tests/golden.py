@@ -5,6 +5,11 @@ standard output, standard error and the files it writes (text files whole,
 other files by SHA-256). Wall-clock times are the only thing masked. The
 recordings in ``tests/data/golden/`` were made before the package was
 reshaped; ``tests/test_golden.py`` checks that the outputs stay the same.
+They were recorded once more when the characteristic polynomial got its
+one home (``bikecore.polynomial``), for the cases whose last digits moved
+with the order of its floating-point operations: every number in them
+agreed with the first recording to 2e-13 relative (the sweeps' arrays to
+3e-16), and every word and every other digit was unchanged.
 
 Record again (only when an output is meant to change) with
 ``python tests/golden.py record``.
@@ -70,8 +75,12 @@ _JSON_SECONDS = re.compile(r'("\w*seconds\w*": )[-+0-9.eE]+')
 
 
 def mask(text: str) -> str:
-    """Mask wall-clock times, the only part of an output that may vary."""
-    return _JSON_SECONDS.sub(r"\1<seconds>", _TIME.sub("<time>", text))
+    """Mask wall-clock times, the only part of an output that may vary.
+
+    A time's width varies too, so the spaces before it are folded into one.
+    """
+    text = _JSON_SECONDS.sub(r"\1<seconds>", _TIME.sub("<time>", text))
+    return re.sub(r" +<time>", " <time>", text)
 
 
 def run_case(argv: list[str]) -> str:

@@ -7,7 +7,7 @@ from strategies import random_bicycle
 
 import bikecore
 from bikecore.quartic import eigen, quartic_roots
-from bikecore.speeds import characteristic_coefficients
+from bikecore.model import linearize
 
 
 def _matched_deviation(got, ref):
@@ -20,9 +20,7 @@ def test_eigenvalues_and_vectors_match_lapack_on_random_bicycles():
     v = np.linspace(0.0, 20.0, 401)
     for _ in range(200):
         p = bikecore.parameter_vector(random_bicycle(rng))
-        M, C1, K0, K2 = bikecore.canonical_matrices(p)
-        P = characteristic_coefficients(M, C1, K0, K2, p[3])
-        s, vecs = eigen(M, C1, K0, K2, p[3], P, v)
+        s, vecs = eigen(linearize(p), v)
         A = bikecore.state_matrices(p, v)
         assert _matched_deviation(s, np.linalg.eigvals(A)) < 1e-10
         scale = np.maximum(1.0, np.abs(s))[:, None, :]
