@@ -135,14 +135,14 @@ class CriticalSpeeds:
     def _chosen(self) -> dict[str, NDArray[np.float64]]:
         """Weave, its frequency, capsize and the first stable interval, as arrays."""
         hopf = np.where(self.hopf_stabilizing, self.hopf_speeds, np.nan)
-        first = np.argmax(np.isfinite(hopf), axis=-1)[..., None]
-        weave = np.take_along_axis(hopf, first, axis=-1)[..., 0]
-        freq = np.take_along_axis(self.hopf_frequencies, first, axis=-1)[..., 0]
-        floor = np.where(np.isfinite(weave), weave, 0.0)[..., None]
+        first = ~np.isnan(hopf[..., 0])
+        weave = np.where(first, hopf[..., 0], hopf[..., 1])
+        freq = np.where(first, self.hopf_frequencies[..., 0], self.hopf_frequencies[..., 1])
+        floor = np.where(np.isnan(weave), 0.0, weave)[..., None]
         with np.errstate(invalid="ignore"):
             up = ~self.real_stabilizing & (self.real_speeds > floor)
         capsize = np.where(up, self.real_speeds, np.inf).min(axis=-1)
-        return {"weave": weave, "weave_frequency": np.where(np.isfinite(weave), freq, np.nan),
+        return {"weave": weave, "weave_frequency": np.where(np.isnan(weave), np.nan, freq),
                 "capsize": np.where(np.isfinite(capsize), capsize, np.nan),
                 "stable_low": self.ranges[..., 0, 0], "stable_high": self.ranges[..., 0, 1]}
 
@@ -303,37 +303,35 @@ def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:
 def from_coefficients(P: NDArray[np.float64]) -> CriticalSpeeds:
     """Critical speeds from the coefficients of P(s, v), (5, 5) or (n, 5, 5)."""
     t = polynomial.terms_of(P)
-    real_v, real_stab = _real_crossings(t)
-    hopf_v, hopf_w, hopf_stab = _hopf_crossings(t)
-    ranges = _stable_ranges(t, np.concatenate([real_v, hopf_v], axis=-1))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        real_v, real_stab = _real_crossings(t)
+        hopf_v, hopf_w, hopf_stab = _hopf_crossings(t)
+        ranges = _stable_ranges(t, np.concatenate([real_v, hopf_v], axis=-1))
     return CriticalSpeeds(P, real_v, real_stab, hopf_v, hopf_w, hopf_stab, ranges)
 
 
 def _quadratic_V(c0: NDArray, c1: NDArray, c2: NDArray) -> NDArray[np.float64]:
     """Real roots of c0 + c1 V + c2 V**2 without cancellation, (..., 2), NaN-padded."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = c1 * c1 - 4 * c2 * c0
-        q = -0.5 * (c1 + np.copysign(np.sqrt(np.where(disc >= 0, disc, np.nan)), c1))
-        quadratic = np.stack([q / c2, np.where(q == 0, np.nan, c0 / q)], axis=-1)
-        linear = np.stack([np.where(c1 != 0, -c0 / c1, np.nan), np.full_like(c0, np.nan)],
-                          axis=-1)
-        return np.where((c2 != 0)[..., None], np.where((q == 0)[..., None], 0.0, quadratic),
-                        linear)
+    disc = c1 * c1 - 4 * c2 * c0
+    q = -0.5 * (c1 + np.copysign(np.sqrt(np.where(disc >= 0, disc, np.nan)), c1))
+    quadratic = c2 != 0
+    r1 = np.where(quadratic, np.where(q == 0, 0.0, q / c2),
+                  np.where(c1 != 0, -c0 / c1, np.nan))
+    r2 = np.where(quadratic & (q != 0), c0 / q, np.nan)
+    return np.stack([r1, r2], axis=-1)
 
 
 def _newton(f: _Residual, v: NDArray) -> NDArray[np.float64]:
     """Polish roots of ``f`` (value and derivative) elementwise by Newton's method."""
-    v = v.copy()
     active = np.isfinite(v)
     for _ in range(NEWTON_STEPS):
         if not active.any():
             break
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            val, der = f(v)
-            active &= (der != 0) & np.isfinite(val)
-            step = np.where(active, val / np.where(der != 0, der, 1.0), 0.0)
-            v = v - step
-            active &= ~(np.abs(step) <= NEWTON_RTOL * np.maximum(1.0, np.abs(v)))
+        val, der = f(v)
+        active &= (der != 0) & np.isfinite(val)
+        step = np.where(active, val / np.where(der != 0, der, 1.0), 0.0)
+        v = v - step
+        active &= ~(np.abs(step) <= NEWTON_RTOL * np.maximum(1.0, np.abs(v)))
     return v
 
 
@@ -343,11 +341,9 @@ def _positive_speeds(q: tuple[NDArray, NDArray, NDArray], f: _Residual) -> NDArr
     Shape (..., 2), increasing, distinct, NaN-padded, at most :data:`MAX_SPEED`.
     """
     V = _quadratic_V(*(np.asarray(c, dtype=float) for c in q))
-    with np.errstate(invalid="ignore"):
-        v = _newton(f, np.sqrt(np.where(V > 0, V, np.nan)))
-        v = np.sort(np.where((v > 0) & (v <= MAX_SPEED), v, np.nan), axis=-1)
-    same = v[..., 1] == v[..., 0]
-    v[..., 1] = np.where(same, np.nan, v[..., 1])
+    v = _newton(f, np.sqrt(np.where(V > 0, V, np.nan)))
+    v = np.sort(np.where((v > 0) & (v <= MAX_SPEED), v, np.nan), axis=-1)
+    v[..., 1] = np.where(v[..., 1] == v[..., 0], np.nan, v[..., 1])
     return v
 
 
@@ -367,32 +363,29 @@ def _real_crossings(t: polynomial.Terms) -> tuple[NDArray, NDArray]:
     d0, d2, d4 = t[0, 0], t[0, 2], t[0, 4]
     a0 = _in_V(d0, d2, d4)
     v = _positive_speeds((d0, d2, d4), a0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a1 = t[1, 1][..., None] * v + t[1, 3][..., None] * v**3
-        stabilizing = a0(v)[1] / a1 > 0
-    return v, stabilizing
+    a1 = t[1, 1][..., None] * v + t[1, 3][..., None] * v**3
+    return v, a0(v)[1] / a1 > 0
 
 
 def _hopf_crossings(t: polynomial.Terms) -> tuple[NDArray, NDArray, NDArray]:
     """A complex pair through the imaginary axis: the Hurwitz quadratic, a1 / a3 > 0."""
     q = polynomial.hurwitz_in_V(t)
     v = _positive_speeds(q, _in_V(*q))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        w2 = (t[1, 1][..., None] + t[1, 3][..., None] * v * v) / t[3, 1][..., None]
+    w2 = (t[1, 1][..., None] + t[1, 3][..., None] * v * v) / t[3, 1][..., None]
     pair = w2 > 0  # otherwise a real pair +-sigma, not a crossing
     v = np.where(pair, v, np.nan)
     omega = np.sqrt(np.where(pair, w2, np.nan))
     # Direction from ds/dv = -P_v / P_s at s = i omega.
     tt = {k: x[..., None] for k, x in t.items()}
     s = 1j * omega
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a = polynomial.at_speed(tt, v)
-        da = [2 * tt[0, 2] * v + 4 * tt[0, 4] * v**3, tt[1, 1] + 3 * tt[1, 3] * v * v,
-              2 * tt[2, 2] * v, tt[3, 1] + 0 * v, 0 * v]
-        Ps = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
-        stabilizing = (-polynomial.value(da, s) / Ps).real < 0
-    order = np.argsort(v, axis=-1)  # keep increasing after dropping real pairs
-    return tuple(np.take_along_axis(x, order, axis=-1)  # type: ignore[return-value]
+    a = polynomial.at_speed(tt, v)
+    da = [2 * tt[0, 2] * v + 4 * tt[0, 4] * v**3, tt[1, 1] + 3 * tt[1, 3] * v * v,
+          2 * tt[2, 2] * v, tt[3, 1] + 0 * v, 0 * v]
+    Ps = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
+    stabilizing = (-polynomial.value(da, s) / Ps).real < 0
+    # Keep increasing order where the first was a real pair and dropped.
+    swap = (np.isnan(v[..., 0]) & ~np.isnan(v[..., 1]))[..., None]
+    return tuple(np.where(swap, x[..., ::-1], x)  # type: ignore[return-value]
                  for x in (v, omega, stabilizing))
 
 
@@ -405,29 +398,19 @@ def _stable_ranges(t: polynomial.Terms, crossings: NDArray) -> NDArray[np.float6
     c = np.sort(np.where(np.isfinite(crossings), crossings, np.inf), axis=-1)
     c[..., 1:] = np.where(c[..., 1:] == c[..., :-1], np.inf, c[..., 1:])
     c = np.sort(c, axis=-1)
-    edges = np.concatenate([np.zeros(c.shape[:-1] + (1,)), c,
-                            np.full(c.shape[:-1] + (1,), np.inf)], axis=-1)
+    zero = np.zeros(c.shape[:-1] + (1,))
+    edges = np.concatenate([zero, c, zero + np.inf], axis=-1)
     lo, hi = edges[..., :-1], edges[..., 1:]
-    valid = np.isfinite(lo) & (hi > lo)
-    with np.errstate(invalid="ignore", over="ignore"):
-        mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lo + 1.0)
-        stable = valid & polynomial.is_stable(
-            polynomial.at_speed({k: x[..., None] for k, x in t.items()}, mid))
-    out = np.full(c.shape[:-1] + (3, 2), np.nan)
-    count = np.zeros(c.shape[:-1], dtype=int)
-    open_ = np.zeros(c.shape[:-1], dtype=bool)
-    for k in range(lo.shape[-1]):
-        start = stable[..., k] & ~open_
-        index = np.minimum(count, 2)[..., None, None]
-        fresh = np.stack([lo[..., k], hi[..., k]], axis=-1)[..., None, :]
-        current = np.take_along_axis(out, index, axis=-2)
-        extended = np.concatenate([current[..., :1], hi[..., k, None, None]], axis=-1)
-        row = np.where(start[..., None, None], fresh,
-                       np.where(stable[..., k, None, None], extended, current))
-        np.put_along_axis(out, index, row, axis=-2)
-        count = count + (open_ & ~stable[..., k])
-        open_ = stable[..., k]
-    return out
+    mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lo + 1.0)
+    stable = np.isfinite(lo) & (hi > lo) & polynomial.is_stable(
+        polynomial.at_speed({k: x[..., None] for k, x in t.items()}, mid))
+    # A range starts at a stable interval after an unstable one and ends at
+    # a stable interval before one; lo and hi increase, so sorting pairs them.
+    before = np.concatenate([zero.astype(bool), stable[..., :-1]], axis=-1)
+    after = np.concatenate([stable[..., 1:], zero.astype(bool)], axis=-1)
+    starts = np.sort(np.where(stable & ~before, lo, np.nan), axis=-1)[..., :3]
+    ends = np.sort(np.where(stable & ~after, hi, np.nan), axis=-1)[..., :3]
+    return np.stack([starts, ends], axis=-1)
 
 
 __all__ = [

@@ -20,8 +20,8 @@ from bikecore.speeds import critical_speeds
 GRID = np.linspace(0.001, 30.0, 1500)  # v = 0 is degenerate: eigenvalues come in +- pairs
 
 
-def _check(vec) -> tuple[int, int]:
-    s = critical_speeds(vec)
+def _check(vec, s=None) -> tuple[int, int]:
+    s = critical_speeds(vec) if s is None else s
     vals = bikecore.eigenvalues(vec, GRID)
     scale = np.maximum(1.0, np.abs(vals).max(axis=1))
     unstable = (vals.real > 0).sum(axis=1)
@@ -52,12 +52,14 @@ def _check(vec) -> tuple[int, int]:
 def test_crossings_match_dense_scans_of_random_bicycles():
     rng = np.random.default_rng(2024)
     kinds = {"no weave speed": 0, "two or more crossings": 0, "self-stable": 0}
-    for _ in range(2000):
-        vec = bikecore.parameter_vector(random_bicycle(rng))
-        n_hopf, n_real = _check(vec)
+    vecs = np.array([bikecore.parameter_vector(random_bicycle(rng)) for _ in range(2000)])
+    # Half are judged as one bicycle at a time, half as rows of one batch.
+    batch = critical_speeds(vecs[1::2])
+    for i, vec in enumerate(vecs):
+        s = critical_speeds(vec) if i % 2 == 0 else batch[i // 2]
+        n_hopf, n_real = _check(vec, s)
         kinds["no weave speed"] += n_hopf == 0
         kinds["two or more crossings"] += n_hopf + n_real >= 2
-        s = critical_speeds(vec)
         kinds["self-stable"] += s.stable_range is not None
     # The sample exercises every kind of answer.
     assert all(n > 0 for n in kinds.values()), kinds
