@@ -11,6 +11,10 @@ Measures, for the benchmark bicycle of Meijaard et al. (2007):
 3. canonical matrices of one bicycle: bikecore against
    ``benchmark_par_to_canonical``.
 
+The labelled eigenvalues are also measured against the simplest thing a
+NumPy user writes, ``np.linalg.eigvals`` of the stacked state matrices
+(which gives no labels).
+
 Prints medians over repeated runs and the ratios. Needs the
 ``bicycleparameters`` package (``pip install bicycleparameters``).
 
@@ -59,6 +63,79 @@ def _bp_bicycle(folder: Path, p: dict[str, float]):
         return bp.Bicycle("Benchmark", pathToData=str(folder))
 
 
+def _modes_rows(bike, vec, repeat: int) -> list[tuple[str, float, float, str]]:
+    """Labelled eigenvalues against BicycleParameters and plain NumPy."""
+    from bicycleparameters.bicycle import sort_modes
+
+    speeds = np.linspace(0.0, 10.0, 1000)
+
+    def bp_modes():
+        evals, evecs = bike.eig(speeds)
+        return sort_modes(evals, evecs)
+
+    def numpy_eigvals():
+        # The simplest thing a user writes: eigenvalues of the stacked state
+        # matrices (unlabelled), from matrices computed once.
+        return np.linalg.eigvals(bikecore.state_matrices(vec, speeds))
+
+    ours, _ = _median_time(lambda: modes(vec, speeds), repeat, 3)
+    bp_t, _ = _median_time(bp_modes, repeat, 1)
+    np_t, _ = _median_time(numpy_eigvals, repeat, 3)
+    return [("eigenvalues + mode labels, 1000 speeds", ours, bp_t, "Bicycle.eig + sort_modes"),
+            ("eigenvalues + mode labels, 1000 speeds", ours, np_t,
+             "np.linalg.eigvals, no labels")]
+
+
+def _speeds_rows(bike, vec, repeat: int) -> tuple[list[tuple[str, float, float, str]], str]:
+    """Critical speeds against bracketed ``brentq`` on BicycleParameters' eig."""
+
+    def weave_re(v: float) -> float:
+        ev, _ = bike.eig(np.array([v]))
+        ev = ev[0]
+        return float(ev[np.abs(ev.imag) > 0].real.max())
+
+    def capsize_re(v: float) -> float:
+        ev, _ = bike.eig(np.array([v]))
+        ev = ev[0]
+        real = ev[np.abs(ev.imag) == 0].real
+        return float(real[np.argmin(np.abs(real))])
+
+    def bp_speeds():
+        # Brackets chosen by hand from a plot, as a user would.
+        return brentq(weave_re, 1.0, 5.0, xtol=1e-12), brentq(capsize_re, 5.0, 8.0, xtol=1e-12)
+
+    w_bp, c_bp = bp_speeds()
+    s = critical_speeds(vec)
+    ours, _ = _median_time(lambda: critical_speeds(vec), repeat, 20)
+    theirs, _ = _median_time(bp_speeds, repeat, 3)
+    agreement = (f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, "
+                 f"capsize {abs(c_bp - s.capsize):.1e} m/s")
+    return [("critical speeds (weave, capsize)", ours, theirs, "brentq on Bicycle.eig")], agreement
+
+
+def _canonical_rows(p: dict[str, float], batch: np.ndarray,
+                    repeat: int) -> list[tuple[str, float, float, str]]:
+    """Canonical matrices, one bicycle and batched, against BicycleParameters."""
+    from bicycleparameters.bicycle import benchmark_par_to_canonical
+
+    vec = bikecore.parameter_vector(p)
+    par = {k: float(v) for k, v in p.items()}
+    ours, _ = _median_time(lambda: bikecore.canonical_matrices(vec), repeat, 200)
+    theirs, _ = _median_time(lambda: benchmark_par_to_canonical(dict(par)), repeat, 200)
+    peer = "benchmark_par_to_canonical"
+    rows = [("canonical matrices, one bicycle", ours, theirs, peer)]
+    # Batched: n bicycles per call, as time per bicycle, against the
+    # per-bicycle loop a BicycleParameters user writes.
+    n = batch.shape[0]
+    bikecore.canonical_matrices(batch[:8])  # compile and load on first use
+    for backend in ("c", "casadi"):
+        t, _ = _median_time(lambda b=backend: bikecore.canonical_matrices(batch, backend=b),
+                            repeat, 1)
+        rows.append((f"canonical matrices, batch of {n} ({backend}), per bicycle",
+                     t / n, theirs, peer + " per bicycle"))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
@@ -67,78 +144,31 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         import bicycleparameters as bp
-        from bicycleparameters.bicycle import benchmark_par_to_canonical, sort_modes
     except ImportError:
         print("bicycleparameters is not installed: pip install bicycleparameters")
         return 1
 
     p = bikecore.benchmark_parameters()
     vec = bikecore.parameter_vector(p)
-    speeds = np.linspace(0.0, 10.0, 1000)
-    rows = []
+    batch = vec * np.random.default_rng(0).uniform(0.9, 1.1, (args.batch, vec.size))
     with tempfile.TemporaryDirectory() as tmp:
         bike = _bp_bicycle(Path(tmp), p)
-
-        def bp_modes():
-            evals, evecs = bike.eig(speeds)
-            return sort_modes(evals, evecs)
-
-        ours, ours_runs = _median_time(lambda: modes(vec, speeds), args.repeat, 3)
-        theirs, theirs_runs = _median_time(bp_modes, args.repeat, 1)
-        rows.append(("eigenvalues + mode labels, 1000 speeds", ours, theirs))
-
-        def weave_re(v: float) -> float:
-            ev, _ = bike.eig(np.array([v]))
-            ev = ev[0]
-            return float(ev[np.abs(ev.imag) > 0].real.max())
-
-        def capsize_re(v: float) -> float:
-            ev, _ = bike.eig(np.array([v]))
-            ev = ev[0]
-            real = ev[np.abs(ev.imag) == 0].real
-            return float(real[np.argmin(np.abs(real))])
-
-        def bp_speeds():
-            # Brackets chosen by hand from a plot, as a user would.
-            return brentq(weave_re, 1.0, 5.0, xtol=1e-12), brentq(capsize_re, 5.0, 8.0, xtol=1e-12)
-
-        w_bp, c_bp = bp_speeds()
-        s = critical_speeds(vec)
-        ours, _ = _median_time(lambda: critical_speeds(vec), args.repeat, 20)
-        theirs, _ = _median_time(bp_speeds, args.repeat, 3)
-        rows.append(("critical speeds (weave, capsize)", ours, theirs))
-
-        par = {k: float(v) for k, v in p.items()}
-        ours, _ = _median_time(lambda: bikecore.canonical_matrices(vec), args.repeat, 200)
-        theirs, _ = _median_time(lambda: benchmark_par_to_canonical(dict(par)), args.repeat, 200)
-        rows.append(("canonical matrices, one bicycle", ours, theirs))
-        # Batched: N bicycles per call, as time per bicycle, against the
-        # per-bicycle loop a BicycleParameters user writes.
-        rng = np.random.default_rng(0)
-        n = args.batch
-        batch = vec * rng.uniform(0.9, 1.1, (n, vec.size))
-        bikecore.canonical_matrices(batch[:8])  # compile and load on first use
-        for backend in ("c", "casadi"):
-            t, _ = _median_time(lambda b=backend: bikecore.canonical_matrices(batch, backend=b),
-                                args.repeat, 1)
-            rows.append((f"canonical matrices, batch of {n} ({backend}), per bicycle",
-                         t / n, theirs))
+        rows = _modes_rows(bike, vec, args.repeat)
+        speed_rows, agreement = _speeds_rows(bike, vec, args.repeat)
+        rows += speed_rows + _canonical_rows(p, batch, args.repeat)
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, "
           f"bicycleparameters {bp.__version__}")
-    print(f"{'task':<58}{'bikecore':>14}{'BicycleParameters':>20}{'ratio':>9}")
-    for name, a, b in rows:
-        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:17.5f} ms{b / a:8.1f}x")
-    from bikecore.speeds import critical_speeds_batch
-
-    t, _ = _median_time(lambda: critical_speeds_batch(batch), args.repeat, 1)
-    print(f"critical speeds of {n} bicycles (critical_speeds_batch): {t:.3f} s")
-    per = [a for name, a, _ in rows if "(c)" in name]
+    print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  peer")
+    for name, a, b, peer in rows:
+        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {peer}")
+    t, _ = _median_time(lambda: critical_speeds(batch), args.repeat, 1)
+    print(f"critical speeds of {args.batch} bicycles in one call: {t:.3f} s")
+    per = [a for name, a, _, _ in rows if "(c)" in name]
     if per:
         print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")
-    print(f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, "
-          f"capsize {abs(c_bp - s.capsize):.1e} m/s")
+    print(agreement)
     return 0
 
 
