@@ -17,9 +17,11 @@ from bikecore.errors import (
 from bikecore.model import (
     PARAMETERS,
     Canonical,
+    Linearized,
     benchmark_parameters,
     canonical_matrices,
     eigenvalues,
+    linearize,
     parameter_vector,
     state_matrices,
     state_space,
@@ -28,8 +30,8 @@ from bikecore.model import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "PARAMETERS", "Canonical", "benchmark_parameters", "canonical_matrices",
-    "eigenvalues", "parameter_vector", "state_matrices", "state_space",
+    "PARAMETERS", "Canonical", "Linearized", "benchmark_parameters", "canonical_matrices",
+    "eigenvalues", "linearize", "parameter_vector", "state_matrices", "state_space",
     "BikecoreError", "FileFormatError", "ParameterError", "ParameterTypeError",
     "SpeedError",
 ]
