@@ -1,4 +1,8 @@
-"""Data files shipped with bikecore: parameter sets and published results."""
+"""Data files shipped with bikecore: parameter sets and published results.
+
+:func:`data_text` reads one file of this folder; which bicycles are shipped,
+and in which file, is the registry :mod:`bikecore.parameters.shipped`.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +11,18 @@ import tomllib
 from importlib import resources
 from typing import Any
 
+#: The benchmark's file: Table 1 parameters and the published results.
+REFERENCE_FILE = "meijaard2007.toml"
+
+
+def data_text(filename: str) -> str:
+    """Return the UTF-8 text of ``filename`` in ``bikecore/data``."""
+    return resources.files(__name__).joinpath(filename).read_text(encoding="utf-8")
+
 
 @functools.cache
 def _reference_text() -> str:
-    return resources.files(__name__).joinpath("meijaard2007.toml").read_text(
-        encoding="utf-8")
+    return data_text(REFERENCE_FILE)
 
 
 def load_reference() -> dict[str, Any]:

@@ -1,0 +1,204 @@
+"""The physical-sense rules of a benchmark bicycle, as data.
+
+Each :class:`Rule` names the parameter it is about, the condition it
+requires and the message that explains a failure. :data:`RULES` lists them
+in the order :func:`check_physical` tries them: positive masses, radii,
+wheelbase, gravity and moments; a steer axis tilt strictly inside +-90
+degrees; mass centres above the ground (each in parameter-vector order);
+then, per body, the triangle inequality of the wheels' principal moments and
+the rear frame's and front assembly's positive definite tensors with their
+triangle inequality (to the relative tolerance :data:`TRIANGLE_RTOL`). The
+conditions are written so that they hold for floats and for arrays alike:
+:func:`check_physical` applies them to one bicycle and raises the first
+failure, :func:`physical_mask` to the rows of an (n, 26) array at once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikecore.errors import ParameterError, ParameterTypeError
+from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import BODIES, names_of_kind
+
+#: Relative tolerance of the triangle inequality of principal moments.
+TRIANGLE_RTOL = 1e-12
+
+#: Parameter name -> a float (one bicycle) or an array of them (many).
+Columns = Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One physical-sense rule of a benchmark parameter set."""
+
+    parameter: str  #: the parameter a failure is reported against
+    holds: Callable[[Columns], Any]  #: the condition (a bool, or an array of them)
+    message: Callable[[Mapping[str, float]], str]  #: why one bicycle fails it
+
+
+def triangle_ok(a: Any, b: Any, c: Any) -> Any:
+    """Return whether ``a <= b + c`` to the relative tolerance :data:`TRIANGLE_RTOL`."""
+    return a - (b + c) <= TRIANGLE_RTOL * (a + b + c)
+
+
+def _sign_rule(name: str, holds: Callable[[Any], Any], text: str) -> Rule:
+    return Rule(name, lambda p: holds(p[name]),
+                lambda p: f"parameter {name} = {p[name]!r}: {text}")
+
+
+def _lam_rule() -> Rule:
+    def message(p: Mapping[str, float]) -> str:
+        x = p["lam"]
+        return (f"parameter lam = {x!r} rad ({math.degrees(x):.6g} deg): the steer "
+                f"axis tilt must lie strictly between -pi/2 and pi/2 rad (-90 and "
+                f"90 deg)")
+    return Rule("lam", lambda p: (-math.pi / 2 < p["lam"]) & (p["lam"] < math.pi / 2),
+                message)
+
+
+def _height_rule(name: str) -> Rule:
+    return _sign_rule(name, lambda x: x < 0,
+                      f"the {BODIES[name[1]]}'s mass centre must be above the ground, "
+                      f"{name} < 0 (m; z points down)")
+
+
+def _one_parameter_rules() -> list[Rule]:
+    """The rules on one parameter each, in parameter-vector order."""
+    def positive(x: Any) -> Any:
+        return x > 0
+
+    rules = [_sign_rule(n, positive, "a mass must be positive (kg)")
+             for n in names_of_kind("mass")]
+    rules += [_sign_rule(n, positive, "a wheel radius must be positive (m)")
+              for n in names_of_kind("radius")]
+    rules += [_sign_rule("w", positive, "the wheelbase must be positive (m)"),
+              _sign_rule("g", positive, "gravity must be positive (m/s**2; z points down)"),
+              _lam_rule(), _height_rule("zB"), _height_rule("zH")]
+    rules += [_sign_rule(n, positive, "a moment of inertia must be positive (kg m**2)")
+              for n in names_of_kind("moment")]
+    return sorted(rules, key=lambda r: PARAMETERS.index(r.parameter))
+
+
+def _wheel_rule(b: str) -> Rule:
+    def message(p: Mapping[str, float]) -> str:
+        return (f"parameters I{b}xx = {p[f'I{b}xx']!r}, I{b}yy = {p[f'I{b}yy']!r}: the "
+                f"{BODIES[b]}'s principal moments I{b}xx, I{b}yy and I{b}zz = I{b}xx "
+                f"must satisfy the triangle inequality, which requires I{b}yy <= 2 "
+                f"I{b}xx (kg m**2)")
+    return Rule(f"I{b}yy", lambda p: triangle_ok(p[f"I{b}yy"], p[f"I{b}xx"], p[f"I{b}xx"]),
+                message)
+
+
+def _tensor(p: Columns, b: str) -> tuple[Any, Any, Any, Any]:
+    return p[f"I{b}xx"], p[f"I{b}yy"], p[f"I{b}zz"], p[f"I{b}xz"]
+
+
+def _principal(p: Columns, b: str) -> tuple[Any, Any, Any]:
+    """Body ``b``'s principal moments, largest first."""
+    ixx, iyy, izz, ixz = _tensor(p, b)
+    hypot = np.hypot if isinstance(ixx, np.ndarray) else math.hypot
+    big = 0.5 * (ixx + izz) + hypot(0.5 * (ixx - izz), ixz)
+    small = (ixx * izz - ixz * ixz) / big
+    if isinstance(big, np.ndarray):
+        m = np.sort(np.stack([big, iyy, small]), axis=0)
+        return m[2], m[1], m[0]
+    first, second, third = sorted((big, iyy, small), reverse=True)
+    return first, second, third
+
+
+def _definite_rule(b: str) -> Rule:
+    def det(p: Columns) -> Any:
+        ixx, _, izz, ixz = _tensor(p, b)
+        return ixx * izz - ixz * ixz
+
+    def message(p: Mapping[str, float]) -> str:
+        ixx, _, izz, ixz = _tensor(p, b)
+        return (f"parameters I{b}xx = {ixx!r}, I{b}zz = {izz!r}, I{b}xz = {ixz!r}: the "
+                f"{BODIES[b]}'s inertia tensor is not positive definite, I{b}xx "
+                f"I{b}zz - I{b}xz**2 = {det(p):.6g} must be positive (kg**2 m**4)")
+    return Rule(f"I{b}xz", lambda p: det(p) > 0, message)
+
+
+def _body_triangle_rule(b: str) -> Rule:
+    def message(p: Mapping[str, float]) -> str:
+        ixx, iyy, izz, ixz = _tensor(p, b)
+        m = _principal(p, b)
+        return (f"parameters I{b}xx = {ixx!r}, I{b}yy = {iyy!r}, I{b}zz = {izz!r}, "
+                f"I{b}xz = {ixz!r}: the {BODIES[b]}'s principal moments of inertia "
+                f"{m[0]:.6g}, {m[1]:.6g} and {m[2]:.6g} break the triangle "
+                f"inequality: {m[0]:.6g} exceeds the sum of the other two, "
+                f"{m[1] + m[2]:.6g} (kg m**2)")
+    return Rule(f"I{b}yy", lambda p: triangle_ok(*_principal(p, b)), message)
+
+
+#: The rules, in the order :func:`check_physical` tries them.
+RULES: tuple[Rule, ...] = (
+    *_one_parameter_rules(),
+    _wheel_rule("R"), _wheel_rule("F"),
+    _definite_rule("B"), _body_triangle_rule("B"),
+    _definite_rule("H"), _body_triangle_rule("H"),
+)
+
+
+def check_physical(p: Mapping[str, float]) -> None:
+    """Raise ParameterError for the first rule of :data:`RULES` that ``p`` breaks.
+
+    ``p`` holds all 26 parameters as finite floats (see
+    :func:`bikecore.parameters.validate`, which calls this).
+    """
+    for rule in RULES:
+        if not rule.holds(p):
+            raise ParameterError(rule.message(p), parameter=rule.parameter,
+                                 section="parameters")
+
+
+def physical_mask(p: Any) -> NDArray[np.bool_]:
+    """For each row of an (n, 26) array, whether it passes the rules of ``validate``.
+
+    The same rules as ``validate`` (finite values, then every rule of
+    :data:`RULES`), vectorized.
+
+    Parameters
+    ----------
+    p : array_like
+        Shape (n, 26), columns in :data:`bikecore.PARAMETERS` order.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n,), bool.
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``p`` is not of shape (n, 26).
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> good = bikecore.parameter_vector(bikecore.benchmark_parameters())
+    >>> tilted = good.copy()
+    >>> tilted[PARAMETERS.index("lam")] = 2.0  # beyond 90 degrees
+    >>> physical_mask(np.stack([good, tilted])).tolist()
+    [True, False]
+    """
+    P = np.asarray(p, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != len(PARAMETERS):
+        raise ParameterTypeError(f"parameters have shape {P.shape}: give (n, 26)")
+    col = {n: P[:, i] for i, n in enumerate(PARAMETERS)}
+    with np.errstate(all="ignore"):
+        ok = np.isfinite(P).all(axis=1)
+        for rule in RULES:
+            ok &= rule.holds(col)
+    return np.asarray(ok, dtype=np.bool_)
+
+
+__all__ = ["RULES", "Rule", "TRIANGLE_RTOL", "check_physical", "physical_mask",
+           "triangle_ok"]

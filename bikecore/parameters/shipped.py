@@ -1,0 +1,129 @@
+"""The bicycles shipped with bikecore: one registry of names and files.
+
+:data:`BICYCLES` lists each shipped bicycle with its file in
+``bikecore/data`` and whether that file holds benchmark parameters (the
+benchmark of Meijaard et al. (2007), Table 1, with its published results)
+or a measured, paper-style set (the Raptobike recumbents, converted by
+:class:`~bikecore.parameters.measured.MeasuredSet`). :data:`SHIPPED` is
+the name -> loader mapping of :func:`bikecore.parameters.load`, and
+:data:`SHIPPED_MEASURED` the names of the measured sets
+(``bikecore.measured.SHIPPED``).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from bikecore.data import REFERENCE_FILE, data_text, load_reference
+from bikecore.errors import ParameterError
+from bikecore.model import PARAMETERS
+from bikecore.parameters.measured import Measured
+from bikecore.parameters.measured_format import measured_from_text
+from bikecore.parameters.parameter_set import ParameterSet
+
+
+@dataclass(frozen=True)
+class ShippedBicycle:
+    """One shipped bicycle: its name and data file."""
+
+    name: str  #: the name :func:`bikecore.parameters.load` takes
+    file: str  #: the file in ``bikecore/data``
+    measured: bool  #: a measured, paper-style set (else benchmark parameters)
+
+
+#: The shipped bicycles, in the order they are listed.
+BICYCLES: tuple[ShippedBicycle, ...] = (
+    ShippedBicycle("benchmark", REFERENCE_FILE, measured=False),
+    ShippedBicycle("lowracer", "lowracer.toml", measured=True),
+    ShippedBicycle("midracer-short", "midracer-short.toml", measured=True),
+    ShippedBicycle("midracer-long", "midracer-long.toml", measured=True),
+)
+
+#: The names of the shipped measured sets.
+SHIPPED_MEASURED: tuple[str, ...] = tuple(b.name for b in BICYCLES if b.measured)
+
+
+def shipped_measured(name: str) -> Measured:
+    """Return one of the shipped measured sets, :data:`SHIPPED_MEASURED`.
+
+    ``"lowracer"``, ``"midracer-short"`` and ``"midracer-long"`` are the
+    Raptobike recumbents of Tables 1-3 of the design study, with the
+    resolutions of its inconsistencies recorded in each file's comments.
+
+    Examples
+    --------
+    >>> shipped_measured("midracer-long")["wheelbase"]
+    1.3
+    """
+    found = [b for b in BICYCLES if b.measured and b.name == name]
+    if not found:
+        raise ParameterError(
+            f"unknown shipped measured set {name!r}: choose one of "
+            f"{', '.join(SHIPPED_MEASURED)}")
+    return measured_from_text(data_text(found[0].file), found[0].file).to_dict()
+
+
+def _benchmark() -> ParameterSet:
+    ref = load_reference()
+    return ParameterSet(ref["parameters"], name="benchmark",
+                        source=ref.get("source", "Meijaard et al. (2007), Table 1"))
+
+
+def _unavailable(name: str, why: str) -> ParameterError:
+    return ParameterError(
+        f"shipped bicycle {name!r} is not available in this installation: {why}")
+
+
+def _measured(name: str) -> ParameterSet:
+    """A measured bicycle, through ``bikecore.measured`` (which may be left out)."""
+    try:
+        measured = importlib.import_module("bikecore.measured")
+        shipped = measured.shipped_measured
+    except (ImportError, AttributeError) as err:
+        raise _unavailable(name, f"it needs bikecore.measured.shipped_measured "
+                                 f"({type(err).__name__}: {err})") from err
+    try:
+        data = shipped(name)
+    except OSError as err:  # its data file is missing or unreadable
+        raise _unavailable(name, f"its data cannot be read ({err})") from err
+    source = f"bikecore.measured.shipped_measured({name!r})"
+    if isinstance(data, Mapping) and isinstance(data.get("source"), str):
+        source = data["source"]
+    if isinstance(data, Mapping) and all(n in data for n in PARAMETERS):
+        return ParameterSet({n: data[n] for n in PARAMETERS}, name=name, source=source)
+    try:  # a measured, paper-style set: convert it
+        to_benchmark = measured.measured_to_benchmark
+    except AttributeError as err:
+        raise _unavailable(name, "bikecore.measured.shipped_measured gave no benchmark "
+                                 "parameters and there is no measured_to_benchmark to "
+                                 "convert them") from err
+    return ParameterSet(to_benchmark(data), name=name, source=source)
+
+
+def load_shipped(name: str) -> ParameterSet:
+    """Return the parameter set of the shipped bicycle ``name`` (exact name).
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is not shipped, or cannot be loaded in this installation.
+    """
+    for bike in BICYCLES:
+        if bike.name == name:
+            return _measured(name) if bike.measured else _benchmark()
+    raise ParameterError(f"unknown shipped bicycle {name!r}: choose one of "
+                         f"{', '.join(b.name for b in BICYCLES)}")
+
+
+def _loader(name: str) -> Callable[[], ParameterSet]:
+    return lambda: load_shipped(name)
+
+
+#: Shipped bicycles: name -> function returning its :class:`ParameterSet`.
+SHIPPED: dict[str, Callable[[], ParameterSet]] = {b.name: _loader(b.name) for b in BICYCLES}
+
+
+__all__ = ["BICYCLES", "SHIPPED", "SHIPPED_MEASURED", "ShippedBicycle", "load_shipped",
+           "shipped_measured"]

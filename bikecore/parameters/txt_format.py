@@ -1,0 +1,144 @@
+"""BicycleParameters' benchmark text files, ``<Bike>Benchmark.txt``: reading them.
+
+Each line is ``name = value`` or ``name = value+/-uncertainty``
+(``bikecore/docs/file-formats.md``); :func:`read_bicycleparameters_txt`
+reads one into a :class:`~bikecore.parameters.ParameterSet`, keeping the
+entries BicycleParameters writes besides the benchmark parameters
+(:mod:`bikecore.parameters.bp_entries`) as extras.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from bikecore.errors import FileFormatError
+from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
+from bikecore.parameters.checks import show
+from bikecore.parameters.parameter_set import ParameterSet, build
+from bikecore.parameters.source import PathLike, as_path, read_text
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*", re.ASCII)
+_FORM = "expected 'name = value' or 'name = value+/-uncertainty'"
+
+
+def _parse_item(item: str, key: str, where: str) -> tuple[float, float | None]:
+    """Parse one ``value`` or ``value+/-sd``."""
+    nominal, sd = split_plus_minus(item)
+    texts = [nominal.strip()] + ([] if sd is None else [sd.strip()])
+    for number in texts:
+        if not NUMBER.fullmatch(number):
+            shown = show(item) if item else "''"
+            raise FileFormatError(
+                f"{where}: value {shown} of {key} is not a number: "
+                f"{_FORM}, e.g. '{key} = 0.08+/-0.01'")
+    # Convert the stripped text: float() does not strip every character
+    # that str.strip() does (for example U+001C).
+    return float(texts[0]), None if sd is None else float(texts[1])
+
+
+def _parse_value(text: str, key: str, where: str) -> tuple[float, float | None]:
+    """Parse ``value``, ``value+/-sd`` or a comma list of them (averaged)."""
+    parsed = [_parse_item(item.strip(), key, where) for item in text.split(",")]
+    nominals = [n for n, _ in parsed]
+    sds = [s for _, s in parsed]
+    if len(nominals) == 1:
+        return nominals[0], sds[0]
+    if any(s is None for s in sds) and not all(s is None for s in sds):
+        raise FileFormatError(
+            f"{where}: {key} lists values with and without +/- "
+            f"uncertainties: give an uncertainty for each or for none")
+    mean = math.fsum(nominals) / len(nominals)
+    if sds[0] is None:
+        return mean, None
+    # Standard deviation of the mean of independent values.
+    return mean, math.sqrt(math.fsum(s * s for s in sds if s is not None)) / len(sds)
+
+
+def _entries(text: str, path: Path
+             ) -> tuple[dict[str, float], dict[str, float], dict[str, int]]:
+    """The file's values, standard deviations and lines, by name."""
+    entries: dict[str, float] = {}
+    sds: dict[str, float] = {}
+    lines: dict[str, int] = {}
+    for number, raw in enumerate(text.split("\n"), 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        where = f"{path}, line {number}"
+        if "=" not in line:
+            raise FileFormatError(f"{where}: {show(raw.strip())} has no '=': {_FORM}")
+        key, _, rhs = line.partition("=")
+        key = key.strip()
+        if not _NAME.fullmatch(key):
+            raise FileFormatError(f"{where}: {show(key)} is not a parameter name: {_FORM}")
+        if key in lines:
+            raise FileFormatError(
+                f"{where}: parameter {key} is given twice, first on line {lines[key]}")
+        lines[key] = number
+        entries[key], sd = _parse_value(rhs, key, where)
+        if sd is not None:
+            sds[key] = sd
+    return entries, sds, lines
+
+
+def read_bicycleparameters_txt(path: PathLike) -> ParameterSet:
+    """Read a BicycleParameters ``<Bike>Benchmark.txt`` parameter file.
+
+    Each line is ``name = value`` or ``name = value+/-uncertainty``, e.g.
+    ``c = 0.08+/-0.01`` (spaces optional, ``±`` accepted for ``+/-``); a
+    comma-separated list of values is averaged as BicycleParameters does
+    (the uncertainty of the mean of independent values). ``#`` starts a
+    comment; blank lines are skipped.
+
+    Entries that BicycleParameters writes besides the 26 parameters are
+    accepted and kept in :attr:`ParameterSet.extras`: the forward speed
+    ``v``; entries that follow from the benchmark parameters (``IRzz`` and
+    ``IFzz``, which must equal ``IRxx`` and ``IFxx``; ``yB``, ``yH``, the
+    products ``I*xy``, ``I*yz`` and the wheels' ``I*xz``, which must be 0;
+    ``xR``, ``zR``, ``xF``, ``zF``); and those of the separately measured
+    handlebar ``G`` and fork ``S`` and of a flywheel ``D``, which the
+    benchmark model does not use (``H`` is the combined front assembly).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read, UTF-8 text.
+
+    Returns
+    -------
+    ParameterSet
+        Values and uncertainties (``+/-0.0`` is kept as 0.0), ``name`` the
+        file's stem without a trailing ``Benchmark`` (``"Crescendo"`` for
+        ``CrescendoBenchmark.txt``), ``source`` naming the file.
+
+    Raises
+    ------
+    FileFormatError
+        If the file is missing, unreadable, not UTF-8 or empty, a line is
+        malformed, or a name is given twice; the message names the line.
+    ParameterError, ParameterTypeError
+        If a name is unknown or missing, a value is invalid (see
+        :func:`validate`), or a derived entry disagrees.
+    """
+    path = as_path(path)
+    text = read_text(path, "lines of the form 'name = value+/-uncertainty'")
+    entries, sds, lines = _entries(text, path)
+    values, extras = split_entries(entries)
+
+    def line_of(name: str | None, section: str) -> int | None:
+        return lines.get(name) if name is not None else None
+
+    stem = path.stem
+    name = stem[:-len("Benchmark")] if (
+        stem.endswith("Benchmark") and stem != "Benchmark") else stem
+    pset = build(path, line_of, values=values,
+                 uncertainties={k: v for k, v in sds.items() if k in values},
+                 name=name, source=f"BicycleParameters benchmark file {path.name}",
+                 extras=extras)
+    check_derived(pset, path, line_of)
+    return pset
+
+
+__all__ = ["read_bicycleparameters_txt"]
