@@ -1,0 +1,124 @@
+"""The physical-sense rules: one table read by the scalar check and the mask.
+
+Over many random bicycles, valid and broken in one to three parameters, the
+vectorized mask (``bikecore.parameters.rules.physical_mask``) must accept
+exactly the rows that ``validate`` accepts, must equal the sweep's mask
+(``bikecore.sweep.physical_mask``, until the sweep uses this one), and must
+agree with an independent statement of the rules: NumPy's eigenvalues of each
+inertia tensor, positive and satisfying the triangle inequality.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strategies import bicycles, random_bicycle
+
+import bikecore
+from bikecore import sweep
+from bikecore.errors import ParameterError, ParameterTypeError
+from bikecore.parameters import rules, validate
+
+NAMES = bikecore.PARAMETERS
+
+
+def _broken_bicycles(seed: int, count: int) -> np.ndarray:
+    """Random valid bicycles, most with one to three parameters changed."""
+    rng = np.random.default_rng(seed)
+    drawn = [random_bicycle(rng) for _ in range(count)]
+    rows = np.array([[p[n] for n in NAMES] for p in drawn])
+    for row in rows[count // 5:]:
+        cols = rng.choice(len(NAMES), rng.integers(1, 4), replace=False)
+        how = rng.integers(0, 4)
+        if how == 0:
+            row[cols] *= rng.normal(1, 0.8, len(cols))
+        elif how == 1:
+            row[cols] = -row[cols]
+        elif how == 2:
+            row[cols] = rng.choice([0.0, math.nan, math.inf, -math.inf], len(cols))
+        else:
+            row[cols] *= rng.uniform(0, 5, len(cols))
+    i = {n: NAMES.index(n) for n in NAMES}
+    rows[1, i["IRyy"]] = 2 * rows[1, i["IRxx"]]  # a thin ring: on the edge, allowed
+    rows[2, i["IFyy"]] = 2 * rows[2, i["IFxx"]] * (1 + 1e-9)  # beyond the edge
+    rows[3, i["lam"]] = math.pi / 2
+    return rows
+
+
+def _validates(row: np.ndarray) -> bool:
+    try:
+        validate(dict(zip(NAMES, row.tolist())))
+    except ParameterError:
+        return False
+    return True
+
+
+def _by_eigenvalues(row: np.ndarray) -> bool:
+    """The rules stated independently: signs, and each body's eigenvalues."""
+    p = dict(zip(NAMES, row.tolist()))
+    if not all(math.isfinite(x) for x in p.values()):
+        return False
+    positive = ("w", "g", "rR", "rF", "mR", "mB", "mH", "mF")
+    if not all(p[n] > 0 for n in positive) or not abs(p["lam"]) < math.pi / 2:
+        return False
+    if not (p["zB"] < 0 and p["zH"] < 0):
+        return False
+    tensors = [np.diag([p[f"I{b}xx"], p[f"I{b}yy"], p[f"I{b}xx"]]) for b in "RF"]
+    tensors += [np.array([[p[f"I{b}xx"], 0, p[f"I{b}xz"]], [0, p[f"I{b}yy"], 0],
+                          [p[f"I{b}xz"], 0, p[f"I{b}zz"]]]) for b in "BH"]
+    for t in tensors:
+        e = np.linalg.eigvalsh(t)
+        if not (e > 0).all() or e[2] > e[0] + e[1] + 1e-9 * e.sum():
+            return False
+    return True
+
+
+def test_mask_agrees_with_validate_and_the_sweep():
+    P = _broken_bicycles(seed=2024, count=4000)
+    mask = rules.physical_mask(P)
+    assert mask.dtype == np.bool_ and mask.shape == (len(P),)
+    expected = np.array([_validates(row) for row in P])
+    np.testing.assert_array_equal(mask, expected)
+    np.testing.assert_array_equal(mask, sweep.physical_mask(P))
+    # Both kinds of rows are there in numbers.
+    assert 500 < mask.sum() < len(P) - 500
+
+
+def test_mask_agrees_with_the_eigenvalues():
+    P = _broken_bicycles(seed=99, count=3000)
+    independent = np.array([_by_eigenvalues(row) for row in P])
+    mask = rules.physical_mask(P)
+    # The tolerances differ (1e-12 here, 1e-9 there): only rows on an edge
+    # may disagree, and the random rows are not on one.
+    edge = np.zeros(len(P), bool)
+    edge[1:3] = True
+    np.testing.assert_array_equal(mask[~edge], independent[~edge])
+
+
+@settings(max_examples=200, deadline=None)
+@given(p=bicycles(), name=st.sampled_from(NAMES),
+       value=st.floats(allow_nan=True, allow_infinity=True, width=64))
+def test_mask_and_validate_agree_on_one_changed_parameter(p, name, value):
+    row = np.array([[dict(p, **{name: value})[n] for n in NAMES]])
+    assert bool(rules.physical_mask(row)[0]) == _validates(row[0])
+    assert bool(rules.physical_mask(row)[0]) == bool(sweep.physical_mask(row)[0])
+
+
+def test_every_rule_failure_names_its_parameter():
+    p = bikecore.benchmark_parameters()
+    for rule in rules.RULES:
+        assert rule.parameter in NAMES
+        assert rule.holds(p)
+    with pytest.raises(ParameterError) as err:
+        validate(dict(p, IBxz=6.0))
+    assert err.value.parameter == "IBxz" and err.value.section == "parameters"
+
+
+def test_mask_refuses_other_shapes():
+    with pytest.raises(ParameterTypeError, match=r"parameters have shape \(26,\): give \(n, 26\)"):
+        rules.physical_mask(np.ones(26))
+    assert rules.physical_mask(np.empty((0, 26))).shape == (0,)
