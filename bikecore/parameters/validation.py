@@ -49,6 +49,23 @@ def _check_names(values: Any, section: str) -> None:
                 f"strings, one of {_ALL}", section=section)
 
 
+def _check_complete(values: Any) -> None:
+    """Raise unless ``values`` maps exactly the 26 names (strings) to something."""
+    _check_names(values, "parameters")
+    unknown = [k for k in values if k not in PARAMETERS]
+    if unknown:
+        listed = ", ".join(f"{k!r}{suggest(k, PARAMETERS)}" for k in unknown)
+        plural = "s" if len(unknown) > 1 else ""
+        raise ParameterError(
+            f"unknown parameter name{plural} {listed}: allowed names are {_ALL}",
+            parameter=unknown[0], section="parameters")
+    missing = [n for n in PARAMETERS if n not in values]
+    if missing:
+        raise ParameterError(
+            f"parameter set lacks {', '.join(missing)}: all of {_ALL} are required",
+            section="parameters")
+
+
 def validate(values: Mapping[str, Any]) -> dict[str, float]:
     """Check a benchmark parameter set and return it as floats.
 
@@ -96,19 +113,7 @@ def validate(values: Mapping[str, Any]) -> dict[str, float]:
     ...
     bikecore.errors.ParameterError: parameter mB = -3.0: a mass must be positive (kg)
     """
-    _check_names(values, "parameters")
-    unknown = [k for k in values if k not in PARAMETERS]
-    if unknown:
-        listed = ", ".join(f"{k!r}{suggest(k, PARAMETERS)}" for k in unknown)
-        plural = "s" if len(unknown) > 1 else ""
-        raise ParameterError(
-            f"unknown parameter name{plural} {listed}: allowed names are {_ALL}",
-            parameter=unknown[0], section="parameters")
-    missing = [n for n in PARAMETERS if n not in values]
-    if missing:
-        raise ParameterError(
-            f"parameter set lacks {', '.join(missing)}: all of {_ALL} are required",
-            section="parameters")
+    _check_complete(values)
     p = {name: finite_real(values[name], f"parameter {name}", UNITS[name],
                            parameter=name, section="parameters")
          for name in PARAMETERS}
