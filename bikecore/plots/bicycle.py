@@ -1,4 +1,4 @@
-"""Figures of bicycles and their stability, drawn as in the papers.
+"""Figures of one or several bicycles: eigenvalues against speed, side views.
 
 :func:`eigenvalue_figure` plots the eigenvalues of the linearized Whipple
 bicycle ``M q'' + v C1 q' + (g K0 + v**2 K2) q = 0`` against forward speed,
@@ -6,35 +6,28 @@ real parts black and imaginary parts gray, several bicycles overlaid with
 solid, dashed and dotted lines, the self-stable speed range shaded, like
 Figures 4 and 5 of "On the design of a recumbent bicycle with a perspective
 on handling qualities" and the eigenvalue plot of Meijaard et al. (2007),
-doi:10.1098/rspa.2007.1857;
-:func:`side_view_figure` draws a bicycle's geometry and mass centres to scale,
-like the sketches above those papers' parameter tables; :func:`save` writes a
-figure to PNG, PDF or SVG atomically. Everything uses matplotlib's object
-interface on the Agg canvas, so it runs headless and touches no pyplot state.
+doi:10.1098/rspa.2007.1857; :func:`track_eigenvalues` orders the
+eigenvalues into continuous branches for it. :func:`side_view_figure` draws
+a bicycle's geometry and mass centres to scale, like the sketches above
+those papers' parameter tables. Each takes the data and an optional ``ax``;
+colours and line styles come from :mod:`bikecore.plots.style`.
 """
 
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Any, cast
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, Circle, Patch, Wedge
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
-from bikecore.errors import (
-    FileFormatError,
-    ParameterTypeError,
-    SpeedError,
-)
+from bikecore.errors import ParameterTypeError, SpeedError
 from bikecore.model import (
     PARAMETERS,
     ParameterInput,
@@ -42,34 +35,21 @@ from bikecore.model import (
     parameter_vector,
     speed_vector,
 )
-from bikecore.output import write_atomic
+from bikecore.plots.canvas import new_axes
+from bikecore.plots.style import (
+    FIGSIZES,
+    GYRATION_COLOR,
+    IMAG_COLOR,
+    LINE_STYLES,
+    NOTE_COLOR,
+    REAL_COLOR,
+    STABLE_COLOR,
+    STABLE_EDGE_COLOR,
+)
 from bikecore.speeds import critical_speeds
 
-#: Colour of the real parts of the eigenvalues.
-REAL_COLOR = "black"
-#: Colour of the imaginary parts of the eigenvalues.
-IMAG_COLOR = "0.55"
-#: Line styles of the first, second, third, ... bicycle.
-LINE_STYLES = ("solid", "dashed", "dotted", "dashdot",
-               (0, (5, 2, 1, 2, 1, 2)), (0, (1, 4)))
-#: File formats :func:`save` writes, by suffix.
-FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 #: Default forward speeds of :func:`eigenvalue_figure`, m/s.
 DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 501)
-
-_STABLE_COLOR = "#d9ecd9"  # light green: every eigenvalue has a negative real part
-_EDGE_COLOR = "#4f8f4f"  # its edges, the weave and capsize speeds
-
-
-def _new_axes(ax: Axes | None, figsize: tuple[float, float],
-              layout: Literal["constrained", "compressed", "tight"] = "constrained"
-              ) -> tuple[Figure, Axes]:
-    """Return ``ax`` and its figure, or a new figure on an Agg canvas."""
-    if ax is not None:
-        return cast(Figure, ax.figure), ax
-    fig = Figure(figsize=figsize, layout=layout)
-    FigureCanvasAgg(fig)
-    return fig, fig.add_subplot()
 
 
 def _as_bikes(bikes: Any, labels: Sequence[str] | None) -> list[tuple[str, ParameterInput]]:
@@ -156,6 +136,64 @@ def _fmt_speed(v: float | None) -> str:
     return "none" if v is None else f"{v:.2f}"
 
 
+def _plot_branches(ax: Axes, v: NDArray, branches: NDArray, label: str,
+                   style: Any) -> None:
+    """Real parts of every branch, and the imaginary parts where positive."""
+    scale = 1.0 + np.abs(branches)
+    for j in range(branches.shape[1]):
+        lam = branches[:, j]
+        ax.plot(v, lam.real, color=REAL_COLOR, linestyle=style, linewidth=1.3,
+                gid=f"{label}/real/{j}", zorder=3)
+        show = lam.imag > 1e-6 * scale[:, j]
+        # Start and end each imaginary branch on zero, where it is born.
+        show[:-1] |= show[1:]
+        show[1:] |= show[:-1].copy()
+        if show.any():
+            ax.plot(v, np.where(show, lam.imag, np.nan), color=IMAG_COLOR,
+                    linestyle=style, linewidth=1.3, gid=f"{label}/imag/{j}",
+                    zorder=2)
+
+
+def _shade_stable(ax: Axes, crit: Any, span: tuple[float, float], label: str,
+                  bikes: int) -> None:
+    """Shade the self-stable speed ranges inside ``span``, lighter for more bikes."""
+    lo, hi = span
+    ranges = getattr(crit, "stable_ranges", ()) or (
+        (crit.stable_range,) if crit.stable_range else ())
+    for a, b in ranges:
+        a, b = max(a, lo), min(b, hi)
+        if a < b:
+            ax.axvspan(a, b, color=STABLE_COLOR, alpha=1.0 / bikes ** 0.5,
+                       linewidth=0, zorder=0, gid=f"{label}/stable")
+
+
+def _mark_speeds(ax: Axes, crit: Any, span: tuple[float, float], label: str,
+                 style: Any) -> None:
+    """Mark the weave (o) and capsize (square) speeds on the zero line."""
+    lo, hi = span
+    for speed, marker, mode in ((crit.weave, "o", "weave"),
+                                (crit.capsize, "s", "capsize")):
+        if speed is not None and lo <= speed <= hi:
+            ax.axvline(speed, color=STABLE_EDGE_COLOR, linestyle=style, linewidth=0.9,
+                       zorder=1, gid=f"{label}/{mode} speed")
+            ax.plot([speed], [0.0], linestyle="none", marker=marker, markersize=6,
+                    markerfacecolor="white", markeredgecolor=REAL_COLOR,
+                    markeredgewidth=1.2, zorder=4, gid=f"{label}/{mode}")
+
+
+def _legend_keys() -> list[Any]:
+    """The legend entries that explain the lines, shading and markers."""
+    return [
+        Line2D([], [], color=REAL_COLOR, linewidth=1.3, label="real part"),
+        Line2D([], [], color=IMAG_COLOR, linewidth=1.3, label="imaginary part"),
+        Patch(color=STABLE_COLOR, label="self-stable"),
+        Line2D([], [], linestyle="none", marker="o", markerfacecolor="white",
+               markeredgecolor=REAL_COLOR, label="weave speed $v_w$"),
+        Line2D([], [], linestyle="none", marker="s", markerfacecolor="white",
+               markeredgecolor=REAL_COLOR, label="capsize speed $v_c$"),
+    ]
+
+
 def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
                       labels: Sequence[str] | None = None, ax: Axes | None = None,
                       *, ylim: tuple[float, float] | None = (-10.0, 10.0),
@@ -209,46 +247,20 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
     'forward speed v [m/s]'
     """
     items = _as_bikes(bikes, labels)
-    fig, ax = _new_axes(ax, (6.4, 5.4))
+    fig, ax = new_axes(ax, FIGSIZES["eigenvalues"])
     if ylim is not None:
         ax.set_ylim(*ylim)
     handles: list[Any] = []
-    lo = hi = None
+    span = (0.0, 0.0)
     for k, (label, p) in enumerate(items):
         style = LINE_STYLES[k % len(LINE_STYLES)]
         crit = critical_speeds(p)
-        births = [d.speed for d in crit.double_roots]
-        v = _speed_grid(speeds, births)
-        lo, hi = v[0], v[-1]
+        v = _speed_grid(speeds, [d.speed for d in crit.double_roots])
+        span = (v[0], v[-1])
         branches = track_eigenvalues(eigenvalues(p, v))
-        scale = 1.0 + np.abs(branches)
-        for j in range(branches.shape[1]):
-            lam = branches[:, j]
-            ax.plot(v, lam.real, color=REAL_COLOR, linestyle=style, linewidth=1.3,
-                    gid=f"{label}/real/{j}", zorder=3)
-            show = lam.imag > 1e-6 * scale[:, j]
-            # Start and end each imaginary branch on zero, where it is born.
-            show[:-1] |= show[1:]
-            show[1:] |= show[:-1].copy()
-            if show.any():
-                ax.plot(v, np.where(show, lam.imag, np.nan), color=IMAG_COLOR,
-                        linestyle=style, linewidth=1.3, gid=f"{label}/imag/{j}",
-                        zorder=2)
-        ranges = getattr(crit, "stable_ranges", ()) or (
-            (crit.stable_range,) if crit.stable_range else ())
-        for a, b in ranges:
-            a, b = max(a, lo), min(b, hi)
-            if a < b:
-                ax.axvspan(a, b, color=_STABLE_COLOR, alpha=1.0 / len(items) ** 0.5,
-                           linewidth=0, zorder=0, gid=f"{label}/stable")
-        for speed, marker, mode in ((crit.weave, "o", "weave"),
-                                    (crit.capsize, "s", "capsize")):
-            if speed is not None and lo <= speed <= hi:
-                ax.axvline(speed, color=_EDGE_COLOR, linestyle=style, linewidth=0.9,
-                           zorder=1, gid=f"{label}/{mode} speed")
-                ax.plot([speed], [0.0], linestyle="none", marker=marker, markersize=6,
-                        markerfacecolor="white", markeredgecolor=REAL_COLOR,
-                        markeredgewidth=1.2, zorder=4, gid=f"{label}/{mode}")
+        _plot_branches(ax, v, branches, label, style)
+        _shade_stable(ax, crit, span, label, len(items))
+        _mark_speeds(ax, crit, span, label, style)
         if k == 0 and mode_labels:
             _label_modes(ax, v, branches, ylim)
         handles.append(Line2D(
@@ -256,18 +268,9 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
             label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
                    f"$v_c$ = {_fmt_speed(crit.capsize)} m/s")))
     ax.axhline(0.0, color=REAL_COLOR, linewidth=0.6, zorder=1)
-    handles += [
-        Line2D([], [], color=REAL_COLOR, linewidth=1.3, label="real part"),
-        Line2D([], [], color=IMAG_COLOR, linewidth=1.3, label="imaginary part"),
-        Patch(color=_STABLE_COLOR, label="self-stable"),
-        Line2D([], [], linestyle="none", marker="o", markerfacecolor="white",
-               markeredgecolor=REAL_COLOR, label="weave speed $v_w$"),
-        Line2D([], [], linestyle="none", marker="s", markerfacecolor="white",
-               markeredgecolor=REAL_COLOR, label="capsize speed $v_c$"),
-    ]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12),
-              ncols=2, fontsize="small", frameon=False)
-    ax.set_xlim(lo, hi)
+    ax.legend(handles=handles + _legend_keys(), loc="upper center",
+              bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
+    ax.set_xlim(*span)
     ax.set_xlabel("forward speed v [m/s]")
     ax.set_ylabel("eigenvalues λ [1/s]")
     return fig
@@ -303,9 +306,10 @@ def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
             ha="right", va="top", **style)
 
 
-def _mass_symbol(ax: Axes, x: float, y: float, r: float, gid: str,
+def _mass_symbol(ax: Axes, centre: tuple[float, float], r: float, gid: str,
                  zorder: float = 5, linewidth: float = 0.8) -> None:
-    """Draw the quartered-circle mass centre symbol of radius ``r`` at (x, y)."""
+    """Draw the quartered-circle mass centre symbol of radius ``r`` at ``centre``."""
+    x, y = centre
     for start in (0.0, 180.0):
         ax.add_patch(Wedge((x, y), r, start, start + 90.0, facecolor="black",
                            edgecolor="none", zorder=zorder))
@@ -323,6 +327,64 @@ def _dimension(ax: Axes, x0: float, x1: float, y: float, text: str, gid: str) ->
     for x in (x0, x1):
         ax.plot([x, x], [0.0, y - 0.01 * np.sign(y)], color="black", linewidth=0.5)
     ax.text((x0 + x1) / 2, y - 0.012, text, ha="center", va="top", fontsize="small")
+
+
+def _wheels(ax: Axes, q: Mapping[str, float], gyration: bool) -> None:
+    """Both wheels, and their radii of gyration about the axles if asked."""
+    for key, x0, r, inertia, m in (("rear", 0.0, q["rR"], q["IRyy"], q["mR"]),
+                                   ("front", q["w"], q["rF"], q["IFyy"], q["mF"])):
+        ax.add_patch(Circle((x0, r), r, fill=False, edgecolor="black", linewidth=1.4,
+                            zorder=3, gid=f"{key} wheel"))
+        if gyration and m > 0 and inertia > 0:
+            ax.add_patch(Circle((x0, r), math.sqrt(inertia / m), fill=False,
+                                edgecolor=GYRATION_COLOR, linewidth=0.6, zorder=3,
+                                gid=f"{key} wheel gyration"))
+
+
+def _steer_axis(ax: Axes, q: Mapping[str, float], top: float) -> None:
+    """The steer axis through the ground at ``w + c``, and the head angle."""
+    w, c, lam, rF = q["w"], q["c"], q["lam"], q["rF"]
+    # Steer axis: through (w + c, 0), direction (-sin lam, cos lam) upward.
+    s_lo, s_hi = -0.06, top / math.cos(lam) if math.cos(lam) > 0.2 else top
+    sx, sy = -math.sin(lam), math.cos(lam)
+    ax.plot([w + c + s_lo * sx, w + c + s_hi * sx], [s_lo * sy, s_hi * sy],
+            color="black", linestyle="dashdot", linewidth=0.9, gid="steer axis")
+
+    # Head angle between the ground behind the steer axis and the axis.
+    head = 90.0 - math.degrees(lam)
+    r_arc = 0.45 * rF
+    ax.add_patch(Arc((w + c, 0.0), 2 * r_arc, 2 * r_arc, theta1=90.0 + math.degrees(lam),
+                     theta2=180.0, linewidth=0.8, gid="head angle"))
+    mid = math.radians(135.0 + math.degrees(lam) / 2)
+    ax.text(w + c + 1.08 * r_arc * math.cos(mid), 1.08 * r_arc * math.sin(mid),
+            f"head angle {head:.1f}°", ha="right", va="bottom", fontsize="small")
+
+
+def _mass_centres(ax: Axes, w: float,
+                  masses: Mapping[str, tuple[float, float, float]]) -> None:
+    """The mass centres of the bodies and of the whole bicycle."""
+    m_total = sum(m for m, _, _ in masses.values())
+    x_total = sum(m * x for m, x, _ in masses.values()) / m_total
+    y_total = sum(m * y for m, _, y in masses.values()) / m_total
+    # The size of a symbol grows with the cube root of the mass, like balls of
+    # one density; the wheels' centres are their axles.
+    size = 0.05 * w
+    where = {"B": ((-4, 4), "right", "bottom"), "H": ((-6, 0), "right", "center")}
+    for key, (m, x, y) in masses.items():
+        if m <= 0:
+            continue
+        r = max(size * (m / m_total) ** (1 / 3), 0.008)
+        _mass_symbol(ax, (x, y), r, gid=f"mass centre {key}")
+        if key in where:
+            offset, ha, va = where[key]
+            ax.annotate(f"{key} ({m:.3g} kg)", (x - r, y + (r if key == "B" else 0)),
+                        xytext=offset, textcoords="offset points", ha=ha, va=va,
+                        fontsize="small")
+    r = 0.7 * size
+    _mass_symbol(ax, (x_total, y_total), r, gid="mass centre total", zorder=7,
+                 linewidth=1.4)
+    ax.annotate(f"total ({m_total:.3g} kg)", (x_total + r, y_total - r), xytext=(3, -3),
+                textcoords="offset points", ha="left", va="top", fontsize="small")
 
 
 def side_view_figure(p: ParameterInput, ax: Axes | None = None,
@@ -369,70 +431,25 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
             f"parameter array has shape {vec.shape}: side_view_figure draws one "
             f"bicycle, a vector of {len(PARAMETERS)} values")
     q = dict(zip(PARAMETERS, vec.tolist()))
-    w, c, lam, rR, rF = q["w"], q["c"], q["lam"], q["rR"], q["rF"]
-    fig, ax = _new_axes(ax, (6.4, 4.4), layout="compressed")  # for equal aspect
+    w, c, rR, rF = q["w"], q["c"], q["rR"], q["rF"]
+    fig, ax = new_axes(ax, FIGSIZES["side_view"], layout="compressed")  # equal aspect
 
     masses = {"R": (q["mR"], 0.0, rR), "B": (q["mB"], q["xB"], -q["zB"]),
               "H": (q["mH"], q["xH"], -q["zH"]), "F": (q["mF"], w, rF)}
-    m_total = sum(m for m, _, _ in masses.values())
-    x_total = sum(m * x for m, x, _ in masses.values()) / m_total
-    y_total = sum(m * y for m, _, y in masses.values()) / m_total
-
     top = max(2 * rR, 2 * rF, *(y for _, _, y in masses.values())) + 0.15
     x_lo = min(-rR, q["xB"], q["xH"]) - 0.08
     x_hi = max(w + rF, w + c, q["xH"]) + 0.08
 
     ax.plot([x_lo, x_hi], [0.0, 0.0], color="black", linewidth=1.2, gid="ground")
-    for key, x0, r, inertia, m in (("rear", 0.0, rR, q["IRyy"], q["mR"]),
-                                   ("front", w, rF, q["IFyy"], q["mF"])):
-        ax.add_patch(Circle((x0, r), r, fill=False, edgecolor="black", linewidth=1.4,
-                            zorder=3, gid=f"{key} wheel"))
-        if gyration and m > 0 and inertia > 0:
-            ax.add_patch(Circle((x0, r), math.sqrt(inertia / m), fill=False,
-                                edgecolor="0.45", linewidth=0.6, zorder=3,
-                                gid=f"{key} wheel gyration"))
-
-    # Steer axis: through (w + c, 0), direction (-sin lam, cos lam) upward.
-    s_lo, s_hi = -0.06, top / math.cos(lam) if math.cos(lam) > 0.2 else top
-    sx, sy = -math.sin(lam), math.cos(lam)
-    ax.plot([w + c + s_lo * sx, w + c + s_hi * sx], [s_lo * sy, s_hi * sy],
-            color="black", linestyle="dashdot", linewidth=0.9, gid="steer axis")
-
-    # Head angle between the ground behind the steer axis and the axis.
-    head = 90.0 - math.degrees(lam)
-    r_arc = 0.45 * rF
-    ax.add_patch(Arc((w + c, 0.0), 2 * r_arc, 2 * r_arc, theta1=90.0 + math.degrees(lam),
-                     theta2=180.0, linewidth=0.8, gid="head angle"))
-    mid = math.radians(135.0 + math.degrees(lam) / 2)
-    ax.text(w + c + 1.08 * r_arc * math.cos(mid), 1.08 * r_arc * math.sin(mid),
-            f"head angle {head:.1f}°", ha="right", va="bottom", fontsize="small")
-
+    _wheels(ax, q, gyration)
+    _steer_axis(ax, q, top)
     _dimension(ax, 0.0, w, -0.07, f"wheelbase w = {w:.3g} m", "wheelbase")
     _dimension(ax, w, w + c, -0.17, f"trail c = {1000 * c:.0f} mm", "trail")
-
-    # Mass centres: the size of a symbol grows with the cube root of the mass,
-    # like balls of one density; the wheels' centres are their axles.
-    size = 0.05 * w
-    where = {"B": ((-4, 4), "right", "bottom"), "H": ((-6, 0), "right", "center")}
-    for key, (m, x, y) in masses.items():
-        if m <= 0:
-            continue
-        r = max(size * (m / m_total) ** (1 / 3), 0.008)
-        _mass_symbol(ax, x, y, r, gid=f"mass centre {key}")
-        if key in where:
-            offset, ha, va = where[key]
-            ax.annotate(f"{key} ({m:.3g} kg)", (x - r, y + (r if key == "B" else 0)),
-                        xytext=offset, textcoords="offset points", ha=ha, va=va,
-                        fontsize="small")
-    r = 0.7 * size
-    _mass_symbol(ax, x_total, y_total, r, gid="mass centre total", zorder=7,
-                 linewidth=1.4)
-    ax.annotate(f"total ({m_total:.3g} kg)", (x_total + r, y_total - r), xytext=(3, -3),
-                textcoords="offset points", ha="left", va="top", fontsize="small")
+    _mass_centres(ax, w, masses)
     if gyration:
         ax.text(0.01, 0.015, "thin circles: radii of gyration of the wheels",
                 transform=ax.transAxes, ha="left", va="bottom", fontsize="x-small",
-                color="0.35")
+                color=NOTE_COLOR)
 
     ax.set_aspect("equal")
     ax.set_xlim(x_lo, x_hi)
@@ -444,49 +461,4 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     return fig
 
 
-def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path:
-    """Write ``fig`` to ``path`` as PNG, PDF or SVG, chosen by the suffix.
-
-    The figure is written to a temporary file in the same folder and moved
-    into place in one step, so an interrupted write leaves no partial file.
-    PDF and SVG files carry no creation date.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure to write.
-    path : str or os.PathLike
-        Output file, ending in ``.png``, ``.pdf`` or ``.svg`` (any case).
-    force : bool, optional
-        Replace ``path`` if it exists (default False).
-
-    Returns
-    -------
-    pathlib.Path
-        The path written.
-
-    Raises
-    ------
-    bikecore.errors.FileFormatError
-        The suffix is not one of ``.png``, ``.pdf``, ``.svg``.
-    bikecore.errors.OutputExistsError
-        ``path`` exists and ``force`` is false (a :class:`FileExistsError`).
-    """
-    path = Path(path)
-    fmt = FORMATS.get(path.suffix.lower())
-    if fmt is None:
-        raise FileFormatError(
-            f"figure file {str(path)!r} has suffix {path.suffix!r}: a figure is "
-            f"saved as {', '.join(FORMATS)}")
-    metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
-                                "svg": {"Date": None}}.get(fmt, {})
-
-    def write(handle: Any) -> None:
-        fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
-                    metadata=metadata)
-
-    return write_atomic(path, write, force)
-
-
-__all__ = ["eigenvalue_figure", "side_view_figure", "save", "track_eigenvalues",
-           "LINE_STYLES", "REAL_COLOR", "IMAG_COLOR", "FORMATS"]
+__all__ = ["DEFAULT_SPEEDS", "eigenvalue_figure", "side_view_figure", "track_eigenvalues"]

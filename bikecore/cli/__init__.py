@@ -1,0 +1,71 @@
+"""The ``bikecore`` command line.
+
+Subcommands work on one or several bicycles, each a shipped name (see
+``bikecore list``) or a parameter file. With ``--json`` each prints one JSON
+object per bicycle per line; without it, a readable table. Bad input ends
+the program with exit status 2 and one line naming the problem.
+
+The commands come in groups, one module each: :mod:`bikecore.cli.bikes`
+(list, matrices, eig, speeds, sensitivity, plot, convert),
+:mod:`bikecore.cli.demo`, :mod:`bikecore.cli.design` and
+:mod:`bikecore.cli.sweep` (sweep, sweep-plot); what they share is in
+:mod:`bikecore.cli.options`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from bikecore.cli import bikes, demo, design, sweep
+from bikecore.cli.design import design_json
+from bikecore.cli.options import parse_speeds
+from bikecore.errors import BikecoreError
+
+SUBCOMMANDS = ("list", "matrices", "eig", "speeds", "sensitivity", "plot",
+               "convert", "demo", "design", "sweep", "sweep-plot")
+
+
+class Parser(argparse.ArgumentParser):
+    """Argument parser whose errors are one line and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Exit with status 2 and one line on standard error."""
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+#: The former private name of :class:`Parser`.
+_Parser = Parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of the ``bikecore`` command."""
+    parser = Parser(prog="bikecore", description=(__doc__ or "").splitlines()[0])
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub.required = True
+    for group in (bikes, demo, design, sweep):
+        group.add_parsers(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except BikecoreError as err:
+        print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+    except OSError as err:
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"bikecore {args.command}: error: {where}{err.strerror or err}",
+              file=sys.stderr)
+        return 2
+
+
+__all__ = ["SUBCOMMANDS", "Parser", "build_parser", "main", "parse_speeds", "design_json"]

@@ -1,0 +1,205 @@
+"""The commands on bicycles: list, matrices, eig, speeds, sensitivity, plot, convert.
+
+Each works on one or several bicycles, a shipped name (``bikecore list``)
+or a parameter file, and prints with ``--json`` one JSON object per bicycle
+per line, otherwise a readable table: the canonical matrices of
+``M q'' + v C1 q' + (g K0 + v^2 K2) q = f`` (Meijaard et al. 2007,
+doi:10.1098/rspa.2007.1857), the eigenvalues labelled by mode, the critical
+speeds (with their standard deviations for a bicycle with uncertainties),
+their exact derivatives; ``plot`` and ``convert`` write a figure or a TOML
+file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+from typing import Any
+
+from bikecore.cli.options import (
+    add_command,
+    add_force,
+    emit,
+    load_bike,
+    num,
+    num_dict,
+    parse_speeds,
+)
+from bikecore.errors import BikecoreError
+
+_MATRICES = ("M", "C1", "K0", "K2")
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from bikecore.parameters import SHIPPED
+
+    for name in SHIPPED:
+        print(name)
+    return 0
+
+
+def _matrices_table(bike: str, mats: Any) -> str:
+    lines = [f"{bike}: M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [lean, steer]"]
+    for n, m in zip(_MATRICES, mats):
+        for i, row in enumerate(m):
+            label = f"  {n:>2} " if i == 0 else "     "
+            lines.append(label + "  ".join(f"{x:22.14f}" for x in row))
+    return "\n".join(lines)
+
+
+def _cmd_matrices(args: argparse.Namespace) -> int:
+    from bikecore.model import canonical_matrices
+
+    for bike in args.bikes:
+        mats = canonical_matrices(load_bike(bike).vector())
+        obj = {"bike": bike}
+        obj.update({n: [[num(x) for x in row] for row in m]
+                    for n, m in zip(_MATRICES, mats)})
+        emit(args, obj, functools.partial(_matrices_table, bike, mats))
+    return 0
+
+
+def _eig_table(bike: str, m: Any) -> str:
+    lines = [f"{bike}: eigenvalues [1/s]",
+             f"  {'v [m/s]':>8}  " + "  ".join(f"{'mode':>28}" for _ in range(4))]
+    for k, v in enumerate(m.speeds):
+        cells = [f"{lab:>8} {z.real:10.5f}{z.imag:+10.5f}j"
+                 for lab, z in zip(m.labels[k], m.eigenvalues[k])]
+        lines.append(f"  {v:8.3f}  " + "  ".join(f"{c:>28}" for c in cells))
+    return "\n".join(lines)
+
+
+def _cmd_eig(args: argparse.Namespace) -> int:
+    from bikecore.eig import modes
+
+    speeds = parse_speeds(args.speeds)
+    for bike in args.bikes:
+        m = modes(load_bike(bike).vector(), speeds)
+        obj = {"bike": bike, "speeds": [float(v) for v in m.speeds],
+               "eigenvalues": [[[float(z.real), float(z.imag)] for z in row]
+                               for row in m.eigenvalues],
+               "modes": [[str(x) for x in row] for row in m.labels]}
+        emit(args, obj, functools.partial(_eig_table, bike, m))
+    return 0
+
+
+def _speeds_obj(bike: str, s: Any) -> dict[str, Any]:
+    return {"bike": bike, "weave": num(s.weave), "capsize": num(s.capsize),
+            "bifurcation": num(s.bifurcation),
+            "weave_frequency": num(s.weave_frequency),
+            "stable_range": None if s.stable_range is None else
+            [num(s.stable_range[0]), num(s.stable_range[1])]}
+
+
+def _fmt(x: float | None, unit: str = "m/s") -> str:
+    return "none" if x is None else f"{x:.10f} {unit}"
+
+
+def _speeds_table(bike: str, s: Any, sd: dict[str, float | None]) -> str:
+    def row(label: str, key: str, value: float | None, unit: str = "m/s") -> str:
+        text = f"  {label:<28}{_fmt(value, unit)}"
+        if sd.get(key) is not None and value is not None:
+            text += f"  +/- {sd[key]:.2g}"
+        return text
+
+    rng = s.stable_range
+    stable = "none" if rng is None else f"{rng[0]:.10f} to {rng[1]:.10f} m/s"
+    return "\n".join([
+        f"{bike}: critical speeds",
+        row("weave speed", "weave", s.weave),
+        row("weave frequency", "weave_frequency", s.weave_frequency, "rad/s"),
+        row("capsize speed", "capsize", s.capsize),
+        row("weave pair born at", "bifurcation", s.bifurcation),
+        f"  {'self-stable range':<28}{stable}",
+    ])
+
+
+def _cmd_speeds(args: argparse.Namespace) -> int:
+    from bikecore.speeds import critical_speeds
+
+    for bike in args.bikes:
+        pset = load_bike(bike)
+        s = critical_speeds(pset.vector())
+        sd: dict[str, float | None] = {}
+        if pset.uncertainties:
+            from bikecore.sensitivity import speed_sensitivities
+
+            sd = speed_sensitivities(pset.vector()).standard_deviations(
+                pset.uncertainties)
+        obj = _speeds_obj(bike, s)
+        if sd:
+            obj["standard_deviations"] = {k: num(v) for k, v in sd.items()}
+        emit(args, obj, functools.partial(_speeds_table, bike, s, sd))
+    return 0
+
+
+def _sensitivity_table(bike: str, sens: Any) -> str:
+    from bikecore.model import PARAMETERS
+
+    lines = [f"{bike}: d(speed)/d(parameter)",
+             f"  {'parameter':<10}{'weave':>18}{'capsize':>18}"]
+    for n in PARAMETERS:
+        w = "none" if sens.weave is None else f"{sens.weave[n]:.6g}"
+        c = "none" if sens.capsize is None else f"{sens.capsize[n]:.6g}"
+        lines.append(f"  {n:<10}{w:>18}{c:>18}")
+    return "\n".join(lines)
+
+
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from bikecore.sensitivity import speed_sensitivities
+
+    for bike in args.bikes:
+        sens = speed_sensitivities(load_bike(bike).vector())
+        obj = {"bike": bike,
+               "weave": num_dict(sens.weave), "capsize": num_dict(sens.capsize)}
+        emit(args, obj, functools.partial(_sensitivity_table, bike, sens))
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from bikecore import plots
+
+    sets = [(bike, load_bike(bike)) for bike in args.bikes]
+    if args.kind == "eig":
+        fig = plots.eigenvalue_figure([(b, s.values) for b, s in sets])
+    else:
+        if len(sets) != 1:
+            raise BikecoreError("plot --kind side draws one bicycle: give one BIKE")
+        fig = plots.side_view_figure(sets[0][1].values, name=sets[0][0])
+    plots.save(fig, args.out, force=args.force)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_convert(args: argparse.Namespace) -> int:
+    from bikecore.parameters import write_toml
+
+    write_toml(load_bike(args.bike), args.out, force=args.force)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def add_parsers(sub: Any) -> None:
+    """Add list, matrices, eig, speeds, sensitivity, plot and convert to ``sub``."""
+    add_command(sub, "list", "list the shipped bicycles", _cmd_list, bikes=False,
+                json_=False)
+    add_command(sub, "matrices", "canonical matrices M, C1, K0, K2", _cmd_matrices)
+    p = add_command(sub, "eig", "eigenvalues labelled by mode", _cmd_eig)
+    p.add_argument("--speeds", default="0:10:11",
+                   help="v1,v2,... or START:STOP:COUNT in m/s (default 0:10:11)")
+    add_command(sub, "speeds", "weave and capsize speeds, self-stable range", _cmd_speeds)
+    add_command(sub, "sensitivity", "exact derivatives of the critical speeds",
+                _cmd_sensitivity)
+    p = add_command(sub, "plot", "eigenvalues against speed, or a side view", _cmd_plot,
+                    json_=False)
+    p.add_argument("--out", required=True, help="PNG, PDF or SVG file to write")
+    p.add_argument("--kind", choices=("eig", "side"), default="eig")
+    add_force(p)
+    p = add_command(sub, "convert", "write a bicycle as a native TOML file", _cmd_convert,
+                    bikes=False, json_=False)
+    p.add_argument("bike", metavar="BIKE")
+    p.add_argument("--out", required=True, help="TOML file to write")
+    add_force(p)
+
+
+__all__ = ["add_parsers"]

@@ -1,0 +1,31 @@
+"""The ``demo`` command: the main job of ``make demo``.
+
+It prints the benchmark bicycle's matrices, eigenvalues and critical speeds
+against the published values of Meijaard et al. (2007),
+doi:10.1098/rspa.2007.1857, redraws the recumbent paper's figures and runs
+the Midracer design study, writing the figures into ``--out``; the work is
+done by :func:`bikecore.demo.run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from bikecore.cli.options import add_command
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from bikecore.demo import run
+
+    return run(args)
+
+
+def add_parsers(sub: Any) -> None:
+    """Add the ``demo`` subcommand to ``sub``."""
+    p = add_command(sub, "demo", "the benchmark bicycle's matrices, eigenvalues and speeds",
+                    _cmd_demo, bikes=False, json_=False)
+    p.add_argument("--out", default="out", help="folder for the figures (default out)")
+
+
+__all__ = ["add_parsers"]

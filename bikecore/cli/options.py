@@ -1,0 +1,134 @@
+"""What the commands share: options, loading bicycles, JSON numbers, printing.
+
+:func:`parse_speeds` reads the ``--speeds`` option; :func:`add_command`
+adds a subcommand that takes bicycles (shipped names or parameter files)
+and ``--json``; :func:`num` and :func:`num_dict` make numbers JSON-ready
+(NaN and infinity become null); :func:`emit` prints one JSON object or a
+readable table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from bikecore.errors import SpeedError
+
+#: What a command function is: parsed arguments -> exit status.
+Command = Callable[[argparse.Namespace], int]
+
+
+def _parse_range(text: str, allowed: str) -> np.ndarray:
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise SpeedError(f"--speeds '{text}' is not START:STOP:COUNT: {allowed}")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError as err:
+        raise SpeedError(f"--speeds '{text}' has a non-number: {allowed}") from err
+    try:
+        count = int(parts[2])
+    except ValueError as err:
+        raise SpeedError(
+            f"--speeds '{text}': COUNT '{parts[2]}' must be a whole number "
+            f">= 1") from err
+    if count < 1:
+        raise SpeedError(f"--speeds '{text}': COUNT {count} must be >= 1")
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise SpeedError(f"--speeds '{text}': START and STOP must be finite")
+    return np.linspace(start, stop, count)
+
+
+def parse_speeds(text: str) -> np.ndarray:
+    """Parse ``"0,1,2.5"`` or ``"START:STOP:COUNT"`` into speeds (m/s).
+
+    Examples
+    --------
+    >>> parse_speeds("0:10:3").tolist()
+    [0.0, 5.0, 10.0]
+    >>> parse_speeds("1, 2.5").tolist()
+    [1.0, 2.5]
+    """
+    allowed = "give speeds as v1,v2,... or START:STOP:COUNT in m/s"
+    text = text.strip()
+    if not text:
+        raise SpeedError(f"--speeds '{text}' is empty: {allowed}")
+    if ":" in text:
+        return _parse_range(text, allowed)
+    values = []
+    for part in text.split(","):
+        try:
+            values.append(float(part))
+        except ValueError as err:
+            raise SpeedError(
+                f"--speeds '{text}': '{part.strip()}' is not a number: {allowed}") from err
+    arr = np.array(values)
+    if not np.isfinite(arr).all():
+        raise SpeedError(f"--speeds '{text}' has a value that is not finite: {allowed}")
+    return arr
+
+
+def load_bike(bike: str) -> Any:
+    """The parameter set of ``bike``, a shipped name or a parameter file."""
+    from bikecore.parameters import load
+
+    return load(bike)
+
+
+def num(x: Any) -> Any:
+    """JSON-ready number: NaN and infinity become null.
+
+    Examples
+    --------
+    >>> num(1), num(float("nan")), num(None)
+    (1.0, None, None)
+    """
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def num_dict(values: Mapping[str, float] | None) -> dict[str, Any] | None:
+    """JSON-ready mapping of numbers, or None."""
+    return None if values is None else {k: num(v) for k, v in values.items()}
+
+
+def emit(args: argparse.Namespace, obj: dict[str, Any], table: Callable[[], str]) -> None:
+    """Print ``obj`` as one line of JSON with ``--json``, else ``table()``."""
+    if args.json:
+        print(json.dumps(obj, allow_nan=False))
+    else:
+        print(table())
+
+
+def add_command(sub: Any, name: str, helptext: str, func: Command,
+                bikes: bool = True, json_: bool = True) -> argparse.ArgumentParser:
+    """Add subcommand ``name`` running ``func``, with BIKE... and ``--json`` if asked.
+
+    ``sub`` is what ``ArgumentParser.add_subparsers`` returned.
+    """
+    p: argparse.ArgumentParser = sub.add_parser(name, help=helptext, description=helptext)
+    if bikes:
+        p.add_argument("bikes", nargs="+", metavar="BIKE",
+                       help="shipped name or parameter file")
+    if json_:
+        p.add_argument("--json", action="store_true",
+                       help="one JSON object per bicycle per line")
+    p.set_defaults(func=func)
+    return p
+
+
+def add_force(p: argparse.ArgumentParser, helptext: str = "overwrite an existing file"
+              ) -> None:
+    """Add ``--force`` to ``p``."""
+    p.add_argument("--force", action="store_true", help=helptext)
+
+
+__all__ = ["Command", "parse_speeds", "load_bike", "num", "num_dict", "emit",
+           "add_command", "add_force"]

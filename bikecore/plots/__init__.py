@@ -1,0 +1,33 @@
+"""Figures of bicycles, sweeps and their stability, drawn as in the papers.
+
+:func:`eigenvalue_figure` plots the eigenvalues of the linearized Whipple
+bicycle ``M q'' + v C1 q' + (g K0 + v**2 K2) q = 0`` against forward speed
+and :func:`side_view_figure` draws a bicycle to scale, as in Meijaard et al.
+(2007), doi:10.1098/rspa.2007.1857, and the recumbent design study
+(:mod:`bikecore.plots.bicycle`); :func:`sweep_figure` draws the self-stable
+speed range over a sweep (:mod:`bikecore.plots.sweep`). Every figure takes
+its data and an optional ``ax``, gets its axes from :func:`new_axes` and its
+colours and line styles from :mod:`bikecore.plots.style`; :func:`save`
+writes a figure to PNG, PDF or SVG atomically
+(:mod:`bikecore.plots.canvas`). Everything uses matplotlib's object
+interface on the Agg canvas, so it runs headless and touches no pyplot state.
+"""
+
+from __future__ import annotations
+
+from bikecore.plots.bicycle import (
+    DEFAULT_SPEEDS,
+    eigenvalue_figure,
+    side_view_figure,
+    track_eigenvalues,
+)
+from bikecore.plots.canvas import FORMATS, new_axes, save
+from bikecore.plots.style import IMAG_COLOR, LINE_STYLES, REAL_COLOR
+from bikecore.plots.sweep import sweep_figure
+
+#: The former private name of :func:`new_axes`, kept for the code that imports it.
+_new_axes = new_axes
+
+__all__ = ["eigenvalue_figure", "side_view_figure", "sweep_figure", "save",
+           "track_eigenvalues", "new_axes", "LINE_STYLES", "REAL_COLOR", "IMAG_COLOR",
+           "FORMATS", "DEFAULT_SPEEDS"]

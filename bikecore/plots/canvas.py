@@ -1,0 +1,101 @@
+"""Where figures are drawn and how they are written: axes and files.
+
+:func:`new_axes` is the one way a bikecore figure gets its axes: the axes
+the caller gave, or a new figure on matplotlib's Agg canvas, so figures run
+headless and touch no pyplot state. :func:`save` writes a figure to PNG,
+PDF or SVG atomically, with no creation date in PDF and SVG.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Literal, cast
+
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from bikecore.errors import FileFormatError
+from bikecore.output import write_atomic
+
+#: File formats :func:`save` writes, by suffix.
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+def new_axes(ax: Axes | None, figsize: tuple[float, float],
+             layout: Literal["constrained", "compressed", "tight"] = "constrained"
+             ) -> tuple[Figure, Axes]:
+    """Return ``ax`` and its figure, or a new figure on an Agg canvas.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes or None
+        Axes to draw into; None for a new figure with one axes.
+    figsize : (float, float)
+        Size of a new figure, inches (see :data:`bikecore.plots.style.FIGSIZES`).
+    layout : str, optional
+        Layout engine of a new figure (default ``"constrained"``).
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, matplotlib.axes.Axes)
+
+    Examples
+    --------
+    >>> fig, ax = new_axes(None, (4.0, 3.0))
+    >>> new_axes(ax, (1.0, 1.0)) == (fig, ax)
+    True
+    """
+    if ax is not None:
+        return cast(Figure, ax.figure), ax
+    fig = Figure(figsize=figsize, layout=layout)
+    FigureCanvasAgg(fig)
+    return fig, fig.add_subplot()
+
+
+def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path:
+    """Write ``fig`` to ``path`` as PNG, PDF or SVG, chosen by the suffix.
+
+    The figure is written to a temporary file in the same folder and moved
+    into place in one step, so an interrupted write leaves no partial file.
+    PDF and SVG files carry no creation date.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to write.
+    path : str or os.PathLike
+        Output file, ending in ``.png``, ``.pdf`` or ``.svg`` (any case).
+    force : bool, optional
+        Replace ``path`` if it exists (default False).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    bikecore.errors.FileFormatError
+        The suffix is not one of ``.png``, ``.pdf``, ``.svg``.
+    bikecore.errors.OutputExistsError
+        ``path`` exists and ``force`` is false (a :class:`FileExistsError`).
+    """
+    path = Path(path)
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        raise FileFormatError(
+            f"figure file {str(path)!r} has suffix {path.suffix!r}: a figure is "
+            f"saved as {', '.join(FORMATS)}")
+    metadata: dict[str, Any] = {"pdf": {"CreationDate": None},
+                                "svg": {"Date": None}}.get(fmt, {})
+
+    def write(handle: Any) -> None:
+        fig.savefig(handle, format=fmt, dpi=200 if fmt == "png" else "figure",
+                    metadata=metadata)
+
+    return write_atomic(path, write, force)
+
+
+__all__ = ["FORMATS", "new_axes", "save"]

@@ -1,0 +1,71 @@
+"""Computing one chunk of a sweep: the function every worker runs.
+
+:func:`compute_chunk` builds the parameters of a chunk's points from their
+flat indices (grid values or random draws, see :mod:`bikecore.sweep.plan`),
+marks the points that are not physical, and evaluates the critical speeds of
+the linearized Whipple bicycle (Meijaard et al. 2007,
+doi:10.1098/rspa.2007.1857) at the others with
+:func:`bikecore.speeds.critical_speeds_batch`. Each point's result depends
+on that point alone, so where a chunk runs does not change it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikecore.model import PARAMETERS
+from bikecore.sweep.mask import physical_mask
+from bikecore.sweep.plan import SweepPlan, draws, grid_values
+
+#: The result variables of a sweep, each float64 with one value per point.
+RESULTS: tuple[str, ...] = ("weave", "weave_frequency", "capsize",
+                            "stable_low", "stable_high")
+
+
+def _chunk_parameters(plan: SweepPlan, flat: NDArray[np.int64],
+                      out: dict[str, NDArray]) -> NDArray[np.float64]:
+    """The (n, 26) parameters of points ``flat``; drawn values go into ``out``."""
+    P = np.tile(np.array(plan.base), (len(flat), 1))
+    if plan.samples is not None:
+        drawn = draws(plan, flat)
+        for j, name in enumerate(plan.sampled):
+            P[:, PARAMETERS.index(name)] = drawn[:, j]
+            out[name] = drawn[:, j].copy()
+    else:
+        for (name, start, stop, count), idx in zip(
+                plan.axes, np.unravel_index(flat, plan.shape)):
+            P[:, PARAMETERS.index(name)] = grid_values(start, stop, count, idx)
+    return P
+
+
+def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
+    """Compute chunk ``index`` of a sweep: the function every worker runs.
+
+    Returns the :data:`RESULTS` (float64), ``valid`` (bool) and, for a
+    sampled sweep, the drawn value of each sampled parameter, one entry per
+    point of the chunk.
+    """
+    from bikecore.speeds import critical_speeds_batch
+
+    first, last = plan.bounds(index)
+    flat = np.arange(first, last, dtype=np.int64)
+    out: dict[str, NDArray] = {}
+    P = _chunk_parameters(plan, flat, out)
+    valid = physical_mask(P)
+    for key in RESULTS:
+        out[key] = np.full(len(flat), np.nan)
+    if valid.any():
+        speeds = critical_speeds_batch(P[valid])
+        for key in RESULTS:
+            out[key][valid] = speeds[key]
+    out["valid"] = valid
+    return out
+
+
+def chunk_keys(plan: SweepPlan) -> tuple[str, ...]:
+    """The arrays :func:`compute_chunk` returns for ``plan``."""
+    return (*RESULTS, "valid", *plan.sampled)
+
+
+__all__ = ["RESULTS", "compute_chunk", "chunk_keys"]

@@ -1,0 +1,116 @@
+"""Running a sweep's chunks on the local cores.
+
+:func:`run_local` computes the pending chunks in this process (one worker)
+or in a pool of worker processes started with ``spawn``, at most two chunks
+in flight per worker, and hands each finished chunk to ``store`` as it
+comes. On an interruption or an error the chunks already finished are
+stored before it is raised, so a rerun resumes from them.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future
+from typing import Any
+
+from numpy.typing import NDArray
+
+from bikecore.errors import BikecoreError
+from bikecore.sweep.chunk import compute_chunk
+from bikecore.sweep.plan import SweepPlan
+
+#: ``store(index, arrays)``: keep a finished chunk.
+Store = Callable[[int, dict[str, NDArray]], None]
+#: ``hook(index)``: called once a chunk has been stored.
+Hook = Callable[[int], None]
+
+_BROKEN_POOL = (
+    "a local worker process stopped before finishing its chunk "
+    "(the finished chunks are kept): workers are started with "
+    "'spawn', which imports the main script again, so a script "
+    "that calls sweep() must do so under "
+    "'if __name__ == \"__main__\":'; or compute in one process "
+    "with workers=1 (--workers 1)")
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def local_workers(workers: int | None, pending: int) -> int:
+    """The number of local processes: ``workers`` or one per core, at most ``pending``."""
+    if workers is None:
+        try:
+            cores = len(os.sched_getaffinity(0))
+        except AttributeError:  # not on Linux
+            cores = os.cpu_count() or 1
+        workers = cores
+    return max(1, min(workers, pending))
+
+
+def _submit(pool: Executor, plan: SweepPlan, todo: Iterator[int],
+            running: dict[Future[Any], int], most: int) -> None:
+    """Submit chunks from ``todo`` until ``most`` are running."""
+    while len(running) < most:
+        k = next(todo, None)
+        if k is None:
+            return
+        running[pool.submit(compute_chunk, plan, k)] = k
+
+
+def _drain(pool: Executor, plan: SweepPlan, todo: Iterator[int],
+           running: dict[Future[Any], int], store: Store, hook: Hook) -> None:
+    """Store chunks as they finish, submitting one from ``todo`` for each."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    while running:
+        done, _ = wait(running, return_when=FIRST_COMPLETED)
+        for fut in sorted(done, key=lambda f: running[f]):
+            k = running.pop(fut)
+            store(k, fut.result())
+            hook(k)
+            _submit(pool, plan, todo, running, len(running) + 1)
+
+
+def _run_pool(plan: SweepPlan, pending: list[int], workers: int, store: Store,
+              hook: Hook) -> None:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    running: dict[Future[Any], int] = {}
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_ignore_sigint) as pool:
+        try:
+            todo = iter(pending)
+            _submit(pool, plan, todo, running, 2 * workers)
+            _drain(pool, plan, todo, running, store, hook)
+        except BaseException as err:
+            # Keep what has been computed already, then stop.
+            for fut, k in running.items():
+                if fut.done() and not fut.cancelled() and fut.exception() is None:
+                    store(k, fut.result())
+            pool.shutdown(wait=False, cancel_futures=True)
+            if isinstance(err, BrokenProcessPool):
+                raise BikecoreError(_BROKEN_POOL) from None
+            raise
+
+
+def run_local(plan: SweepPlan, pending: list[int], workers: int, store: Store,
+              hook: Hook) -> None:
+    """Compute chunks ``pending`` of ``plan`` on ``workers`` local processes.
+
+    ``workers`` 1 computes in this process. Each finished chunk is passed to
+    ``store(index, arrays)``, then ``hook(index)`` is called.
+    """
+    if workers <= 1:
+        for k in pending:
+            store(k, compute_chunk(plan, k))
+            hook(k)
+        return
+    _run_pool(plan, pending, workers, store, hook)
+
+
+__all__ = ["Store", "Hook", "local_workers", "run_local"]
