@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +12,8 @@ import xarray as xr
 
 import bikecore
 from bikecore import sweep as S
-from bikecore.cli import _Parser
+from bikecore.cli import main
 from bikecore.errors import (
-    BikecoreError,
     FileFormatError,
     OutputExistsError,
     ParameterError,
@@ -23,6 +21,7 @@ from bikecore.errors import (
 )
 from bikecore.parameters import load, validate
 from bikecore.speeds import critical_speeds_batch
+from bikecore.sweep import local as sweep_local
 
 DATA = Path(__file__).parent / "data"
 GRID = {"lam": (0.1, 0.6, 13), "c": (0.0, 0.2, 11)}  # 143 points
@@ -371,22 +370,10 @@ def test_figures(tmp_path):
 
 
 def cli(argv, capsys):
-    """Run ``bikecore`` with the sweep subcommands as bikecore.cli.main does."""
-    parser = _Parser(prog="bikecore")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
-    sub.required = True
-    S.add_parsers(sub, _Parser)
+    """Run the ``bikecore`` command line; return its exit status and output."""
     try:
-        args = parser.parse_args(argv)
-        try:
-            code = int(args.func(args))
-        except BikecoreError as err:
-            print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
-            code = 2
-        except OSError as err:
-            print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
-            code = 2
-    except SystemExit as exit_:
+        code = main(argv)
+    except SystemExit as exit_:  # argparse's errors
         code = exit_.code
     out, err = capsys.readouterr()
     return code, out, err
@@ -459,13 +446,14 @@ def test_cli_interrupt_keeps_chunks_and_rerun_resumes(tmp_path, capsys, monkeypa
             raise KeyboardInterrupt
         return real(plan, k)
 
-    monkeypatch.setattr(S, "compute_chunk", interrupted)
+    # The local runner computes in this process with --workers 1.
+    monkeypatch.setattr(sweep_local, "compute_chunk", interrupted)
     out = tmp_path / "s.nc"
     argv = ["sweep", "benchmark", "--vary", "lam=0.1:0.6:9", "--out", str(out),
             "--chunk-size", "2", "--workers", "1", "--quiet"]
     code, _, err = cli(argv, capsys)
     assert code == 130 and "s.nc.parts" in err and "resume" in err
     assert len(list((tmp_path / "s.nc.parts").glob("chunk-*.npz"))) == 2
-    monkeypatch.setattr(S, "compute_chunk", real)
+    monkeypatch.setattr(sweep_local, "compute_chunk", real)
     code, stdout, _ = cli(argv, capsys)
     assert code == 0 and "3 computed, 2 resumed" in stdout
