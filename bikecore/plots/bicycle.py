@@ -194,21 +194,37 @@ def _legend_keys() -> list[Any]:
     ]
 
 
+def _draw_bike(ax: Axes, bike: tuple[str, ParameterInput], speeds: ArrayLike | None,
+               style: Any, bikes: int) -> tuple[NDArray, NDArray, Line2D]:
+    """Draw one bicycle's branches, stable ranges and critical speeds.
+
+    Returns its speeds, its eigenvalue branches and its legend entry.
+    """
+    label, p = bike
+    crit = critical_speeds(p)
+    v = _speed_grid(speeds, [d.speed for d in crit.double_roots])
+    branches = track_eigenvalues(eigenvalues(p, v))
+    _plot_branches(ax, v, branches, label, style)
+    _shade_stable(ax, crit, (v[0], v[-1]), label, bikes)
+    _mark_speeds(ax, crit, (v[0], v[-1]), label, style)
+    handle = Line2D([], [], color=REAL_COLOR, linestyle=cast(Any, style), linewidth=1.3,
+                    label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
+                           f"$v_c$ = {_fmt_speed(crit.capsize)} m/s"))
+    return v, branches, handle
+
+
 def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
                       labels: Sequence[str] | None = None, ax: Axes | None = None,
                       *, ylim: tuple[float, float] | None = (-10.0, 10.0),
                       mode_labels: bool = True) -> Figure:
     """Plot eigenvalues against forward speed, one or several bicycles.
 
-    The eigenvalues are the roots ``s`` of
-    ``det(M s**2 + v C1 s + g K0 + v**2 K2) = 0``. Real parts are drawn
-    black and the non-negative imaginary parts gray (each complex pair
-    once), the first bicycle solid, the second dashed, the third dotted,
-    as in Figures 4 and 5 of the recumbent (Midracer) design study and in
-    Meijaard et al. (2007). Each bicycle's self-stable speed ranges are
-    shaded lightly, its weave speed (o) and capsize speed (square) are
-    marked on the zero line and by vertical lines in its line style, and
-    their values are given in the legend.
+    The eigenvalues are the roots ``s`` of ``det(M s**2 + v C1 s + g K0 + v**2 K2)
+    = 0``: real parts black, non-negative imaginary parts gray (each pair once), the
+    first bicycle solid, the second dashed, the third dotted, as in Figures 4 and 5
+    of the recumbent (Midracer) design study and in Meijaard et al. (2007). Each
+    bicycle's self-stable speed ranges are shaded lightly; its weave (o) and capsize
+    (square) speeds are marked on the zero line, by lines and in the legend.
 
     Parameters
     ----------
@@ -217,21 +233,18 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
         labelled "bicycle 1", ...), a dict ``label -> parameters``, or one
         parameter dict. Parameters as for :func:`bikecore.eigenvalues`.
     speeds : array_like, optional
-        Forward speeds in m/s, at least two; default 501 speeds from 0 to
-        10 m/s. The speeds at which two real eigenvalues meet are added, so
-        that the branches meet sharply there.
+        Forward speeds in m/s, at least two; default 501 from 0 to 10 m/s. The
+        speeds where two real eigenvalues meet are added, so branches meet sharply.
     labels : sequence of str, optional
         Legend labels, one per bicycle, replacing those in ``bikes``.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; default a new figure.
     ylim : (float, float) or None, optional
-        Range of the eigenvalue axis in 1/s, default (-10, 10), which cuts
-        off the fast stable caster mode (about -25/s at 10 m/s on the
-        benchmark); ``None`` shows everything.
+        Range of the eigenvalue axis in 1/s, default (-10, 10), which cuts off
+        the fast caster mode (-25/s at 10 m/s on the benchmark); ``None``: all.
     mode_labels : bool, optional
-        Name the weave, capsize and castering modes of the first bicycle
-        on the plot (default True), where they can be told apart at the
-        highest speed: one complex pair and two real eigenvalues.
+        Name the weave, capsize and castering modes of the first bicycle (default
+        True) where the highest speed tells them apart: one pair, two real.
 
     Returns
     -------
@@ -251,29 +264,25 @@ def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
     if ylim is not None:
         ax.set_ylim(*ylim)
     handles: list[Any] = []
-    span = (0.0, 0.0)
     for k, (label, p) in enumerate(items):
         style = LINE_STYLES[k % len(LINE_STYLES)]
-        crit = critical_speeds(p)
-        v = _speed_grid(speeds, [d.speed for d in crit.double_roots])
-        span = (v[0], v[-1])
-        branches = track_eigenvalues(eigenvalues(p, v))
-        _plot_branches(ax, v, branches, label, style)
-        _shade_stable(ax, crit, span, label, len(items))
-        _mark_speeds(ax, crit, span, label, style)
+        v, branches, handle = _draw_bike(ax, (label, p), speeds, style, len(items))
         if k == 0 and mode_labels:
             _label_modes(ax, v, branches, ylim)
-        handles.append(Line2D(
-            [], [], color=REAL_COLOR, linestyle=cast(Any, style), linewidth=1.3,
-            label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
-                   f"$v_c$ = {_fmt_speed(crit.capsize)} m/s")))
+        handles.append(handle)
+    _finish_eigenvalue_axes(ax, handles, (v[0], v[-1]))
+    return fig
+
+
+def _finish_eigenvalue_axes(ax: Axes, handles: list[Any], span: tuple[float, float]
+                            ) -> None:
+    """The zero line, the legend below the axes, the speed range, the labels."""
     ax.axhline(0.0, color=REAL_COLOR, linewidth=0.6, zorder=1)
     ax.legend(handles=handles + _legend_keys(), loc="upper center",
               bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
     ax.set_xlim(*span)
     ax.set_xlabel("forward speed v [m/s]")
     ax.set_ylabel("eigenvalues λ [1/s]")
-    return fig
 
 
 def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
@@ -397,7 +406,7 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     rear frame B ``(xB, zB)``, the front assembly H ``(xH, zH)``, the wheels
     and the whole bicycle with the quartered-circle symbol (its size growing
     with the cube root of the mass, like balls of one density), and the
-    wheelbase, trail and head angle ``90° - lam``. Height is drawn upward, that is ``-z``.
+    wheelbase, trail and head angle ``90° - lam``. Height, ``-z``, is drawn upward.
 
     Parameters
     ----------
@@ -439,18 +448,24 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     top = max(2 * rR, 2 * rF, *(y for _, _, y in masses.values())) + 0.15
     x_lo = min(-rR, q["xB"], q["xH"]) - 0.08
     x_hi = max(w + rF, w + c, q["xH"]) + 0.08
-
     ax.plot([x_lo, x_hi], [0.0, 0.0], color="black", linewidth=1.2, gid="ground")
     _wheels(ax, q, gyration)
     _steer_axis(ax, q, top)
     _dimension(ax, 0.0, w, -0.07, f"wheelbase w = {w:.3g} m", "wheelbase")
     _dimension(ax, w, w + c, -0.17, f"trail c = {1000 * c:.0f} mm", "trail")
     _mass_centres(ax, w, masses)
+    _finish_side_view(ax, (x_lo, x_hi, top), name, gyration)
+    return fig
+
+
+def _finish_side_view(ax: Axes, extent: tuple[float, float, float], name: str | None,
+                      gyration: bool) -> None:
+    """The note on the gyration circles, equal aspect, limits, labels, title."""
+    x_lo, x_hi, top = extent
     if gyration:
         ax.text(0.01, 0.015, "thin circles: radii of gyration of the wheels",
                 transform=ax.transAxes, ha="left", va="bottom", fontsize="x-small",
                 color=NOTE_COLOR)
-
     ax.set_aspect("equal")
     ax.set_xlim(x_lo, x_hi)
     ax.set_ylim(-0.3, top)
@@ -458,7 +473,6 @@ def side_view_figure(p: ParameterInput, ax: Axes | None = None,
     ax.set_ylabel("height −z [m]")
     if name:
         ax.set_title(name)
-    return fig
 
 
 __all__ = ["DEFAULT_SPEEDS", "eigenvalue_figure", "side_view_figure", "track_eigenvalues"]

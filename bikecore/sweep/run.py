@@ -36,7 +36,34 @@ Vary = Mapping[str, tuple[float, float, int]] | Iterable[tuple[str, tuple[float,
 
 @dataclasses.dataclass(frozen=True)
 class SweepOptions:
-    """The keyword options of :func:`sweep` (see there), with their defaults."""
+    """The keyword options of :func:`sweep`, with their defaults.
+
+    Attributes
+    ----------
+    samples : int or None
+        Instead of a grid, this many random draws: every parameter with a
+        positive uncertainty is drawn from a normal distribution with the
+        bicycle's value as mean and the uncertainty as standard deviation.
+    seed : int
+        Seed of the draws (default 0). Sample ``i`` depends only on the seed
+        and ``i`` (see :data:`bikecore.sweep.SAMPLE_BLOCK`).
+    chunk_size : int
+        Points per chunk (default :data:`bikecore.sweep.DEFAULT_CHUNK_SIZE`).
+        Memory grows with it; the results do not depend on it.
+    scheduler : str or distributed.Client or None
+        The address of a Dask distributed scheduler (or a client) to compute
+        the chunks on. The cluster's workers need bikecore installed.
+    workers : int or None
+        Local processes (default: one per core, at most one per chunk; 1
+        computes in this process). Not used with ``scheduler``.
+    progress : bool
+        Show a progress bar on standard error when it is a terminal.
+    force : bool
+        Replace an existing output file, and discard parts of a different
+        sweep. Parts of the same sweep are used either way.
+    on_chunk : callable or None
+        Called with the index of each chunk once it has been saved.
+    """
 
     samples: int | None = None
     seed: int = 0
@@ -155,38 +182,15 @@ def sweep(bike: Any, vary: Vary | None = None, *, out: PathLike,
         Parameter name -> ``(start, stop, count)``: ``count`` values from
         ``start`` to ``stop`` as ``numpy.linspace`` gives them, in the
         parameter's unit (:data:`bikecore.parameters.UNITS`). The grid is
-        every combination; its dimensions are in this order.
+        every combination; its dimensions are in this order. Points whose
+        parameters are not physical (other than the range ends, which are
+        checked first) have ``valid = 0`` and NaN speeds.
     out : str or os.PathLike
         The NetCDF file to write (suffix ``.nc``). ``OUT.parts/`` beside it
         holds the finished chunks until the file is complete.
     **options
-        The keyword options, gathered in a :class:`SweepOptions`:
-
-        samples : int, optional
-            Instead of a grid, this many random draws: every parameter with
-            a positive uncertainty is drawn from a normal distribution with
-            the bicycle's value as mean and the uncertainty as standard
-            deviation.
-        seed : int, optional
-            Seed of the draws (default 0). Sample ``i`` depends only on the
-            seed and ``i`` (see :data:`SAMPLE_BLOCK`).
-        chunk_size : int, optional
-            Points per chunk (default :data:`DEFAULT_CHUNK_SIZE`). Memory
-            grows with it; the results do not depend on it.
-        scheduler : str or distributed.Client, optional
-            The address of a Dask distributed scheduler (or a client) to
-            compute the chunks on. The cluster's workers need bikecore
-            installed.
-        workers : int, optional
-            Local processes (default: one per core, at most one per chunk;
-            1 computes in this process). Not used with ``scheduler``.
-        progress : bool, optional
-            Show a progress bar on standard error when it is a terminal.
-        force : bool, optional
-            Replace an existing output file, and discard parts of a
-            different sweep. Parts of the same sweep are used either way.
-        on_chunk : callable, optional
-            Called with the index of each chunk once it has been saved.
+        ``samples``, ``seed``, ``chunk_size``, ``scheduler``, ``workers``,
+        ``progress``, ``force``, ``on_chunk``: see :class:`SweepOptions`.
 
     Returns
     -------
@@ -195,22 +199,15 @@ def sweep(bike: Any, vary: Vary | None = None, *, out: PathLike,
     Raises
     ------
     ParameterError, ParameterTypeError
-        An unknown or repeated parameter, a range that is not finite, a count
-        or sample number below 1, a range whose ends are not physical with
-        the other parameters at the bicycle's values, samples of a bicycle
-        without uncertainties, both ``vary`` and ``samples``.
+        An unknown or repeated parameter, a range that is not finite or whose
+        ends are not physical, a count or sample number below 1, samples of a
+        bicycle without uncertainties, both ``vary`` and ``samples``.
     OutputExistsError
-        ``out`` exists and ``force`` is false; or ``OUT.parts`` holds a
-        different sweep (the message says how it differs).
+        ``out`` exists and ``force`` is false, or ``OUT.parts`` holds another sweep.
     FileFormatError
         ``out`` does not end in ``.nc``, or a part is damaged.
     TypeError
         An unknown keyword option.
-
-    Notes
-    -----
-    Points where the parameters are not physical (other than at the range
-    ends, which are checked first) have ``valid = 0`` and NaN speeds.
     """
     from bikecore.parameters import load
 
