@@ -121,3 +121,17 @@ def test_module_entry_point():
     run = subprocess.run([sys.executable, "-m", "bikecore", "matrices", "benchmark", "--json"],
                          capture_output=True, text=True, check=True)
     assert json.loads(run.stdout)["bike"] == "benchmark"
+
+
+def test_design_help_names_newton_and_ipopt(capsys):
+    with pytest.raises(SystemExit):
+        main(["design", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "Newton's method on the square system" in out
+    assert "otherwise IPOPT on least squares" in out
+
+
+def test_cli_package_entry_point():
+    run = subprocess.run([sys.executable, "-m", "bikecore.cli", "list"],
+                         capture_output=True, text=True, check=True)
+    assert "benchmark" in run.stdout.split()

@@ -121,6 +121,24 @@ def test_eigenvalue_figure_options(benchmark):
         plots.eigenvalue_figure([benchmark], labels=["a", "b"])
 
 
+def test_figures_draw_into_given_axes(benchmark):
+    fig, ax = plots.new_axes(None, (4.0, 3.0))
+    assert plots.new_axes(ax, (1.0, 1.0)) == (fig, ax)
+    assert plots.eigenvalue_figure([benchmark], ax=ax) is fig
+    assert plots.side_view_figure(benchmark, ax=fig.add_subplot(2, 1, 2)) is fig
+    assert len(fig.axes) == 2
+    assert plots._new_axes is plots.new_axes  # kept for the code that imports it
+
+
+def test_self_stable_fill_comes_from_the_style(bench_figure):
+    from bikecore.plots import style
+
+    (ax,) = bench_figure.axes
+    spans = [p for p in ax.patches if (p.get_gid() or "").endswith("/stable")]
+    assert spans and all(to_rgba(p.get_facecolor())[:3] == to_rgba(style.STABLE_COLOR)[:3]
+                         for p in spans)
+
+
 def test_track_eigenvalues_follows_crossing_lines():
     v = np.linspace(-1, 1, 21)
     rows = np.stack([v, -v], axis=1)

@@ -338,6 +338,30 @@ def test_bad_definitions(tmp_path, vary, error, match):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_unknown_keyword_option_is_a_type_error(tmp_path):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'chunksize'"):
+        run_sweep(tmp_path, chunksize=10)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_options_are_one_frozen_object():
+    opts = S.SweepOptions.from_keywords({"samples": 10, "workers": 1})
+    assert (opts.samples, opts.seed, opts.workers) == (10, 0, 1)
+    assert opts.chunk_size == S.DEFAULT_CHUNK_SIZE
+    with pytest.raises(AttributeError):
+        opts.seed = 3
+
+
+def test_long_names_and_units_are_the_parameter_facts(tmp_path):
+    from bikecore.parameters import facts
+
+    assert S.PARAMETER_LONG_NAMES == dict(facts.LONG_NAMES)
+    r = run_sweep(tmp_path, vary={"IBxz": (0.0, 1.0, 3)})
+    with xr.open_dataset(r.path, engine="scipy") as ds:
+        assert ds["IBxz"].attrs == {"long_name": facts.LONG_NAMES["IBxz"],
+                                    "units": facts.unit("IBxz")}
+
+
 def test_bad_output_suffix(tmp_path):
     with pytest.raises(FileFormatError, match=r"\.nc"):
         run_sweep(tmp_path, "out.png")
@@ -363,6 +387,21 @@ def test_figures(tmp_path):
     assert "mB = 90 kg" in fig.axes[0].get_title()
     with pytest.raises(ParameterError, match="--at"):
         S.sweep_figure(three.path)
+
+
+def test_figures_draw_into_given_axes(tmp_path):
+    from bikecore.plots import new_axes
+
+    one = run_sweep(tmp_path, "one.nc", vary={"c": (0.0, 0.2, 30)})
+    fig, ax = new_axes(None, (4.0, 3.0))
+    assert S.sweep_figure(one.path, ax=ax) is fig
+    assert len(fig.axes) == 1 and ax.get_xlabel() == "trail c [m]"
+
+
+def test_sweep_figure_is_the_plots_one():
+    import bikecore.plots
+
+    assert S.sweep_figure is bikecore.plots.sweep_figure
 
 
 # --------------------------------------------------------------------------
@@ -457,3 +496,19 @@ def test_cli_interrupt_keeps_chunks_and_rerun_resumes(tmp_path, capsys, monkeypa
     monkeypatch.setattr(sweep_local, "compute_chunk", real)
     code, stdout, _ = cli(argv, capsys)
     assert code == 0 and "3 computed, 2 resumed" in stdout
+
+
+def test_add_parsers_uses_the_subparsers_parser_class(capsys):
+    from bikecore.cli import Parser, _Parser
+
+    assert _Parser is Parser
+    parser = Parser(prog="bikecore")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser)
+    S.add_parsers(sub)
+    args = parser.parse_args(["sweep-plot", "s.nc", "--out", "s.png"])
+    assert args.func is not None and args.at is None
+    with pytest.raises(SystemExit) as exit_:
+        parser.parse_args(["sweep", "benchmark"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err
