@@ -128,7 +128,7 @@ def test_design_help_names_newton_and_ipopt(capsys):
         main(["design", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "Newton's method on the square system" in out
-    assert "otherwise IPOPT on least squares" in out
+    assert "otherwise (or if Newton fails) by IPOPT on least squares" in out
 
 
 def test_cli_package_entry_point():

@@ -23,7 +23,8 @@ from bikecore.cli.options import add_force, num
 from bikecore.errors import BikecoreError
 
 _SOLVED_BY = ("Newton's method on the square system when the study has as many "
-              "targets as free variables, otherwise IPOPT on least squares")
+              "targets as free variables, otherwise (or if Newton fails) by IPOPT "
+              "on least squares")
 
 
 def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
