@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +12,8 @@ import xarray as xr
 
 import bikecore
 from bikecore import sweep as S
-from bikecore.cli import _Parser
+from bikecore.cli import main
 from bikecore.errors import (
-    BikecoreError,
     FileFormatError,
     OutputExistsError,
     ParameterError,
@@ -23,6 +21,7 @@ from bikecore.errors import (
 )
 from bikecore.parameters import load, validate
 from bikecore.speeds import critical_speeds_batch
+from bikecore.sweep import local as sweep_local
 
 DATA = Path(__file__).parent / "data"
 GRID = {"lam": (0.1, 0.6, 13), "c": (0.0, 0.2, 11)}  # 143 points
@@ -339,6 +338,30 @@ def test_bad_definitions(tmp_path, vary, error, match):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_unknown_keyword_option_is_a_type_error(tmp_path):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'chunksize'"):
+        run_sweep(tmp_path, chunksize=10)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_options_are_one_frozen_object():
+    opts = S.SweepOptions.from_keywords({"samples": 10, "workers": 1})
+    assert (opts.samples, opts.seed, opts.workers) == (10, 0, 1)
+    assert opts.chunk_size == S.DEFAULT_CHUNK_SIZE
+    with pytest.raises(AttributeError):
+        opts.seed = 3
+
+
+def test_long_names_and_units_are_the_parameter_facts(tmp_path):
+    from bikecore.parameters import facts
+
+    assert S.PARAMETER_LONG_NAMES == dict(facts.LONG_NAMES)
+    r = run_sweep(tmp_path, vary={"IBxz": (0.0, 1.0, 3)})
+    with xr.open_dataset(r.path, engine="scipy") as ds:
+        assert ds["IBxz"].attrs == {"long_name": facts.LONG_NAMES["IBxz"],
+                                    "units": facts.unit("IBxz")}
+
+
 def test_bad_output_suffix(tmp_path):
     with pytest.raises(FileFormatError, match=r"\.nc"):
         run_sweep(tmp_path, "out.png")
@@ -366,27 +389,30 @@ def test_figures(tmp_path):
         S.sweep_figure(three.path)
 
 
+def test_figures_draw_into_given_axes(tmp_path):
+    from bikecore.plots import new_axes
+
+    one = run_sweep(tmp_path, "one.nc", vary={"c": (0.0, 0.2, 30)})
+    fig, ax = new_axes(None, (4.0, 3.0))
+    assert S.sweep_figure(one.path, ax=ax) is fig
+    assert len(fig.axes) == 1 and ax.get_xlabel() == "trail c [m]"
+
+
+def test_sweep_figure_is_the_plots_one():
+    import bikecore.plots
+
+    assert S.sweep_figure is bikecore.plots.sweep_figure
+
+
 # --------------------------------------------------------------------------
 # The command line
 
 
 def cli(argv, capsys):
-    """Run ``bikecore`` with the sweep subcommands as bikecore.cli.main does."""
-    parser = _Parser(prog="bikecore")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
-    sub.required = True
-    S.add_parsers(sub, _Parser)
+    """Run the ``bikecore`` command line; return its exit status and output."""
     try:
-        args = parser.parse_args(argv)
-        try:
-            code = int(args.func(args))
-        except BikecoreError as err:
-            print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
-            code = 2
-        except OSError as err:
-            print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
-            code = 2
-    except SystemExit as exit_:
+        code = main(argv)
+    except SystemExit as exit_:  # argparse's errors
         code = exit_.code
     out, err = capsys.readouterr()
     return code, out, err
@@ -459,13 +485,30 @@ def test_cli_interrupt_keeps_chunks_and_rerun_resumes(tmp_path, capsys, monkeypa
             raise KeyboardInterrupt
         return real(plan, k)
 
-    monkeypatch.setattr(S, "compute_chunk", interrupted)
+    # The local runner computes in this process with --workers 1.
+    monkeypatch.setattr(sweep_local, "compute_chunk", interrupted)
     out = tmp_path / "s.nc"
     argv = ["sweep", "benchmark", "--vary", "lam=0.1:0.6:9", "--out", str(out),
             "--chunk-size", "2", "--workers", "1", "--quiet"]
     code, _, err = cli(argv, capsys)
     assert code == 130 and "s.nc.parts" in err and "resume" in err
     assert len(list((tmp_path / "s.nc.parts").glob("chunk-*.npz"))) == 2
-    monkeypatch.setattr(S, "compute_chunk", real)
+    monkeypatch.setattr(sweep_local, "compute_chunk", real)
     code, stdout, _ = cli(argv, capsys)
     assert code == 0 and "3 computed, 2 resumed" in stdout
+
+
+def test_add_parsers_uses_the_subparsers_parser_class(capsys):
+    from bikecore.cli import Parser, _Parser
+
+    assert _Parser is Parser
+    parser = Parser(prog="bikecore")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser)
+    S.add_parsers(sub)
+    args = parser.parse_args(["sweep-plot", "s.nc", "--out", "s.png"])
+    assert args.func is not None and args.at is None
+    with pytest.raises(SystemExit) as exit_:
+        parser.parse_args(["sweep", "benchmark"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err
