@@ -2,9 +2,8 @@
 
 Over many random bicycles, valid and broken in one to three parameters, the
 vectorized mask (``bikecore.parameters.rules.physical_mask``) must accept
-exactly the rows that ``validate`` accepts, must equal the sweep's mask
-(``bikecore.sweep.physical_mask``, until the sweep uses this one), and must
-agree with an independent statement of the rules: NumPy's eigenvalues of each
+exactly the rows that ``validate`` accepts (the sweep uses this mask:
+``bikecore.sweep.physical_mask`` is the same function), and must agree with an independent statement of the rules: NumPy's eigenvalues of each
 inertia tensor, positive and satisfying the triangle inequality.
 """
 
@@ -77,13 +76,16 @@ def _by_eigenvalues(row: np.ndarray) -> bool:
     return True
 
 
-def test_mask_agrees_with_validate_and_the_sweep():
+def test_the_sweep_uses_this_mask():
+    assert sweep.physical_mask is rules.physical_mask
+
+
+def test_mask_agrees_with_validate():
     P = _broken_bicycles(seed=2024, count=4000)
     mask = rules.physical_mask(P)
     assert mask.dtype == np.bool_ and mask.shape == (len(P),)
     expected = np.array([_validates(row) for row in P])
     np.testing.assert_array_equal(mask, expected)
-    np.testing.assert_array_equal(mask, sweep.physical_mask(P))
     # Both kinds of rows are there in numbers.
     assert 500 < mask.sum() < len(P) - 500
 
@@ -105,7 +107,6 @@ def test_mask_agrees_with_the_eigenvalues():
 def test_mask_and_validate_agree_on_one_changed_parameter(p, name, value):
     row = np.array([[dict(p, **{name: value})[n] for n in NAMES]])
     assert bool(rules.physical_mask(row)[0]) == _validates(row[0])
-    assert bool(rules.physical_mask(row)[0]) == bool(sweep.physical_mask(row)[0])
 
 
 def test_every_rule_failure_names_its_parameter():

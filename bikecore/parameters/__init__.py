@@ -40,8 +40,7 @@ One idea per module:
 
 from __future__ import annotations
 
-from bikecore.parameters import checks as _checks
-from bikecore.parameters.facts import UNITS, names_of_kind
+from bikecore.parameters.facts import UNITS
 from bikecore.parameters.files import load, read_parameter_file
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.rules import TRIANGLE_RTOL
@@ -57,20 +56,3 @@ __all__ = [
     "read_bicycleparameters_yaml", "read_parameter_file", "write_toml",
     "format_toml", "load", "SHIPPED", "UNITS", "TRIANGLE_RTOL",
 ]
-
-# Compatibility aliases for private names that bikecore.sweep imports today
-# (``from bikecore.parameters import _is_real, _show, _suggest`` and
-# ``_MASSES, _MOMENTS, _RADII``). Use bikecore.parameters.checks,
-# bikecore.parameters.facts.names_of_kind and bikecore.parameters.rules
-# instead; these go once the sweep has moved.
-_MASSES = names_of_kind("mass")
-_RADII = names_of_kind("radius")
-_MOMENTS = names_of_kind("moment")
-
-
-_show = _checks.show
-_suggest = _checks.suggest
-
-
-def _is_real(value: object) -> bool:
-    return _checks.real(value) is not None

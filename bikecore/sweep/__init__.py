@@ -24,7 +24,7 @@ draws the self-stable speed range over one or two varied parameters. See
 ``bikecore/docs/sweeps.md``.
 
 The package, one idea per module: :mod:`~bikecore.sweep.plan` (what is
-swept, checked), :mod:`~bikecore.sweep.mask` (which points are physical),
+swept, checked), :func:`~bikecore.parameters.rules.physical_mask` (which points are physical),
 :mod:`~bikecore.sweep.chunk` (computing one chunk),
 :mod:`~bikecore.sweep.local` and :mod:`~bikecore.sweep.cluster` (running the
 chunks locally or on Dask), :mod:`~bikecore.sweep.resume` (the parts
@@ -41,7 +41,7 @@ from typing import Any
 from bikecore.parameters import facts
 from bikecore.sweep.chunk import RESULTS, compute_chunk
 from bikecore.sweep.file import open_sweep
-from bikecore.sweep.mask import physical_mask
+from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.plan import (
     DEFAULT_CHUNK_SIZE,
     MAX_POINTS,

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.model import PARAMETERS
-from bikecore.sweep.mask import physical_mask
+from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
 #: The result variables of a sweep, each float64 with one value per point.

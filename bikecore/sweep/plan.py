@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from bikecore.errors import ParameterError, ParameterTypeError
 from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
+from bikecore.parameters.checks import real, show, suggest
 
 #: Points per chunk unless told otherwise (about 70 MB of work memory each).
 DEFAULT_CHUNK_SIZE = 50_000
@@ -78,31 +79,27 @@ def _is_whole(value: Any) -> bool:
 
 
 def _check_name(name: Any) -> str:
-    from bikecore.parameters import _show, _suggest
-
     if not isinstance(name, str):
         raise ParameterTypeError(
-            f"varied parameter name {_show(name)} is a {type(name).__name__}: "
+            f"varied parameter name {show(name)} is a {type(name).__name__}: "
             f"names are strings, one of {', '.join(PARAMETERS)}")
     if name not in PARAMETERS:
         raise ParameterError(
-            f"cannot vary unknown parameter {name!r}{_suggest(name, PARAMETERS)}: "
+            f"cannot vary unknown parameter {name!r}{suggest(name, PARAMETERS)}: "
             f"allowed names are {', '.join(PARAMETERS)}")
     return name
 
 
 def _check_axis(name: Any, spec: Any) -> Axis:
-    from bikecore.parameters import _is_real, _show
-
     name = _check_name(name)
     if (isinstance(spec, (str, bytes)) or not isinstance(spec, Sequence)
             or len(spec) != 3):
         raise ParameterTypeError(
-            f"vary {name}: {_show(spec)} is not (start, stop, count)")
+            f"vary {name}: {show(spec)} is not (start, stop, count)")
     start, stop, count = spec
-    shown = f"vary {name}={_show(start)}:{_show(stop)}:{_show(count)}"
+    shown = f"vary {name}={show(start)}:{show(stop)}:{show(count)}"
     for what, x in (("start", start), ("stop", stop)):
-        if not _is_real(x):
+        if real(x) is None:
             raise ParameterTypeError(
                 f"{shown}: the {what} is a {type(x).__name__}: it must be a "
                 f"real number ({facts.unit(name)})")
