@@ -18,6 +18,7 @@ import pytest
 
 import bikecore
 from bikecore import design
+from bikecore.design import designs, measure
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.speeds import critical_speeds
 
@@ -207,11 +208,11 @@ def test_square_system_meets_both_targets_from_the_start(study):
     assert r.constraint_violation < 1e-10
     assert 0 < r.solve_time < 1
     # Only the square system was built, once: IPOPT was never needed.
-    prob = design._problem(s)
+    prob = design.problem_of(s)
     assert prob.solvers == {}
     square = prob.square
     design.run_study(s)
-    assert design._problem(s) is prob and prob.square is square
+    assert design.problem_of(s) is prob and prob.square is square
 
 
 def test_square_system_gives_the_least_squares_optimum(study, solved):
@@ -228,7 +229,7 @@ def test_square_system_gives_the_least_squares_optimum(study, solved):
 def test_no_exact_match_falls_back_to_least_squares():
     s = design.load_study("midracer-text-sensitivities")
     r = design.run_study(s)
-    assert design._problem(s).square is not None  # a square system ...
+    assert design.problem_of(s).square is not None  # a square system ...
     assert r.method == design.METHOD_LEAST_SQUARES  # ... without a solution in the bounds
     assert r.status == "target_not_met"
     assert 1e-3 < r.objective < 1e-2
@@ -254,7 +255,7 @@ def test_unreachable_square_target_falls_back(midracer_data):
 
 def test_which_studies_are_square(midracer_data):
     def square(**changes):
-        return design._problem(design.study_from_dict(_variant(midracer_data, **changes))).square
+        return design.problem_of(design.study_from_dict(_variant(midracer_data, **changes))).square
 
     assert square() is not None
     # One residual for two variables, three for two, or a term that is not
@@ -305,10 +306,10 @@ def test_residuals_square_to_the_objective(midracer_data):
          "weight": 0.1}])
     s = design.study_from_dict(data)
     x = {"short.head_angle": 71.0, "short.trail": 0.055}
-    state = design._state(s, design._design_vector(s, x))
-    ref = design._reference_values(s)
+    at = measure.state(s, designs.design_vector(s, x))
+    ref = measure.reference_values(s)
     for term, value in zip(s.objective, design.evaluate(s, x, derivatives=False).terms):
-        res = design._term_residuals(term, state.q, ref)
+        res = term.residuals(at.q, ref)
         assert sum(r ** 2 for r in res) == pytest.approx(value, rel=1e-12)
 
 

@@ -14,7 +14,7 @@ from importlib import resources
 
 import pytest
 
-from bikecore import demo
+from bikecore.design import figures
 from bikecore.cli import main
 
 KEYS = {"study", "status", "objective", "variables", "weave_speeds", "capsize_speeds",
@@ -40,7 +40,7 @@ def midracer_text() -> str:
 @pytest.fixture
 def small_map(monkeypatch):
     """A coarse design map: the figures' content is tested elsewhere."""
-    monkeypatch.setattr(demo, "MAP_GRID", 9)
+    monkeypatch.setattr(figures, "MAP_GRID", 9)
 
 
 def test_json_fields_and_types(capsys):

@@ -1,0 +1,92 @@
+"""Designs to bicycles: a design's free variables set in each configuration.
+
+A design is a value for each free variable of a study; with the couplings it
+sets some benchmark parameters of each configuration, and every other
+parameter keeps the configuration's own value. The same assignments build
+numbers (NumPy) and CasADi expressions.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikecore.design.study import Study
+from bikecore.design.variables import parameter_of, to_parameter
+from bikecore.errors import ParameterError
+from bikecore.model import PARAMETERS
+
+
+def design_vector(study: Study, variables: Mapping[str, float] | None) -> NDArray:
+    """The free variables as a vector; the start value for those not given."""
+    x = np.array([v.start for v in study.variables])
+    if variables is None:
+        return x
+    keys = study.keys
+    for key, value in variables.items():
+        if key not in keys:
+            raise ParameterError(
+                f"unknown design variable {key!r}: the free variables of study "
+                f"{study.name} are {', '.join(keys)}")
+        if isinstance(value, bool) or not isinstance(
+                value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+            raise ParameterError(f"design variable {key} = {value!r}: it must be a "
+                                 f"finite number ({study.variables[keys.index(key)].unit})")
+        x[keys.index(key)] = float(value)
+    return x
+
+
+def assignments(study: Study, cfg: str, x: Sequence[Any] | NDArray) -> list[tuple[int, Any]]:
+    """(parameter index, value) pairs a design ``x`` sets in configuration ``cfg``."""
+    index = {v.key: k for k, v in enumerate(study.variables)}
+    out = []
+    for k, v in enumerate(study.variables):
+        if v.configuration == cfg:
+            out.append((PARAMETERS.index(parameter_of(v.name)), to_parameter(v.name, x[k])))
+    for c in study.couplings:
+        if c.configuration == cfg:
+            value = x[index[c.source]] + c.offset
+            out.append((PARAMETERS.index(parameter_of(c.name)), to_parameter(c.name, value)))
+    return out
+
+
+def config_vector(study: Study, cfg: str, x: Sequence[float] | NDArray) -> NDArray:
+    """The benchmark parameter vector of configuration ``cfg`` at design ``x``."""
+    vec = np.array([study.configurations[cfg][n] for n in PARAMETERS])
+    for i, value in assignments(study, cfg, x):
+        vec[i] = value
+    return vec
+
+
+def design_parameters(study: Study, variables: Mapping[str, float] | None = None
+                      ) -> dict[str, dict[str, float]]:
+    """Return each configuration's benchmark parameters for a design.
+
+    Parameters
+    ----------
+    study : Study
+    variables : mapping, optional
+        Free-variable key -> value; the start value for those not given.
+
+    Returns
+    -------
+    dict
+        Configuration name -> its 26 benchmark parameters (SI units, ``lam``
+        in radians). Free and coupled variables are set; every other
+        parameter is the configuration's own.
+    """
+    x = design_vector(study, variables)
+    return {cfg: dict(zip(PARAMETERS, (float(a) for a in config_vector(study, cfg, x))))
+            for cfg in study.configurations}
+
+
+def all_variables(study: Study, x: NDArray) -> dict[str, float]:
+    """Free variables (key -> value) then coupled ones, at design ``x``."""
+    out = dict(zip(study.keys, (float(a) for a in x)))
+    for c in study.couplings:
+        out[c.key] = out[c.source] + c.offset
+    return out

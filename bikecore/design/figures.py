@@ -1,0 +1,340 @@
+"""Figures of a design study: the design map and Figure 5 redrawn at each design.
+
+:func:`design_figure` draws a two-variable study's objective map with each
+configuration's curve of designs meeting its weave target, the optimum and
+the named designs; :func:`design_eigenvalue_figure` draws eigenvalues
+against speed of the reference and of each configuration at a design (the
+Midracer paper's Figure 5), with an inset on the weave speeds;
+:func:`write_design_figures` writes them all for a solved study. Every
+import from :mod:`bikecore.plots` is in this module.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bikecore.design.evaluation import Evaluation, named_designs
+from bikecore.design.exploration import (
+    ObjectiveMap,
+    WeaveCurves,
+    has_weave_target,
+    objective_map,
+    two_variables,
+    weave_curves,
+)
+from bikecore.design.results import DesignResult
+from bikecore.design.study import Study
+from bikecore.design.variables import variable_value
+from bikecore.errors import OutputExistsError
+from bikecore.model import PARAMETERS
+from bikecore.reports.names import (
+    bike_label,
+    cap,
+    design_name,
+    design_text,
+    fmt_variable,
+    moved,
+    num,
+    objective_unit,
+    result_name,
+)
+from bikecore.speeds import critical_speeds
+
+#: Grid size (per variable) of the design map's objective.
+MAP_GRID = 81
+
+_CURVE_COLORS = ("tab:red", "tab:orange", "white", "tab:pink", "tab:cyan")
+_UNDEFINED_COLOR = "0.8"
+
+
+def _objective_contours(fig: Any, ax: Any, objective: ObjectiveMap) -> None:
+    """Filled contours of ``log10(J)``; grey where it is undefined."""
+    from matplotlib.patches import Rectangle
+
+    J = np.asarray(objective.objective, dtype=float)
+    finite = J[np.isfinite(J)]
+    if finite.size:
+        floor = max(float(finite.min()), 1e-12 * max(float(finite.max()), 1e-300))
+        logJ = np.log10(np.clip(J, floor, None))
+        levels = np.linspace(np.nanmin(logJ), np.nanmax(logJ), 21)
+        if levels[-1] > levels[0]:
+            filled = ax.contourf(objective.x, objective.y, logJ, levels=levels,
+                                 cmap="viridis")
+            ax.contour(objective.x, objective.y, logJ, levels=levels[::2],
+                       colors="white", linewidths=0.4, alpha=0.6)
+            bar = fig.colorbar(filled, ax=ax)
+            bar.set_label("log10 objective")
+    if not np.all(np.isfinite(J)):
+        ax.set_facecolor(_UNDEFINED_COLOR)
+        ax.add_patch(Rectangle((0, 0), 0, 0, color=_UNDEFINED_COLOR,
+                               label="objective undefined (no weave speed)"))
+
+
+def _curves_and_designs(ax: Any, study: Study, curves: WeaveCurves,
+                        result: DesignResult | None) -> None:
+    v1, v2 = study.variables
+    for k, (cfg, ys) in enumerate(curves.curves.items()):
+        ax.plot(curves.grid, ys, color=_CURVE_COLORS[k % len(_CURVE_COLORS)],
+                ls=("solid", "dashed", "dotted")[k % 3], lw=1.8,
+                label=f"{cfg}: weave speed {curves.targets[cfg]:.3f} m/s")
+    for k, c in enumerate(curves.crossings):
+        a, b = (c.variables[key] for key in curves.keys)
+        ax.plot(a, b, "o", mfc="none", mec="black", ms=10, mew=1.5,
+                label="curves cross: weave targets met" if k == 0 else None)
+    if result is not None:
+        ax.plot(result.variables[v1.key], result.variables[v2.key], "*", color="gold",
+                mec="black", ms=16, label=f"optimum ({result.solver}), J = {result.objective:.1e}")
+    for name, design in study.designs.items():
+        a = design.get(v1.key, v1.start)
+        b = design.get(v2.key, v2.start)
+        ax.plot(a, b, "X", color="black", mec="white", ms=11,
+                label=f"{name}: {a:g} {v1.unit}, {b:g} {v2.unit}")
+
+
+def design_figure(study: Study, curves: WeaveCurves | None = None,
+                  objective: ObjectiveMap | None = None,
+                  result: DesignResult | None = None, ax: Any = None) -> Any:
+    """Draw a two-variable study: objective map, weave curves, optimum, designs.
+
+    The objective is shown as filled contours of ``log10(J)``; each
+    configuration's curve of designs meeting its weave target is drawn on
+    top, crossings marked with circles, the optimum ``result`` (if given)
+    with a star, and each of the study's named designs (the paper's,
+    72 deg and 0.049 m for the Midracer) with a cross.
+
+    Parameters
+    ----------
+    study : Study
+        With exactly two free variables.
+    curves : WeaveCurves, optional
+        Default :func:`~bikecore.design.weave_curves` of the study.
+    objective : ObjectiveMap, optional
+        Default :func:`~bikecore.design.objective_map` of the study.
+    result : DesignResult, optional
+        An optimum to mark.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into; default a new figure (Agg canvas, no pyplot).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from bikecore.plots import _new_axes
+
+    v1, v2 = two_variables(study, "design_figure")
+    curves = weave_curves(study) if curves is None else curves
+    objective = objective_map(study) if objective is None else objective
+    fig, ax = _new_axes(ax, (6.4, 4.8))
+    _objective_contours(fig, ax, objective)
+    _curves_and_designs(ax, study, curves, result)
+    ax.set_xlim(objective.x[0], objective.x[-1])
+    ax.set_ylim(objective.y[0], objective.y[-1])
+    ax.set_xlabel(f"{v1.key} ({v1.unit})")
+    ax.set_ylabel(f"{v2.key} ({v2.unit})")
+    ax.set_title(study.title, fontsize="medium")
+    ax.legend(loc="best", fontsize="small", framealpha=0.8)
+    return fig
+
+
+def design_eigenvalue_figure(study: Study, parameters: Mapping[str, Mapping[str, float]],
+                             title: str) -> Any:
+    """Eigenvalues against speed of the reference and each configuration at a design.
+
+    The Midracer paper's Figure 5: the reference (the Lowracer) solid, then
+    the configurations (short dashed, long dotted), each labelled with its
+    moved variables' values at the design.
+    """
+    from bikecore import plots
+
+    bikes = []
+    if study.reference is not None:
+        bikes.append((f"{study.bicycles.get('reference', 'reference')} (reference)",
+                      study.reference))
+    for cfg in study.configurations:
+        p = parameters[cfg]
+        values = ", ".join(fmt_variable(n, variable_value(n, p)) for n in moved(study, cfg))
+        bikes.append((f"{bike_label(study, cfg)}" + (f" ({values})" if values else ""), p))
+    fig = plots.eigenvalue_figure(bikes)
+    fig.axes[0].set_title(title, fontsize="medium")
+    _weave_inset(fig.axes[0], bikes)
+    return fig
+
+
+def _weave_pair_real(p: Mapping[str, float], v: np.ndarray) -> np.ndarray:
+    """Real part of the weave pair (the complex pair) at speeds ``v``, NaN where none."""
+    from bikecore.model import eigenvalues
+
+    eig = eigenvalues(p, v)
+    pair = np.where(np.abs(eig.imag) > 1e-9, eig.real, -np.inf).max(axis=1)
+    return np.where(np.isfinite(pair), pair, np.nan)
+
+
+def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
+    """Zoom on the weave speeds: the weave pair's real part where it crosses zero.
+
+    At the full plot's scale the weave speeds of the reference and the
+    configurations (4.50, 4.55, 4.51 m/s for the paper's Midracer) are one
+    point; the inset, in the empty lower left corner, tells them apart.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    from bikecore import plots
+
+    crit = [critical_speeds(np.array([p[n] for n in PARAMETERS])).weave for _, p in bikes]
+    found = [v for v in crit if v is not None]
+    if not found:
+        return
+    lo, hi = min(found), max(found)
+    pad = max(0.08, 0.6 * (hi - lo))
+    v = np.linspace(lo - pad, hi + pad, 121)
+    inset = ax.inset_axes([0.2, 0.045, 0.38, 0.225])
+    top = 0.0
+    for k, ((_, p), vw) in enumerate(zip(bikes, crit)):
+        pair = _weave_pair_real(p, v)
+        style = plots.LINE_STYLES[k % len(plots.LINE_STYLES)]
+        inset.plot(v, pair, color=plots.REAL_COLOR, linestyle=style, linewidth=1.1)
+        top = max(top, float(np.nanmax(np.abs(pair))) if np.any(np.isfinite(pair)) else 0)
+        if vw is not None:
+            inset.plot([vw], [0.0], linestyle="none", marker="o", markersize=5,
+                       markerfacecolor="white", markeredgecolor=plots.REAL_COLOR,
+                       markeredgewidth=1.0, zorder=4)
+    inset.axhline(0.0, color=plots.REAL_COLOR, linewidth=0.5)
+    inset.set_xlim(v[0], v[-1])
+    inset.set_ylim(-top, top)
+    inset.tick_params(labelsize="x-small", length=2, pad=1)
+    inset.xaxis.set_major_locator(MaxNLocator(4))
+    inset.yaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+    inset.text(0.97, 0.94, "zoom on the weave speeds:\nreal part of the weave pair\n"
+               "v in m/s, λ in 1/s", transform=inset.transAxes, ha="right", va="top",
+               fontsize="x-small", linespacing=1.1)
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-") or "study"
+
+
+def design_figure_paths(study: Study, folder: str | Path) -> dict[str, Path]:
+    """Files :func:`write_design_figures` writes, by what they show.
+
+    ``"optimum"`` and each named design: eigenvalues against speed of the
+    reference and the configurations (the Midracer paper's Figure 5,
+    redrawn); ``"map"`` (two free variables only): the design map of
+    :func:`design_figure`.
+
+    Examples
+    --------
+    >>> from bikecore.design import load_study
+    >>> for path in design_figure_paths(load_study("midracer"), "out").values():
+    ...     print(path.name)
+    midracer-eigenvalues-optimum.png
+    midracer-eigenvalues-paper.png
+    midracer-design-map.png
+    """
+    folder, stem = Path(folder), _safe(study.name)
+    out = {"optimum": folder / f"{stem}-eigenvalues-optimum.png"}
+    for name in study.designs:
+        out[name] = folder / f"{stem}-eigenvalues-{_safe(name)}.png"
+    if len(study.variables) == 2 and has_weave_target(study):
+        out["map"] = folder / f"{stem}-design-map.png"
+    return out
+
+
+def check_writable(paths: Mapping[str, Path] | list[Path], force: bool,
+                   hint: str = "pass force=True") -> None:
+    """Raise OutputExistsError if one of ``paths`` exists and ``force`` is false."""
+    existing = [str(p) for p in (paths.values() if isinstance(paths, Mapping) else paths)
+                if Path(p).exists()]
+    if existing and not force:
+        raise OutputExistsError(
+            f"output file{'s' if len(existing) > 1 else ''} {', '.join(existing)} "
+            f"exist{'' if len(existing) > 1 else 's'}: {hint} to replace "
+            f"{'them' if len(existing) > 1 else 'it'}")
+
+
+def _tidy_map(fig: Any, study: Study, result: DesignResult) -> None:
+    """Tidy the design map: decades on the colour bar, units, the result's name.
+
+    The result is named as in the report (not an optimum if it failed).
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    legend = fig.axes[0].get_legend()
+    for text in legend.get_texts() if legend is not None else ():
+        if text.get_text().startswith(f"optimum ({result.solver})"):
+            text.set_text(text.get_text().replace(f"optimum ({result.solver})",
+                                                  result_name(result), 1))
+
+    for artist in fig.axes[0].collections:
+        bar = getattr(artist, "colorbar", None)
+        if bar is not None:
+            bar.set_ticks(MaxNLocator(integer=True))
+            unit = objective_unit(study)
+            bar.set_label("log10 objective J" + (f" [{unit}]" if unit else ""))
+            break
+
+
+@dataclass(frozen=True)
+class FigureInputs:
+    """What :func:`write_design_figures` would otherwise compute.
+
+    ``designs``: the named designs' evaluations (:func:`named_designs`);
+    ``curves`` and ``objective``: those of :func:`~bikecore.design.weave_curves`
+    and :func:`~bikecore.design.objective_map` (at :data:`MAP_GRID`).
+    """
+
+    designs: Mapping[str, Evaluation] | None = None
+    curves: WeaveCurves | None = None
+    objective: ObjectiveMap | None = None
+
+
+def _eigenvalue_figures(study: Study, result: DesignResult,
+                        designs: Mapping[str, Evaluation]) -> list[tuple[str, Any, str]]:
+    unit = objective_unit(study)
+    figures = [("optimum", design_eigenvalue_figure(
+        study, result.parameters,
+        f"{cap(result_name(result))}: {design_text(study, result.variables)}; "
+        f"J = {num(result.objective, '.1e')} {unit}"),
+        f"eigenvalues against speed at the {result_name(result)} (Figure 5 redrawn)")]
+    for name, ev in designs.items():
+        figures.append((name, design_eigenvalue_figure(
+            study, ev.parameters,
+            f"{cap(design_name(name))}: {design_text(study, ev.variables)}; "
+            f"J = {num(ev.objective, '.1e')} {unit}"),
+            f"eigenvalues against speed at {design_name(name)} (Figure 5 redrawn)"))
+    return figures
+
+
+def write_design_figures(study: Study, result: DesignResult, folder: str | Path,
+                         force: bool = False, inputs: FigureInputs | None = None
+                         ) -> list[tuple[str, str]]:
+    """Write the figures of a solved study; return (path, what it shows) pairs.
+
+    See :func:`design_figure_paths`; ``inputs`` gives what has been computed
+    already (:class:`FigureInputs`). Nothing is written if a file exists and
+    ``force`` is false.
+    """
+    from bikecore import plots
+
+    inputs = FigureInputs() if inputs is None else inputs
+    paths = design_figure_paths(study, folder)
+    check_writable(paths, force)
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    designs = named_designs(study) if inputs.designs is None else inputs.designs
+    written = []
+    for key, fig, what in _eigenvalue_figures(study, result, designs):
+        written.append((str(plots.save(fig, paths[key], force=force)), what))
+    if "map" in paths:
+        objective = inputs.objective
+        if objective is None:
+            objective = objective_map(study, n=MAP_GRID)
+        fig = design_figure(study, curves=inputs.curves, objective=objective, result=result)
+        _tidy_map(fig, study, result)
+        written.append((str(plots.save(fig, paths["map"], force=force)),
+                        "design map: objective, curves of matching designs, optimum"))
+    return written

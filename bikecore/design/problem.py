@@ -1,0 +1,358 @@
+"""The problem builder: a study's CasADi expressions, NLP and square system.
+
+The unknowns are the design ``x`` (the free variables) and the auxiliary
+``y`` (the weave speeds, capsize speeds and eigenvalues, real and imaginary
+parts, that the study uses), tied by one defining equation each,
+``G(x, y) = 0``: the Hurwitz condition
+``H(p(x), v) = (a3 a2 a1 - a4 a1**2 - a0 a3**2) / v**2`` for a weave speed
+(kept on a Hopf crossing by ``a1 / a3 >= OMEGA2_MIN``), ``a0(p(x), v)`` for
+a capsize speed, ``Re P(s, v), Im P(s, v)`` for an eigenvalue, with ``a_k``
+the coefficients of ``P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)``
+(:func:`bikecore.sensitivity.characteristic_expressions`). The reference
+bicycle's values enter as parameters, so the expressions are built once per
+study (:func:`problem_of`, cached apart from the study); the solvers of
+:mod:`bikecore.design.solvers` use the functions built here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from bikecore.design.cache import per_study
+from bikecore.design.designs import assignments, config_vector
+from bikecore.design.measure import Needs, State, needs
+from bikecore.design.study import Quantity, Study
+from bikecore.sensitivity import characteristic_expressions
+
+#: Lower bound on ``a1 / a3`` (the squared weave frequency, (rad/s)**2) that
+#: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
+OMEGA2_MIN = 1e-6
+
+#: Bounds of a speed variable, m/s: above 1e-2, below ``speeds.MAX_SPEED``.
+_MIN_SPEED = 1e-2
+
+
+@dataclass
+class _Unknowns:
+    """The auxiliary variables, their equations and their expressions, as built."""
+
+    ys: list[Any] = field(default_factory=list)
+    eqs: list[Any] = field(default_factory=list)
+    labels: list[str] = field(default_factory=list)
+    keys: list[tuple] = field(default_factory=list)
+    branch: list[Any] = field(default_factory=list)
+    sx: dict[tuple, Any] = field(default_factory=dict)
+    weave_jac: dict[str, ca.Function] = field(default_factory=dict)
+
+
+@dataclass
+class Problem:
+    """CasADi functions of a study: design x, auxiliary y, equations G.
+
+    Everything is in the variables' own units; the NLP scales x and G by
+    parameters. ``square`` is the square system's function, or None if the
+    study is not one; ``solvers`` keeps the IPOPT solvers built, by options.
+    """
+
+    n_x: int
+    n_y: int
+    n_branch: int
+    n_equalities: int
+    y_labels: list[str]
+    y_keys: list[tuple]
+    weave_jac: dict[str, ca.Function]
+    q_sx: Callable[[Quantity], Any]
+    derivatives: ca.Function
+    objective_fn: ca.Function
+    reduced: ca.Function
+    jac_G_y: ca.Function
+    nlp: dict[str, Any]
+    x_scale: NDArray
+    w_lower: NDArray
+    w_upper: NDArray
+    lbx: NDArray
+    ubx: NDArray
+    lbg: NDArray
+    ubg: NDArray
+    square: Callable[[Any], Any] | None = None
+    n_residuals: int = 0
+    solvers: dict[tuple, ca.Function] = field(default_factory=dict)
+
+    def solver(self, options: Mapping[str, Any]) -> ca.Function:
+        """IPOPT on the NLP with ``options`` (built once per set of options)."""
+        key = tuple(sorted(options.items()))
+        if key not in self.solvers:
+            opts: dict[str, Any] = {"print_time": False, "error_on_fail": False,
+                                    "ipopt": dict(options)}
+            self.solvers[key] = ca.nlpsol("design", "ipopt", self.nlp, opts)
+        return self.solvers[key]
+
+
+def _parameter_vectors(study: Study, x: ca.SX) -> dict[str, ca.SX]:
+    n = x.shape[0]
+    xs = [x[k] for k in range(n)]
+    out = {}
+    for cfg in study.configurations:
+        entries: list[Any] = [ca.SX(v) for v in config_vector(study, cfg, np.zeros(n))]
+        for i, value in assignments(study, cfg, xs):
+            entries[i] = value
+        out[cfg] = ca.vertcat(*entries)
+    return out
+
+
+def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX) -> None:
+    v = ca.SX.sym(f"weave_{cfg}")
+    a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
+    h = (a3 * a2 * a1 - a4 * a1 ** 2 - a0 * a3 ** 2) / v ** 2
+    u.ys.append(v)
+    u.eqs.append(h)
+    u.branch.append(a1 / a3)
+    u.labels.append(f"{cfg}.weave_speed")
+    u.keys.append((cfg, ("weave_speed",)))
+    u.sx[(cfg, "weave_speed")] = v
+    u.sx[(cfg, "weave_frequency")] = ca.sqrt(a1 / a3)
+    u.weave_jac[cfg] = ca.Function(
+        "hurwitz_condition_jac_design", [x, v],
+        [h, ca.jacobian(h, x), ca.jacobian(h, v)],
+        ["x", "v"], ["H", "dH_dx", "dH_dv"])
+
+
+def _add_capsize(u: _Unknowns, cfg: str, p: ca.SX) -> None:
+    v = ca.SX.sym(f"capsize_{cfg}")
+    a0 = characteristic_expressions(p, v)[0]
+    u.ys.append(v)
+    u.eqs.append(a0)
+    u.labels.append(f"{cfg}.capsize_speed")
+    u.keys.append((cfg, ("capsize_speed",)))
+    u.sx[(cfg, "capsize_speed")] = v
+
+
+def _add_eigenvalue(u: _Unknowns, cfg: str, speed: float, mode: str, p: ca.SX) -> None:
+    re = ca.SX.sym(f"re_{cfg}_{mode}_{speed:g}")
+    im = ca.SX.sym(f"im_{cfg}_{mode}_{speed:g}")
+    a = characteristic_expressions(p, ca.SX(speed))
+    # P(re + i im) by powers of s, real and imaginary parts.
+    pr, pi = ca.SX(1), ca.SX(0)
+    P_re, P_im = a[0], ca.SX(0)
+    for k in range(1, 5):
+        pr, pi = pr * re - pi * im, pr * im + pi * re
+        P_re = P_re + a[k] * pr
+        P_im = P_im + a[k] * pi
+    u.ys += [re, im]
+    u.eqs += [P_re, P_im]
+    label = f"{cfg}.eigenvalue[{mode} at {speed:g} m/s]"
+    u.labels += [label + ".real", label + ".imag"]
+    u.keys += [(cfg, ("eigenvalue", speed, mode, "real")),
+               (cfg, ("eigenvalue", speed, mode, "imag"))]
+    u.sx[(cfg, "eigenvalue", speed, mode)] = (re, im)
+
+
+def _unknowns(study: Study, need: Needs, x: ca.SX) -> _Unknowns:
+    pvec = _parameter_vectors(study, x)
+    u = _Unknowns()
+    for cfg in need.weave:
+        _add_weave(u, cfg, pvec[cfg], x)
+    for cfg in need.capsize:
+        _add_capsize(u, cfg, pvec[cfg])
+    for cfg in need.capsize:
+        if cfg in need.weave:
+            u.sx[(cfg, "stable_range_width")] = (u.sx[(cfg, "capsize_speed")]
+                                                 - u.sx[(cfg, "weave_speed")])
+    for cfg, speed, mode in need.eigen:
+        _add_eigenvalue(u, cfg, speed, mode, pvec[cfg])
+    return u
+
+
+def _quantity_sx(sx: Mapping[tuple, Any]) -> Callable[[Quantity], Any]:
+    def q_sx(q: Quantity) -> Any:
+        if q.kind.startswith("eigenvalue"):
+            re, im = sx[(q.configuration, "eigenvalue", q.speed, q.mode)]
+            return {"eigenvalue": (re, im), "eigenvalue_real": re,
+                    "eigenvalue_imag": im}[q.kind]
+        return sx[(q.configuration, q.kind)]
+    return q_sx
+
+
+def _reference_symbols(need: Needs) -> tuple[dict[Quantity, Any], ca.SX]:
+    r_syms: dict[Quantity, Any] = {}
+    r_list: list[ca.SX] = []
+    for q in need.reference:
+        if q.kind == "eigenvalue":
+            pair = (ca.SX.sym("ref_re"), ca.SX.sym("ref_im"))
+            r_syms[q] = pair
+            r_list += list(pair)
+        else:
+            r_syms[q] = ca.SX.sym("ref")
+            r_list.append(r_syms[q])
+    return r_syms, (ca.vertcat(*r_list) if r_list else ca.SX(0, 1))
+
+
+def _column(items: list[Any]) -> ca.SX:
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
+
+
+@dataclass
+class _Symbols:
+    """The problem's symbols and main expressions."""
+
+    x: ca.SX
+    y: ca.SX
+    r: ca.SX
+    f: ca.SX
+    G: ca.SX
+    C: ca.SX
+    B: ca.SX
+
+
+def _functions(s: _Symbols) -> dict[str, ca.Function]:
+    """Derivatives of the objective, and the same reduced to x alone (see evaluation)."""
+    x, y, r, f, G = s.x, s.y, s.r, s.f, s.G
+    n, n_y = x.shape[0], y.shape[0]
+    w = ca.vertcat(x, y)
+    lam = ca.SX.sym("lam_G", n_y)
+    L = f + ca.dot(lam, G) if n_y else f
+    hess, grad = ca.hessian(L, w)
+    out = {"derivatives": ca.Function(
+        "design_objective_derivatives", [x, y, r, lam],
+        [f, ca.jacobian(f, w).T, G, ca.jacobian(G, w), hess],
+        ["x", "y", "ref", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])}
+    out["objective_fn"] = ca.Function("design_objective", [x, y, r], [f],
+                                      ["x", "y", "ref"], ["f"])
+    # lam and Z from the symbolic solution of the (small, block-diagonal) G_y.
+    jac_G = ca.jacobian(G, w)
+    grad_f = ca.jacobian(f, w).T
+    if n_y:
+        Gx, Gy = jac_G[:, :n], jac_G[:, n:]
+        lam_red = -ca.solve(Gy.T, grad_f[n:])
+        Z = ca.vertcat(ca.SX.eye(n), -ca.solve(Gy, Gx))
+        g_red = grad_f[:n] + Gx.T @ lam_red
+        h_red = Z.T @ ca.substitute(hess, lam, ca.densify(lam_red)) @ Z
+    else:
+        g_red, h_red = grad_f, hess
+    out["reduced"] = ca.Function(
+        "design_reduced_derivatives", [ca.vertcat(x, y, r)],
+        [ca.vertcat(f, g_red, ca.vec(h_red))], ["x_y_ref"], ["f_grad_hess"])
+    out["jac_G_y"] = ca.Function("defining_equations_jac_y", [x, y], [ca.jacobian(G, y)],
+                                 ["x", "y"], ["jac_G_y"])
+    return out
+
+
+def _nlp(s: _Symbols) -> dict[str, Any]:
+    """Variables z = [x / x_scale; y], parameters [x_scale; G_scale; ref],
+    constraints [G * G_scale; a1/a3; C]."""
+    n, n_y = s.x.shape[0], s.y.shape[0]
+    x_scale = ca.SX.sym("x_scale", n)
+    g_scale = ca.SX.sym("G_scale", n_y)
+    z_x = ca.SX.sym("z_x", n)
+    z = ca.vertcat(z_x, s.y)
+
+    def sub(e: ca.SX) -> ca.SX:
+        return ca.substitute(e, s.x, x_scale * z_x)
+
+    g_all = ca.vertcat(s.G * g_scale, s.B, s.C)
+    return {"x": z, "p": ca.vertcat(x_scale, g_scale, s.r), "f": sub(s.f), "g": sub(g_all)}
+
+
+def _y_lower(key: tuple) -> float:
+    return _MIN_SPEED if key[0] in ("weave_speed", "capsize_speed") else -np.inf
+
+
+def _y_upper(key: tuple) -> float:
+    from bikecore.speeds import MAX_SPEED
+
+    return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
+
+
+def _bounds(study: Study, u: _Unknowns) -> dict[str, NDArray]:
+    """Bounds, in the variables' own units (w) and scaled for the NLP (x, g)."""
+    n, n_y, n_branch = len(study.variables), len(u.ys), len(u.branch)
+    x_scale = np.array([v.scale for v in study.variables])
+    w_lower = np.concatenate([[v.lower for v in study.variables],
+                              [_y_lower(key) for _, key in u.keys]])
+    w_upper = np.concatenate([[v.upper for v in study.variables],
+                              [_y_upper(key) for _, key in u.keys]])
+    lbx, ubx = w_lower.copy(), w_upper.copy()
+    lbx[:n] /= x_scale
+    ubx[:n] /= x_scale
+    lbg = np.concatenate([np.zeros(n_y), np.full(n_branch, OMEGA2_MIN),
+                          [c.lower for c in study.constraints]])
+    ubg = np.concatenate([np.zeros(n_y), np.full(n_branch, np.inf),
+                          [c.upper for c in study.constraints]])
+    return {"x_scale": x_scale, "w_lower": w_lower, "w_upper": w_upper,
+            "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+
+
+def _square_system(study: Study, s: _Symbols, q_sx: Callable[[Quantity], Any],
+                   r_syms: Mapping[Quantity, Any]) -> tuple[Any, int]:
+    """The square system's function and its number of residuals, or (None, 0).
+
+    When the objective is a sum of squared residuals (targets) and these,
+    with any equality constraints, are as many as the free variables, an
+    exact match solves ``[G; residuals; equalities] = 0``, square in
+    ``w = [x; y]``. One input and one output, ``[w; ref] -> [R; vec(dR/dw)
+    (by columns); a1/a3]``: the call from Python is the solver's overhead.
+    """
+    per_term = [t.residuals(q_sx, r_syms) for t in study.objective]
+    if any(t is None for t in per_term) \
+            or not all(c.lower == c.upper for c in study.constraints):
+        return None, 0
+    residuals = [e for t in per_term if t is not None for e in t]
+    residuals += [q_sx(c.quantity) - c.lower for c in study.constraints]
+    n = s.x.shape[0]
+    if not n or len(residuals) != n:
+        return None, 0
+    w = ca.vertcat(s.x, s.y)
+    R = ca.vertcat(s.G, *residuals)
+    fn = ca.Function("design_square_system", [ca.vertcat(w, s.r)],
+                     [ca.vertcat(R, ca.vec(ca.jacobian(R, w)), s.B)],
+                     ["w_ref"], ["R_jac_branch"])
+    return fn, len(residuals)
+
+
+def build_problem(study: Study) -> Problem:
+    """Build a study's CasADi problem (use :func:`problem_of`, which caches it)."""
+    need = needs(study)
+    n = len(study.variables)
+    x = ca.SX.sym("x", n)
+    u = _unknowns(study, need, x)
+    q_sx = _quantity_sx(u.sx)
+    r_syms, r = _reference_symbols(need)
+    f = sum((t.objective(q_sx, r_syms) for t in study.objective), ca.SX(0))
+    s = _Symbols(x, _column(u.ys), r, f, _column(u.eqs),
+                 _column([q_sx(c.quantity) for c in study.constraints]), _column(u.branch))
+    square, n_residuals = _square_system(study, s, q_sx, r_syms)
+    return Problem(n_x=n, n_y=s.y.shape[0], n_branch=len(u.branch),
+                   n_equalities=len(study.constraints), y_labels=u.labels, y_keys=u.keys,
+                   weave_jac=u.weave_jac, q_sx=q_sx, nlp=_nlp(s), square=square,
+                   n_residuals=n_residuals, **_functions(s), **_bounds(study, u))
+
+
+#: The study's problem, built once per study object and kept apart from it.
+problem_of = per_study(build_problem)
+
+
+def y_vector(study: Study, state: State) -> tuple[NDArray | None, list[str]]:
+    """The auxiliary NLP variables at a design, or the quantities that are missing."""
+    prob = problem_of(study)
+    y, missing = [], []
+    for (cfg, key), label in zip(prob.y_keys, prob.y_labels):
+        if key[0] == "eigenvalue":
+            s = state.values[cfg].get(key[:3])
+            if s is None:
+                missing.append(label.rsplit(".", 1)[0])
+                y.append(math.nan)
+            else:
+                y.append(s.real if key[3] == "real" else s.imag)
+        else:
+            v = state.values[cfg].get(key)
+            if v is None:
+                missing.append(label)
+            y.append(math.nan if v is None else v)
+    return (None if missing else np.array(y)), list(dict.fromkeys(missing))

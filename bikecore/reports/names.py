@@ -1,0 +1,87 @@
+"""How designs, results and variables are named in reports and figure titles.
+
+``75.83°`` and ``59.3 mm`` for the head angle and trail, ``optimum
+(Newton)`` for a result, ``the paper's design`` for the Midracer paper's
+named design; shared by :mod:`bikecore.reports.design` and the design
+figures (:mod:`bikecore.design.figures`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from bikecore.design.study import Study
+from bikecore.design.variables import unit
+
+#: Short names of the solvers (``DesignResult.solver``).
+SOLVER_NAMES = {"ipopt": "IPOPT", "least squares (IPOPT)": "IPOPT",
+                "square system (Newton)": "Newton", "nelder-mead": "Nelder-Mead"}
+
+
+def num(x: float | None, spec: str = ".4f") -> str:
+    """A number, or ``none`` if it does not exist."""
+    if x is None or not math.isfinite(x):
+        return "none"
+    return format(x, spec)
+
+
+def fmt_variable(name: str, value: float) -> str:
+    """``75.83°``, ``59.3 mm`` or ``xH 0.91 m``."""
+    if name == "head_angle":
+        return f"{value:.2f}°"
+    if name == "trail":
+        return f"{1000 * value:.1f} mm"
+    return f"{name} {value:.4g} {unit(name)}"
+
+
+def moved(study: Study, cfg: str | None = None) -> list[str]:
+    """Names of the variables (free or coupled) the study moves, in order."""
+    names = [v.name for v in study.variables if cfg in (None, v.configuration)]
+    names += [c.name for c in study.couplings if cfg in (None, c.configuration)]
+    return list(dict.fromkeys(names))
+
+
+def bike_label(study: Study, cfg: str) -> str:
+    """The bicycle a configuration was built from, if that is short; else its name."""
+    label = study.bicycles.get(cfg, cfg)
+    return label if len(label) <= 24 and " " not in label else cfg
+
+
+def solver_name(result: Any) -> str:
+    """``Newton``, ``IPOPT`` or ``Nelder-Mead``."""
+    return SOLVER_NAMES.get(result.solver, result.solver)
+
+
+def cap(text: str) -> str:
+    """``text`` with its first letter capital."""
+    return text[:1].upper() + text[1:]
+
+
+def result_name(result: Any) -> str:
+    """``"optimum (IPOPT)"``, or ``"IPOPT result (target_not_met)"`` if it failed."""
+    if result.success:
+        return f"optimum ({solver_name(result)})"
+    return f"{solver_name(result)} result ({result.status})"
+
+
+def design_name(name: str) -> str:
+    """``the paper's design`` or ``design 'name'``."""
+    return "the paper's design" if name == "paper" else f"design {name!r}"
+
+
+def design_text(study: Study, values: Mapping[str, float]) -> str:
+    """``"short 75.83°, 59.3 mm"``: the free variables, by configuration."""
+    groups: dict[str, list[str]] = {}
+    for k, v in values.items():
+        if k in study.keys:
+            cfg, _, name = k.rpartition(".")
+            groups.setdefault(cfg, []).append(fmt_variable(name, v))
+    return "; ".join(f"{cfg} {', '.join(items)}" for cfg, items in groups.items())
+
+
+def objective_unit(study: Study) -> str:
+    """``"(m/s)²"`` if every objective term is a squared speed difference, else ``""``."""
+    speeds = all(t.value_unit() == "(m/s)²" for t in study.objective)
+    return "(m/s)²" if speeds else ""
