@@ -79,6 +79,8 @@ import casadi as ca
 import numpy as np
 
 from bikecore import design
+from bikecore.design import measure as design_measure
+from bikecore.design import problem as design_problem
 
 #: The target the comparison checks.
 TARGET_OBJECTIVE = 1e-12
@@ -112,12 +114,12 @@ def ipopt_design_points(study_name: str, method: str = "least_squares"
 
     study = design.load_study(study_name)
     log = io.StringIO()
-    setattr(design.ca, "nlpsol", monitored)  # noqa: B010  (design.ca is casadi)
+    setattr(design_problem.ca, "nlpsol", monitored)  # noqa: B010  (.ca is casadi)
     try:
         with contextlib.redirect_stdout(log):
             result = design.run_study(study, method=method)
     finally:
-        setattr(design.ca, "nlpsol", original)  # noqa: B010
+        setattr(design_problem.ca, "nlpsol", original)  # noqa: B010
     text = log.getvalue()
     calls = re.findall(r'(nlp_\w+) input nonzeros:\s*0 \(x\): \[([^\]]*)\]', text)
     f_values = re.findall(r'nlp_f output nonzeros:\s*0 \(f\): \[([^\]]*)\]', text)
@@ -144,7 +146,7 @@ def square_design_points(study_name: str) -> tuple[int, int, design.DesignResult
     system.
     """
     study = design.load_study(study_name)
-    prob = design._problem(study)
+    prob = design.problem_of(study)
     if prob.square is None:
         return 0, 0, design.run_study(study)
     inner = prob.square
@@ -185,10 +187,10 @@ def whole_call_evaluations(study: design.Study,
     one configuration and the CasADi functions of the study's problem that
     are called outside a solver, all internals of :mod:`bikecore.design`.
     """
-    prob = design._problem(study)
+    prob = design.problem_of(study)
     n_cfg = len(study.configurations)
     counts = {"measure": 0, "casadi": 0, "square": 0}
-    measure = design._measure
+    measure = design_measure.measure
 
     def counted_measure(*args: Any, **kwargs: Any) -> Any:
         counts["measure"] += 1
@@ -202,7 +204,7 @@ def whole_call_evaluations(study: design.Study,
 
     saved = {name: getattr(prob, name) for name in ("derivatives", "reduced", "jac_G_y",
                                                     "square")}
-    setattr(design, "_measure", counted_measure)  # noqa: B010
+    setattr(design_measure, "measure", counted_measure)  # noqa: B010
     for name in ("derivatives", "reduced", "jac_G_y"):
         setattr(prob, name, counter(saved[name], "casadi"))
     if saved["square"] is not None:
@@ -210,7 +212,7 @@ def whole_call_evaluations(study: design.Study,
     try:
         result = func()
     finally:
-        setattr(design, "_measure", measure)  # noqa: B010
+        setattr(design_measure, "measure", measure)  # noqa: B010
         for name, fn in saved.items():
             setattr(prob, name, fn)
     reported = _calls(result)
@@ -218,7 +220,7 @@ def whole_call_evaluations(study: design.Study,
     assert counts["square"] == result.evaluations.get(design.SQUARE_CALLS, 0)
     direct, rest = divmod(counts["measure"], n_cfg)
     assert rest == 0
-    if result.method == design.METHOD_NELDER_MEAD:
+    if result.solver == design.METHOD_NELDER_MEAD:
         direct -= reported  # its evaluations are direct evaluations, counted once
     return WholeCall(reported, direct, counts["casadi"], result)
 
@@ -251,7 +253,7 @@ def _nlp_function_time(study: design.Study) -> float | None:
     internal of :mod:`bikecore.design`); None if they are not there.
     """
     try:
-        solvers = list(design._problem(study).solvers.values())
+        solvers = list(design.problem_of(study).solvers.values())
         stats = solvers[-1].stats()
         return float(sum(stats[f"t_wall_{f}"] for f in _FUNCTIONS))
     except (AttributeError, IndexError, KeyError):
@@ -289,26 +291,23 @@ class Row:
     solve: float
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=7,
-                        help="repetitions; medians are reported (default 7, at least 5)")
-    parser.add_argument("--study", default="midracer",
-                        help="study name or TOML file (default midracer)")
-    args = parser.parse_args(argv)
-    repeat = max(5, args.repeat)
+@dataclass
+class Bench:
+    """Everything one benchmark run measured."""
 
-    import scipy.optimize  # noqa: F401  (imported before any timing)
+    study: design.Study
+    repeat: int
+    first: tuple[float, design.DesignResult]  #: first run_study call, fresh study
+    first_ls: tuple[float, design.DesignResult]  #: first least-squares call
+    results: dict[str, design.DesignResult]
+    walls: dict[str, list[float]]
+    solves: dict[str, list[float]]
+    rows: dict[str, Row] | None = None
+    whole: dict[str, WholeCall] | None = None
+    counted: dict[str, Any] | None = None
 
-    study = design.load_study(args.study)
-    n_cfg = len(study.configurations)
-    # First calls, each on a fresh study: they build its expressions and solvers.
-    first_wall, first = _timed(lambda: design.run_study(study))
-    ls_study = design.load_study(args.study)
-    first_ls_wall, first_ls = _timed(lambda: design.run_study(ls_study,
-                                                              method="least_squares"))
-    design.run_study(study, method="least_squares")  # builds IPOPT for `study` too
-    design.nelder_mead(study)  # warm-up
+
+def _methods(study: design.Study) -> dict[str, Callable[[], design.DesignResult]]:
     methods: dict[str, Callable[[], design.DesignResult]] = {
         "auto": lambda: design.run_study(study),
         "ls": lambda: design.run_study(study, method="least_squares"),
@@ -323,107 +322,160 @@ def main(argv: list[str] | None = None) -> int:
         fev = _calls(first_reach)
         methods["nm_reach"] = lambda: design.nelder_mead(study, maxfev=fev, xatol=0.0,
                                                          fatol=0.0)
-    walls: dict[str, list[float]] = {k: [] for k in methods}
-    solves: dict[str, list[float]] = {k: [] for k in methods}
-    results: dict[str, design.DesignResult] = {}
-    for _ in range(repeat):  # interleaved, so that every method sees the same load
+    return methods
+
+
+def _measure(name: str, repeat: int) -> tuple[Bench, dict[str, Callable[[], Any]]]:
+    """The timed runs, interleaved, so that every method sees the same load."""
+    study = design.load_study(name)
+    # First calls, each on a fresh study: they build its expressions and solvers.
+    first = _timed(lambda: design.run_study(study))
+    ls_study = design.load_study(name)
+    first_ls = _timed(lambda: design.run_study(ls_study, method="least_squares"))
+    design.run_study(study, method="least_squares")  # builds IPOPT for `study` too
+    design.nelder_mead(study)  # warm-up
+    methods = _methods(study)
+    bench = Bench(study, repeat, first, first_ls, {}, {k: [] for k in methods},
+                  {k: [] for k in methods})
+    for _ in range(repeat):
         for key, func in methods.items():
             wall, r = _timed(func)
-            walls[key].append(wall)
-            solves[key].append(r.solve_time)
-            results[key] = r
+            bench.walls[key].append(wall)
+            bench.solves[key].append(r.solve_time)
+            bench.results[key] = r
+    return bench, methods
 
-    # Untimed runs that count.
-    auto = results["auto"]
-    square = auto.method == design.METHOD_SQUARE
-    if square:
-        auto_points, auto_calls, recorded = square_design_points(args.study)
+
+def _count(bench: Bench, name: str, methods: dict[str, Callable[[], Any]]) -> None:
+    """Untimed runs that count points and whole-call evaluations; the table's rows."""
+    results, auto = bench.results, bench.results["auto"]
+    if auto.solver == design.METHOD_SQUARE:
+        auto_points, auto_calls, recorded = square_design_points(name)
         assert auto_calls == _calls(auto), (auto_calls, auto.evaluations)
     else:  # the square system is not used or failed: IPOPT gave the result
-        auto_points, _, recorded = ipopt_design_points(args.study, method="auto")
+        auto_points, _, recorded = ipopt_design_points(name, method="auto")
         auto_points += auto.evaluations.get(design.SQUARE_CALLS, 0)
-    ls_points, ls_monitored, monitored = ipopt_design_points(args.study)
-    whole = {k: whole_call_evaluations(study, f) for k, f in methods.items()}
+    ls_points, ls_monitored, monitored = ipopt_design_points(name)
+    whole = {k: whole_call_evaluations(bench.study, f) for k, f in methods.items()}
+    med = {k: statistics.median(v) for k, v in bench.walls.items()}
+    med_solve = {k: statistics.median(v) for k, v in bench.solves.items()}
+    labels = {"auto": f"run_study: {auto.method}",
+              "ls": "run_study(method='least_squares'): IPOPT",
+              "nm": "Nelder-Mead, TolX = TolFun = 1e-4",
+              "nm_tight": "Nelder-Mead, xatol 1e-10, fatol 1e-16",
+              "nm_reach": f"Nelder-Mead, stopped at first J <= {TARGET_OBJECTIVE:g}"}
+    points = {"auto": auto_points, "ls": ls_points}
+    bench.rows = {k: Row(labels[k], r, _calls(r), points.get(k, _calls(r)), whole[k].total,
+                         med[k], med_solve[k]) for k, r in results.items()}
+    bench.whole = whole
+    bench.counted = {"recorded": recorded, "ls_monitored": ls_monitored,
+                     "monitored": monitored}
 
-    med = {k: statistics.median(v) for k, v in walls.items()}
-    med_solve = {k: statistics.median(v) for k, v in solves.items()}
-    rows = {
-        "auto": Row(f"run_study: {auto.method}", auto, _calls(auto), auto_points,
-                    whole["auto"].total, med["auto"], med_solve["auto"]),
-        "ls": Row("run_study(method='least_squares'): IPOPT", results["ls"],
-                  _calls(results["ls"]), ls_points, whole["ls"].total, med["ls"],
-                  med_solve["ls"]),
-        "nm": Row("Nelder-Mead, TolX = TolFun = 1e-4", results["nm"],
-                  _calls(results["nm"]), _calls(results["nm"]), whole["nm"].total,
-                  med["nm"], med_solve["nm"]),
-        "nm_tight": Row("Nelder-Mead, xatol 1e-10, fatol 1e-16", results["nm_tight"],
-                        _calls(results["nm_tight"]), _calls(results["nm_tight"]),
-                        whole["nm_tight"].total, med["nm_tight"], med_solve["nm_tight"]),
-    }
-    if first_reach is not None:
-        r = results["nm_reach"]
-        rows["nm_reach"] = Row(f"Nelder-Mead, stopped at first J <= {TARGET_OBJECTIVE:g}",
-                               r, _calls(r), _calls(r), whole["nm_reach"].total,
-                               med["nm_reach"], med_solve["nm_reach"])
 
+def _print_table(bench: Bench) -> None:
+    study = bench.study
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, scipy {version('scipy')}, "
           f"casadi {version('casadi')}")
     print(f"study {study.name}: {study.title}; every method from the start "
           + ", ".join(f"{v.key} = {v.start:g} {v.unit}" for v in study.variables)
-          + f"; medians of {repeat} runs")
+          + f"; medians of {bench.repeat} runs")
     print()
     print(f"{'method':<46}{'status':>16}{'objective':>11}{'iter':>6}{'solver calls':>14}"
           f"{'points':>8}{'whole-call evals':>18}{'whole call':>12}{'solver':>11}")
-    for row in rows.values():
+    assert bench.rows is not None
+    for row in bench.rows.values():
         r = row.result
         print(f"{row.label:<46}{r.status:>16}{r.objective:>11.2e}{r.iterations:>6}"
               f"{row.calls:>14}{row.points:>8}{row.whole:>18}{_ms(row.wall):>12}"
               f"{_ms(row.solve):>11}")
     print()
+
+
+def _print_notes(bench: Bench) -> None:
+    assert bench.rows is not None and bench.whole is not None and bench.counted is not None
+    study, rows, auto, ls = bench.study, bench.rows, bench.results["auto"], bench.results["ls"]
+    n_cfg = len(study.configurations)
+    (first_wall, first), (first_ls_wall, first_ls) = bench.first, bench.first_ls
     print(f"First calls, which build the study's expressions and solvers: run_study "
           f"{_ms(first_wall)} ({first.method}, {first.status}); "
           f"run_study(method='least_squares') {_ms(first_ls_wall)} ({first_ls.status}).")
-    ev = auto.evaluations
-    if square:
+    if auto.solver == design.METHOD_SQUARE:
         print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
               f"the residuals of all {n_cfg} configurations and their exact Jacobian, at "
-              f"{auto_points} distinct design points (one recorded solve, status "
-              f"{recorded.status}); {auto.iterations} Newton iterations.")
+              f"{rows['auto'].points} distinct design points (one recorded solve, status "
+              f"{bench.counted['recorded'].status}); {auto.iterations} Newton iterations.")
     else:
         print(f"run_study did not solve a square system ({auto.message}); its calls: "
-              + ", ".join(f"{k} {v}" for k, v in ev.items()) + ".")
+              + ", ".join(f"{k} {v}" for k, v in auto.evaluations.items()) + ".")
     print("IPOPT's NLP calls (least squares): "
-          + ", ".join(f"{k} {v}" for k, v in results["ls"].evaluations.items())
+          + ", ".join(f"{k} {v}" for k, v in ls.evaluations.items())
           + f"; each evaluates the expressions of all {n_cfg} configurations. Distinct "
-          f"design points: {ls_points} (one monitored solve, {ls_monitored} calls, status "
-          f"{monitored.status}).")
+          f"design points: {rows['ls'].points} (one monitored solve, "
+          f"{bench.counted['ls_monitored']} calls, status "
+          f"{bench.counted['monitored'].status}).")
     inside = _nlp_function_time(study)
     if inside is not None:
-        print(f"Of IPOPT's solver time in the last solve ({_ms(results['ls'].solve_time)}), "
+        print(f"Of IPOPT's solver time in the last solve ({_ms(ls.solve_time)}), "
               f"{_ms(inside)} is spent in the NLP's functions, the rest in IPOPT itself.")
     print("Whole-call evaluations: " + "; ".join(
         f"{rows[k].label.split(':')[0] if k != 'ls' else 'least squares'}: "
         f"{w.solver} solver + {w.direct} direct (critical speeds of all {n_cfg} "
         f"configurations) + {w.casadi} CasADi outside the solver"
-        for k, w in whole.items() if k in ("auto", "ls", "nm")) + ".")
+        for k, w in bench.whole.items() if k in ("auto", "ls", "nm")) + ".")
     print(f"A Nelder-Mead evaluation computes the critical speeds of all {n_cfg} "
           f"configurations; its points are its evaluations.")
     print()
 
-    nm_rows = [k for k in ("nm", "nm_tight", "nm_reach") if k in rows]
-    for key, name in (("auto", f"run_study ({auto.method})"),
+
+def _nm_rows(rows: dict[str, Row]) -> list[str]:
+    return [k for k in ("nm", "nm_tight", "nm_reach") if k in rows]
+
+
+def _print_ratios(bench: Bench) -> None:
+    assert bench.rows is not None
+    rows = bench.rows
+    for key, name in (("auto", f"run_study ({bench.results['auto'].method})"),
                       ("ls", "least squares (IPOPT)")):
         base = rows[key]
         print(f"{'Ratios Nelder-Mead / ' + name:<62}{'solver calls':>13}{'points':>8}"
               f"{'whole-call evals':>18}{'whole call':>12}{'solver':>8}")
-        for k in nm_rows:
+        for k in _nm_rows(rows):
             row = rows[k]
             print(f"  {row.label:<60}{row.calls / base.calls:>12.1f}x"
                   f"{row.points / base.points:>7.1f}x{row.whole / base.whole:>17.1f}x"
                   f"{row.wall / base.wall:>11.1f}x{row.solve / base.solve:>7.1f}x")
         print()
 
+
+def _ratios(row: Row, base: Row) -> dict[str, float]:
+    return {"solver calls": row.calls / base.calls,
+            "distinct points": row.points / base.points,
+            "whole-call evaluations": row.whole / base.whole,
+            "whole-call time": row.wall / base.wall,
+            "solver time": row.solve / base.solve}
+
+
+def _print_against(row: Row, base: Row, ratios: dict[str, float]) -> None:
+    print(f"  against {row.label} (J = {row.result.objective:.1e}):")
+    print(f"    evaluations: {row.calls} / {base.calls} solver calls = "
+          f"{ratios['solver calls']:.1f}x ({_met(ratios['solver calls'] >= TARGET_RATIO)});"
+          f" {row.points} / {base.points} distinct points = "
+          f"{ratios['distinct points']:.1f}x "
+          f"({_met(ratios['distinct points'] >= TARGET_RATIO)}); {row.whole} / "
+          f"{base.whole} whole-call evaluations = "
+          f"{ratios['whole-call evaluations']:.1f}x "
+          f"({_met(ratios['whole-call evaluations'] >= TARGET_RATIO)})")
+    print(f"    wall time: whole call {_ms(row.wall)} / {_ms(base.wall)} = "
+          f"{ratios['whole-call time']:.1f}x "
+          f"({_met(ratios['whole-call time'] >= TARGET_RATIO)}); solver only "
+          f"{_ms(row.solve)} / {_ms(base.solve)} = {ratios['solver time']:.1f}x "
+          f"({_met(ratios['solver time'] >= TARGET_RATIO)})")
+
+
+def _print_target(bench: Bench) -> None:
+    assert bench.rows is not None
+    rows, auto = bench.rows, bench.results["auto"]
     base = rows["auto"]
     print(f"Target: the exact-gradient solve (run_study, as it runs by default) reaches "
           f"J <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model evaluations "
@@ -434,33 +486,16 @@ def main(argv: list[str] | None = None) -> int:
     verdict: dict[str, list[bool]] = {"solver calls": [], "distinct points": [],
                                       "whole-call evaluations": [], "whole-call time": [],
                                       "solver time": []}
-    for k in nm_rows:
+    for k in _nm_rows(rows):
         row = rows[k]
         if not row.result.objective <= TARGET_OBJECTIVE:
             print(f"  against {row.label}: it reaches only J = {row.result.objective:.2e}; "
                   f"not a reference for the target.")
             continue
-        ratios = {"solver calls": row.calls / base.calls,
-                  "distinct points": row.points / base.points,
-                  "whole-call evaluations": row.whole / base.whole,
-                  "whole-call time": row.wall / base.wall,
-                  "solver time": row.solve / base.solve}
+        ratios = _ratios(row, base)
         for name, value in ratios.items():
             verdict[name].append(value >= TARGET_RATIO)
-        print(f"  against {row.label} (J = {row.result.objective:.1e}):")
-        print(f"    evaluations: {row.calls} / {base.calls} solver calls = "
-              f"{ratios['solver calls']:.1f}x ({_met(ratios['solver calls'] >= TARGET_RATIO)});"
-              f" {row.points} / {base.points} distinct points = "
-              f"{ratios['distinct points']:.1f}x "
-              f"({_met(ratios['distinct points'] >= TARGET_RATIO)}); {row.whole} / "
-              f"{base.whole} whole-call evaluations = "
-              f"{ratios['whole-call evaluations']:.1f}x "
-              f"({_met(ratios['whole-call evaluations'] >= TARGET_RATIO)})")
-        print(f"    wall time: whole call {_ms(row.wall)} / {_ms(base.wall)} = "
-              f"{ratios['whole-call time']:.1f}x "
-              f"({_met(ratios['whole-call time'] >= TARGET_RATIO)}); solver only "
-              f"{_ms(row.solve)} / {_ms(base.solve)} = {ratios['solver time']:.1f}x "
-              f"({_met(ratios['solver time'] >= TARGET_RATIO)})")
+        _print_against(row, base, ratios)
     print("  Summary, against every Nelder-Mead run that reaches the objective:")
     print(f"    objective <= {TARGET_OBJECTIVE:g}: {_met(reached)}")
     for name, oks in verdict.items():
@@ -473,6 +508,24 @@ def main(argv: list[str] | None = None) -> int:
         else:
             state = f"NOT met (met against {sum(oks)} of {len(oks)})"
         print(f"    >= {TARGET_RATIO:g}x {what}, by {name}: {state}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=7,
+                        help="repetitions; medians are reported (default 7, at least 5)")
+    parser.add_argument("--study", default="midracer",
+                        help="study name or TOML file (default midracer)")
+    args = parser.parse_args(argv)
+
+    import scipy.optimize  # noqa: F401  (imported before any timing)
+
+    bench, methods = _measure(args.study, max(5, args.repeat))
+    _count(bench, args.study, methods)
+    _print_table(bench)
+    _print_notes(bench)
+    _print_ratios(bench)
+    _print_target(bench)
     return 0
 
 

@@ -19,8 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.design.designs import all_variables
-from bikecore.design.evaluation import numeric_objective, quantity_table, reduced_or_none, \
-    speeds_of
+from bikecore.design.evaluation import numeric_objective, quantity_table, reduced_or_none, speeds_of
 from bikecore.design.exploration import conditioning
 from bikecore.design.measure import State, reference_values, state
 from bikecore.design.problem import problem_of, y_vector

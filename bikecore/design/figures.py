@@ -152,7 +152,7 @@ def design_eigenvalue_figure(study: Study, parameters: Mapping[str, Mapping[str,
     """
     from bikecore import plots
 
-    bikes = []
+    bikes: list[tuple[str, Mapping[str, float]]] = []
     if study.reference is not None:
         bikes.append((f"{study.bicycles.get('reference', 'reference')} (reference)",
                       study.reference))

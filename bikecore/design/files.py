@@ -21,8 +21,13 @@ from typing import Any, Union
 from bikecore.design.study import QUANTITIES, Constraint, Coupling, Study, Variable
 from bikecore.design.tables import check_keys, fail, finite, number, quantity, string
 from bikecore.design.terms import TERMS, Term, read_term
-from bikecore.design.variables import DESIGN_ALIASES, from_parameter, parameter_of, \
-    to_parameter, unit
+from bikecore.design.variables import (
+    DESIGN_ALIASES,
+    from_parameter,
+    parameter_of,
+    to_parameter,
+    unit,
+)
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS, benchmark_parameters, parameter_vector
 

@@ -245,8 +245,11 @@ def _functions(s: _Symbols) -> dict[str, ca.Function]:
 
 
 def _nlp(s: _Symbols) -> dict[str, Any]:
-    """Variables z = [x / x_scale; y], parameters [x_scale; G_scale; ref],
-    constraints [G * G_scale; a1/a3; C]."""
+    """The NLP: variables, parameters, objective and constraints.
+
+    Variables ``z = [x / x_scale; y]``, parameters ``[x_scale; G_scale; ref]``,
+    constraints ``[G * G_scale; a1/a3; C]``.
+    """
     n, n_y = s.x.shape[0], s.y.shape[0]
     x_scale = ca.SX.sym("x_scale", n)
     g_scale = ca.SX.sym("G_scale", n_y)
@@ -328,10 +331,14 @@ def build_problem(study: Study) -> Problem:
     s = _Symbols(x, _column(u.ys), r, f, _column(u.eqs),
                  _column([q_sx(c.quantity) for c in study.constraints]), _column(u.branch))
     square, n_residuals = _square_system(study, s, q_sx, r_syms)
+    fn, b = _functions(s), _bounds(study, u)
     return Problem(n_x=n, n_y=s.y.shape[0], n_branch=len(u.branch),
                    n_equalities=len(study.constraints), y_labels=u.labels, y_keys=u.keys,
-                   weave_jac=u.weave_jac, q_sx=q_sx, nlp=_nlp(s), square=square,
-                   n_residuals=n_residuals, **_functions(s), **_bounds(study, u))
+                   weave_jac=u.weave_jac, q_sx=q_sx, derivatives=fn["derivatives"],
+                   objective_fn=fn["objective_fn"], reduced=fn["reduced"],
+                   jac_G_y=fn["jac_G_y"], nlp=_nlp(s), x_scale=b["x_scale"],
+                   w_lower=b["w_lower"], w_upper=b["w_upper"], lbx=b["lbx"], ubx=b["ubx"],
+                   lbg=b["lbg"], ubg=b["ubg"], square=square, n_residuals=n_residuals)
 
 
 #: The study's problem, built once per study object and kept apart from it.

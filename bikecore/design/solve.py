@@ -22,8 +22,11 @@ from bikecore.design.results import METHOD_LEAST_SQUARES, METHOD_SQUARE, DesignR
 from bikecore.design.solvers.auto import solve_auto
 from bikecore.design.solvers.exact import Start, prepare
 from bikecore.design.solvers.ipopt import solve_least_squares
-from bikecore.design.solvers.nelder_mead import NelderMeadOptions, refuse_constraints, \
-    solve_nelder_mead
+from bikecore.design.solvers.nelder_mead import (
+    NelderMeadOptions,
+    refuse_constraints,
+    solve_nelder_mead,
+)
 from bikecore.design.solvers.newton import solve_newton
 from bikecore.design.study import Study
 from bikecore.errors import ParameterError

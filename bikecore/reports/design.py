@@ -21,10 +21,19 @@ import numpy as np
 
 from bikecore import design
 from bikecore.design.evaluation import Evaluation, named_designs
-from bikecore.design.figures import FigureInputs, check_writable, design_figure_paths, \
-    write_design_figures
-from bikecore.design.results import METHOD_NELDER_MEAD, METHOD_SQUARE, SQUARE_CALLS, \
-    DesignResult, Status
+from bikecore.design.figures import (
+    FigureInputs,
+    check_writable,
+    design_figure_paths,
+    write_design_figures,
+)
+from bikecore.design.results import (
+    METHOD_NELDER_MEAD,
+    METHOD_SQUARE,
+    SQUARE_CALLS,
+    DesignResult,
+    Status,
+)
 from bikecore.design.study import Study
 from bikecore.design.variables import unit, variable_value
 from bikecore.model import PARAMETERS

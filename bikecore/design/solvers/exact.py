@@ -14,8 +14,7 @@ from typing import Any
 from numpy.typing import NDArray
 
 from bikecore.design.checks import Call, failed
-from bikecore.design.measure import missing_reference, reference_values, reference_vector, \
-    state
+from bikecore.design.measure import missing_reference, reference_values, reference_vector, state
 from bikecore.design.problem import Problem, problem_of, y_vector
 from bikecore.design.results import DesignResult, Status
 from bikecore.design.study import Quantity

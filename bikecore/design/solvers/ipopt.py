@@ -17,8 +17,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.design.checks import Outcome, failed, finish, finite_or
-from bikecore.design.results import IPOPT_STATUS, METHOD_LEAST_SQUARES, SQUARE_CALLS, \
-    DesignResult, Status
+from bikecore.design.results import (
+    IPOPT_STATUS,
+    METHOD_LEAST_SQUARES,
+    SQUARE_CALLS,
+    DesignResult,
+    Status,
+)
 from bikecore.design.solvers.exact import SINGULAR, Start
 from bikecore.design.solvers.newton import NewtonRun
 

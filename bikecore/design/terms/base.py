@@ -5,8 +5,8 @@ An objective term kind is one subclass of :class:`Term` in one module of
 (:data:`bikecore.design.terms.TERM_KINDS`). A term reads itself from its
 ``[[objective]]`` table (:meth:`Term.from_table`), says which quantities of
 the configurations and of the reference bicycle it uses, and gives its
-value (:meth:`Term.objective`), its residuals (for Newton's method and least squares) and the targets
-it misses. The same methods work on numbers and on CasADi expressions:
+value (:meth:`Term.objective`), its residuals (for Newton's method and least
+squares) and the targets it misses. The same methods work on numbers and on CasADi expressions:
 ``q`` maps a :class:`~bikecore.design.study.Quantity` to its value (a float,
 a complex number, an SX or an ``(re, im)`` pair of SX), and ``ref`` maps the
 reference's quantities to theirs.

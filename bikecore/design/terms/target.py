@@ -52,6 +52,7 @@ class Target(Term):
             raise fail(where, f"{entry} needs a value: a number, "
                        f"[re, im] for an eigenvalue, or \"reference\"")
         raw = table["value"]
+        value: Any
         if raw == "reference":
             value = None
         elif q.kind == "eigenvalue":
