@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Union
 
 from bikecore.design.study import QUANTITIES, Constraint, Coupling, Study, Variable
-from bikecore.design.tables import check_keys, fail, finite, number, quantity, string
+from bikecore.design.tables import check_keys, fail, finite, member, number, quantity, string
 from bikecore.design.terms import TERMS, Term, read_term
 from bikecore.design.variables import (
     DESIGN_ALIASES,
@@ -258,13 +258,12 @@ def _coupling(where: str, key: str, spec: Any, configurations: Mapping[str, Any]
     entry = f"couplings.{key!r}"
     cfg, vname = _split_key(where, "coupling", key, configurations)
     check_keys(where, entry, spec, _COUPLING_KEYS)
-    if "from" not in spec:
-        raise fail(where, f"{entry} needs from = \"<configuration>.<variable>\""
-                   f", one of the free variables {', '.join(free)}")
+    names = ", ".join(free)
+    member(where, "from", spec, f"{entry} needs from = \"<configuration>.<variable>\", "
+           f"one of the free variables {names}")
     src = spec["from"]
-    if src not in free:
-        raise fail(where, f"{entry}.from = {src!r} is not a free variable: "
-                   f"free variables are {', '.join(free)}")
+    member(where, src, free, f"{entry}.from = {src!r} is not a free variable: "
+           f"free variables are {names}")
     param = parameter_of(vname)
     if (cfg, param) in taken:
         raise fail(where, f"coupling {key!r} moves {cfg}.{param}, which "

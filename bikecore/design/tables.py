@@ -23,6 +23,12 @@ def fail(where: str, message: str) -> FileFormatError:
     return FileFormatError(f"{where}: {message}")
 
 
+def member(where: str, value: Any, allowed: Any, message: str) -> None:
+    """Refuse ``value`` with ``message`` unless it is in ``allowed``."""
+    if value not in allowed:
+        raise fail(where, message)
+
+
 def check_keys(where: str, entry: str, table: Any, allowed: Sequence[str]) -> None:
     """Refuse a ``table`` that is not a table or has keys outside ``allowed``."""
     if not isinstance(table, Mapping):
@@ -100,19 +106,15 @@ def speeds(where: str, entry: str, value: Any) -> tuple[float, ...]:
 def quantity(where: str, entry: str, table: Mapping[str, Any],
              configurations: Mapping[str, Any]) -> Quantity:
     """The quantity a table names: ``quantity``, ``configuration`` (``speed``, ``mode``)."""
-    if "quantity" not in table:
-        raise fail(where, f"{entry} has no quantity: choose one of {', '.join(QUANTITIES)}")
+    kinds, cfgs = ", ".join(QUANTITIES), ", ".join(configurations)
+    member(where, "quantity", table, f"{entry} has no quantity: choose one of {kinds}")
     kind = table["quantity"]
-    if kind not in QUANTITIES:
-        raise fail(where, f"{entry}.quantity = {kind!r}: choose one of "
-                   f"{', '.join(QUANTITIES)}")
-    if "configuration" not in table:
-        raise fail(where, f"{entry} has no configuration: choose one of "
-                   f"{', '.join(configurations)}")
+    member(where, kind, QUANTITIES, f"{entry}.quantity = {kind!r}: choose one of {kinds}")
+    member(where, "configuration", table,
+           f"{entry} has no configuration: choose one of {cfgs}")
     cfg = table["configuration"]
-    if cfg not in configurations:
-        raise fail(where, f"{entry}.configuration = {cfg!r} is unknown: "
-                   f"configurations are {', '.join(configurations)}")
+    member(where, cfg, configurations,
+           f"{entry}.configuration = {cfg!r} is unknown: configurations are {cfgs}")
     if kind.startswith("eigenvalue"):
         if "speed" not in table:
             raise fail(where, f"{entry}: an eigenvalue needs a speed (m/s)")
