@@ -14,8 +14,8 @@ from importlib import resources
 
 import pytest
 
-from bikecore.design import figures
 from bikecore.cli import main
+from bikecore.design import figures
 
 KEYS = {"study", "status", "objective", "variables", "weave_speeds", "capsize_speeds",
         "iterations", "evaluations", "solve_seconds"}
