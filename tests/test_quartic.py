@@ -6,8 +6,8 @@ import numpy as np
 from strategies import random_bicycle
 
 import bikecore
-from bikecore.quartic import eigen, quartic_roots
 from bikecore.model import linearize
+from bikecore.quartic import eigen, quartic_roots
 
 
 def _matched_deviation(got, ref):

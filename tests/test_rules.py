@@ -3,8 +3,9 @@
 Over many random bicycles, valid and broken in one to three parameters, the
 vectorized mask (``bikecore.parameters.rules.physical_mask``) must accept
 exactly the rows that ``validate`` accepts (the sweep uses this mask:
-``bikecore.sweep.physical_mask`` is the same function), and must agree with an independent statement of the rules: NumPy's eigenvalues of each
-inertia tensor, positive and satisfying the triangle inequality.
+``bikecore.sweep.physical_mask`` is the same function), and must agree with
+an independent statement of the rules: NumPy's eigenvalues of each inertia
+tensor, positive and satisfying the triangle inequality.
 """
 
 from __future__ import annotations

@@ -24,6 +24,7 @@ Run: ``make bench-analysis`` or ``python -m bikecore.benchmarks.analysis``.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import statistics
@@ -31,7 +32,9 @@ import sys
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -40,8 +43,12 @@ import bikecore
 from bikecore.eig import modes
 from bikecore.speeds import critical_speeds
 
+#: A measured task: its name, bikecore's time, the peer's time, the peer.
+Row = tuple[str, float, float, str]
 
-def _median_time(func, repeat: int, number: int) -> tuple[float, list[float]]:
+
+def _median_time(func: Callable[[], object], repeat: int,
+                 number: int) -> tuple[float, list[float]]:
     runs = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -51,7 +58,7 @@ def _median_time(func, repeat: int, number: int) -> tuple[float, list[float]]:
     return statistics.median(runs), runs
 
 
-def _bp_bicycle(folder: Path, p: dict[str, float]):
+def _bp_bicycle(folder: Path, p: dict[str, float]) -> Any:
     import bicycleparameters as bp
 
     pars = folder / "bicycles" / "Benchmark" / "Parameters"
@@ -63,17 +70,17 @@ def _bp_bicycle(folder: Path, p: dict[str, float]):
         return bp.Bicycle("Benchmark", pathToData=str(folder))
 
 
-def _modes_rows(bike, vec, repeat: int) -> list[tuple[str, float, float, str]]:
+def _modes_rows(bike: Any, vec: np.ndarray, repeat: int) -> list[Row]:
     """Labelled eigenvalues against BicycleParameters and plain NumPy."""
     from bicycleparameters.bicycle import sort_modes
 
     speeds = np.linspace(0.0, 10.0, 1000)
 
-    def bp_modes():
+    def bp_modes() -> Any:
         evals, evecs = bike.eig(speeds)
         return sort_modes(evals, evecs)
 
-    def numpy_eigvals():
+    def numpy_eigvals() -> np.ndarray:
         # The simplest thing a user writes: eigenvalues of the stacked state
         # matrices (unlabelled), from matrices computed once.
         return np.linalg.eigvals(bikecore.state_matrices(vec, speeds))
@@ -86,7 +93,7 @@ def _modes_rows(bike, vec, repeat: int) -> list[tuple[str, float, float, str]]:
              "np.linalg.eigvals, no labels")]
 
 
-def _speeds_rows(bike, vec, repeat: int) -> tuple[list[tuple[str, float, float, str]], str]:
+def _speeds_rows(bike: Any, vec: np.ndarray, repeat: int) -> tuple[list[Row], str]:
     """Critical speeds against bracketed ``brentq`` on BicycleParameters' eig."""
 
     def weave_re(v: float) -> float:
@@ -100,7 +107,7 @@ def _speeds_rows(bike, vec, repeat: int) -> tuple[list[tuple[str, float, float, 
         real = ev[np.abs(ev.imag) == 0].real
         return float(real[np.argmin(np.abs(real))])
 
-    def bp_speeds():
+    def bp_speeds() -> tuple[float, float]:
         # Brackets chosen by hand from a plot, as a user would.
         return brentq(weave_re, 1.0, 5.0, xtol=1e-12), brentq(capsize_re, 5.0, 8.0, xtol=1e-12)
 
@@ -114,7 +121,7 @@ def _speeds_rows(bike, vec, repeat: int) -> tuple[list[tuple[str, float, float, 
 
 
 def _canonical_rows(p: dict[str, float], batch: np.ndarray,
-                    repeat: int) -> list[tuple[str, float, float, str]]:
+                    repeat: int) -> list[Row]:
     """Canonical matrices, one bicycle and batched, against BicycleParameters."""
     from bicycleparameters.bicycle import benchmark_par_to_canonical
 
@@ -123,14 +130,14 @@ def _canonical_rows(p: dict[str, float], batch: np.ndarray,
     ours, _ = _median_time(lambda: bikecore.canonical_matrices(vec), repeat, 200)
     theirs, _ = _median_time(lambda: benchmark_par_to_canonical(dict(par)), repeat, 200)
     peer = "benchmark_par_to_canonical"
-    rows = [("canonical matrices, one bicycle", ours, theirs, peer)]
+    rows: list[Row] = [("canonical matrices, one bicycle", ours, theirs, peer)]
     # Batched: n bicycles per call, as time per bicycle, against the
     # per-bicycle loop a BicycleParameters user writes.
     n = batch.shape[0]
     bikecore.canonical_matrices(batch[:8])  # compile and load on first use
     for backend in ("c", "casadi"):
-        t, _ = _median_time(lambda b=backend: bikecore.canonical_matrices(batch, backend=b),
-                            repeat, 1)
+        t, _ = _median_time(functools.partial(bikecore.canonical_matrices, batch,
+                                              backend=backend), repeat, 1)
         rows.append((f"canonical matrices, batch of {n} ({backend}), per bicycle",
                      t / n, theirs, peer + " per bicycle"))
     return rows

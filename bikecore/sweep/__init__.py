@@ -39,9 +39,9 @@ from __future__ import annotations
 from typing import Any
 
 from bikecore.parameters import facts
+from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.chunk import RESULTS, compute_chunk
 from bikecore.sweep.file import open_sweep
-from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.plan import (
     DEFAULT_CHUNK_SIZE,
     MAX_POINTS,
