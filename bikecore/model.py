@@ -92,40 +92,7 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     """
     if isinstance(p, Linearized):
         return p.vector.copy()
-    if isinstance(p, Mapping):
-        missing = [n for n in PARAMETERS if n not in p]
-        unknown = sorted(str(k) for k in p if k not in PARAMETERS)
-        if missing:
-            raise ParameterError(
-                f"parameter set lacks {', '.join(missing)}: all of "
-                f"{', '.join(PARAMETERS)} are required")
-        if unknown:
-            raise ParameterError(
-                f"unknown parameter name {', '.join(unknown)}: allowed names "
-                f"are {', '.join(PARAMETERS)}")
-        values = []
-        for name in PARAMETERS:
-            value = p[name]
-            if isinstance(value, bool) or not isinstance(
-                    value, (int, float, np.integer, np.floating)):
-                raise ParameterTypeError(
-                    f"parameter {name} = {value!r} is a "
-                    f"{type(value).__name__}: it must be a real number")
-            values.append(float(value))
-        vec = np.array(values)
-    else:
-        try:
-            vec = np.array(p, dtype=float)
-        except (TypeError, ValueError) as err:
-            raise ParameterTypeError(
-                f"parameter vector {p!r} is not an array of real numbers: "
-                f"expected {len(PARAMETERS)} values in the order "
-                f"{', '.join(PARAMETERS)}") from err
-        if vec.ndim not in (1, 2) or vec.shape[-1] != len(PARAMETERS):
-            raise ParameterTypeError(
-                f"parameter vector has shape {vec.shape}: expected "
-                f"({len(PARAMETERS)},) or (n, {len(PARAMETERS)}), in the "
-                f"order {', '.join(PARAMETERS)}")
+    vec = _from_mapping(p) if isinstance(p, Mapping) else _from_array(p)
     bad = ~np.isfinite(vec)
     if bad.any():
         index = np.argwhere(bad)[0]
@@ -133,7 +100,46 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
         where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
         raise ParameterError(
             f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
-            f"finite number")
+            f"finite number", parameter=name)
+    return vec
+
+
+def _from_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
+    missing = [n for n in PARAMETERS if n not in p]
+    unknown = sorted(str(k) for k in p if k not in PARAMETERS)
+    if missing:
+        raise ParameterError(
+            f"parameter set lacks {', '.join(missing)}: all of "
+            f"{', '.join(PARAMETERS)} are required", parameter=missing[0])
+    if unknown:
+        raise ParameterError(
+            f"unknown parameter name {', '.join(unknown)}: allowed names "
+            f"are {', '.join(PARAMETERS)}", parameter=unknown[0])
+    values = []
+    for name in PARAMETERS:
+        value = p[name]
+        if isinstance(value, bool) or not isinstance(
+                value, (int, float, np.integer, np.floating)):
+            raise ParameterTypeError(
+                f"parameter {name} = {value!r} is a "
+                f"{type(value).__name__}: it must be a real number", parameter=name)
+        values.append(float(value))
+    return np.array(values)
+
+
+def _from_array(p: ArrayLike) -> NDArray[np.float64]:
+    try:
+        vec = np.array(p, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise ParameterTypeError(
+            f"parameter vector {p!r} is not an array of real numbers: "
+            f"expected {len(PARAMETERS)} values in the order "
+            f"{', '.join(PARAMETERS)}") from err
+    if vec.ndim not in (1, 2) or vec.shape[-1] != len(PARAMETERS):
+        raise ParameterTypeError(
+            f"parameter vector has shape {vec.shape}: expected "
+            f"({len(PARAMETERS)},) or (n, {len(PARAMETERS)}), in the "
+            f"order {', '.join(PARAMETERS)}")
     return vec
 
 

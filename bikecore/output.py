@@ -31,6 +31,21 @@ def _umask() -> int:
     return mask
 
 
+def _move_into_place(tmp: str, path: Path, force: bool) -> None:
+    """Rename the written file ``tmp`` to ``path``; without ``force``, never over a file."""
+    if force:
+        os.replace(tmp, path)
+        return
+    try:
+        os.link(tmp, path)  # fails, atomically, if path exists
+    except FileExistsError:
+        raise _exists_error(path) from None
+    except OSError:  # no hard links here: check, then replace
+        if path.exists():
+            raise _exists_error(path) from None
+        os.replace(tmp, path)
+
+
 def write_atomic(path: str | os.PathLike[str], write: Callable[[BinaryIO], object],
                  force: bool = False) -> Path:
     """Write a file through a temporary file and a rename.
@@ -72,17 +87,7 @@ def write_atomic(path: str | os.PathLike[str], write: Callable[[BinaryIO], objec
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
-        if force:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # fails, atomically, if path exists
-            except FileExistsError:
-                raise _exists_error(path) from None
-            except OSError:  # no hard links here: check, then replace
-                if path.exists():
-                    raise _exists_error(path) from None
-                os.replace(tmp, path)
+        _move_into_place(tmp, path, force)
     except BikecoreError:
         raise
     except OSError as err:

@@ -76,9 +76,17 @@ class DoubleRoot:
     birth: bool  #: a complex pair exists just above this speed
 
 
-def _optional(x: Any) -> float | None:
-    x = float(x)
-    return x if math.isfinite(x) else None
+class _Chosen:
+    """A speed read from :attr:`CriticalSpeeds._chosen` by its attribute name."""
+
+    def __init__(self, doc: str) -> None:
+        self.__doc__ = doc
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: Any, objtype: type | None = None) -> Any:
+        return self if obj is None else obj._get(self.name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,33 +156,15 @@ class CriticalSpeeds:
 
     def _get(self, name: str) -> Any:
         value = self._chosen[name]
-        return _optional(value) if not self.shape else value
+        if self.shape:
+            return value
+        return None if math.isnan(value) else float(value)
 
-    @property
-    def weave(self) -> Any:
-        """Weave speed, m/s: float or None for one bicycle, (n,) array for many."""
-        return self._get("weave")
-
-    @property
-    def weave_frequency(self) -> Any:
-        """Frequency of the weave pair at the weave speed, rad/s."""
-        return self._get("weave_frequency")
-
-    @property
-    def capsize(self) -> Any:
-        """Capsize speed, m/s."""
-        return self._get("capsize")
-
-    @property
-    def stable_low(self) -> Any:
-        """Lower end of the first stable interval, m/s."""
-        return self._get("stable_low")
-
-    @property
-    def stable_high(self) -> Any:
-        """Upper end of the first stable interval, m/s (may be inf)."""
-        return self._chosen["stable_high"] if self.shape else (
-            None if math.isnan(self._chosen["stable_high"]) else float(self._chosen["stable_high"]))
+    weave = _Chosen("Weave speed, m/s: float or None for one bicycle, (n,) array for many.")
+    weave_frequency = _Chosen("Frequency of the weave pair at the weave speed, rad/s.")
+    capsize = _Chosen("Capsize speed, m/s.")
+    stable_low = _Chosen("Lower end of the first stable interval, m/s.")
+    stable_high = _Chosen("Upper end of the first stable interval, m/s (may be inf).")
 
     def _one(self, what: str) -> None:
         if self.shape:
