@@ -14,9 +14,9 @@ the paper's design, and the design map) go into ``--out``.
 
 This module only runs the demo (:func:`run`). The reports are in
 :mod:`bikecore.reports` (:mod:`~bikecore.reports.bicycles`,
-:mod:`~bikecore.reports.design`) and the design figures in
-:mod:`bikecore.design.figures`; the names the command line imports from here
-(``check_writable``, ``design_figure_paths``, ``write_design_figures``,
+:mod:`~bikecore.reports.design`, :mod:`~bikecore.reports.figures`) and the
+design figures in :mod:`bikecore.plots.design`; the names this module had
+before (``check_writable``, ``design_figure_paths``, ``write_design_figures``,
 ``design_study_report``, ...) are re-exported from there.
 """
 
@@ -25,13 +25,7 @@ from __future__ import annotations
 import argparse
 
 from bikecore.design.evaluation import named_designs
-from bikecore.design.figures import (
-    MAP_GRID,
-    check_writable,
-    design_eigenvalue_figure,
-    design_figure_paths,
-    write_design_figures,
-)
+from bikecore.plots.design import design_eigenvalue_figure
 from bikecore.reports.bicycles import PAPER_SPEEDS, benchmark_report, raptobike_report
 from bikecore.reports.design import (
     MAX_COMPARE_VARIABLES,
@@ -40,6 +34,12 @@ from bikecore.reports.design import (
     design_study_report,
     design_table,
     solver_comparison,
+)
+from bikecore.reports.figures import (
+    MAP_GRID,
+    check_writable,
+    design_figure_paths,
+    write_design_figures,
 )
 
 #: The study ``make demo`` works through (``bikecore/data/studies/midracer.toml``).

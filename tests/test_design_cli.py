@@ -15,7 +15,7 @@ from importlib import resources
 import pytest
 
 from bikecore.cli import main
-from bikecore.design import figures
+from bikecore.reports import figures
 
 KEYS = {"study", "status", "objective", "variables", "weave_speeds", "capsize_speeds",
         "iterations", "evaluations", "solve_seconds"}

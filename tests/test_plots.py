@@ -127,7 +127,6 @@ def test_figures_draw_into_given_axes(benchmark):
     assert plots.eigenvalue_figure([benchmark], ax=ax) is fig
     assert plots.side_view_figure(benchmark, ax=fig.add_subplot(2, 1, 2)) is fig
     assert len(fig.axes) == 2
-    assert plots._new_axes is plots.new_axes  # kept for the code that imports it
 
 
 def test_self_stable_fill_comes_from_the_style(bench_figure):

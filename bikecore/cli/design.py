@@ -57,17 +57,19 @@ def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
 
 def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
     """Solve ``study``, print the JSON object or the report; return the result."""
-    from bikecore import demo, design
+    from bikecore.design import run_study
+    from bikecore.reports.design import design_study_report
+    from bikecore.reports.figures import write_design_figures
 
     if args.json:
-        result = design.run_study(study)
+        result = run_study(study)
         written = None
         if args.plot is not None:
-            written = [p for p, _ in demo.write_design_figures(
+            written = [p for p, _ in write_design_figures(
                 study, result, args.plot, force=args.force)]
         print(json.dumps(design_json(study, result, written), allow_nan=False))
         return result
-    result, report, pairs = demo.design_study_report(
+    result, report, pairs = design_study_report(
         study, args.plot, force=args.force,
         compare=False if args.no_compare else None)
     print(report)
@@ -77,12 +79,12 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
-    from bikecore import demo, design
+    from bikecore.design import load_study
+    from bikecore.reports.figures import check_writable, design_figure_paths
 
-    study = design.load_study(args.study)
+    study = load_study(args.study)
     if args.plot is not None:
-        demo.check_writable(demo.design_figure_paths(study, args.plot), args.force,
-                            hint="pass --force")
+        check_writable(design_figure_paths(study, args.plot), args.force, hint="pass --force")
     try:
         result = _solve_and_print(args, study)
     except (ArithmeticError, RuntimeError, np.linalg.LinAlgError) as err:

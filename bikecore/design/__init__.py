@@ -30,11 +30,14 @@ The package, one idea per module: :mod:`~bikecore.design.variables`,
 :mod:`~bikecore.design.cache`, :mod:`~bikecore.design.problem`,
 :mod:`~bikecore.design.evaluation`, :mod:`~bikecore.design.checks`,
 :mod:`~bikecore.design.results`, :mod:`~bikecore.design.solvers`,
-:mod:`~bikecore.design.solve`, :mod:`~bikecore.design.exploration`,
-:mod:`~bikecore.design.figures`.
+:mod:`~bikecore.design.solve`, :mod:`~bikecore.design.exploration`. Its
+figures are in :mod:`bikecore.plots.design` (:func:`design_figure` is
+re-exported here).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 from bikecore.design.designs import design_parameters
 from bikecore.design.evaluation import Evaluation, evaluate, named_designs
@@ -47,7 +50,6 @@ from bikecore.design.exploration import (
     objective_map,
     weave_curves,
 )
-from bikecore.design.figures import design_figure
 from bikecore.design.files import list_studies, load_study, study_from_dict
 from bikecore.design.problem import OMEGA2_MIN, problem_of
 from bikecore.design.results import (
@@ -127,3 +129,13 @@ __all__ = [
     "study_from_dict",
     "weave_curves",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # The design map is drawn by bikecore.plots.design; importing it only when
+    # asked keeps matplotlib out of the optimization's import.
+    if name == "design_figure":
+        from bikecore.plots.design import design_figure
+
+        return design_figure
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

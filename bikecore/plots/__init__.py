@@ -5,7 +5,9 @@ bicycle ``M q'' + v C1 q' + (g K0 + v**2 K2) q = 0`` against forward speed
 and :func:`side_view_figure` draws a bicycle to scale, as in Meijaard et al.
 (2007), doi:10.1098/rspa.2007.1857, and the recumbent design study
 (:mod:`bikecore.plots.bicycle`); :func:`sweep_figure` draws the self-stable
-speed range over a sweep (:mod:`bikecore.plots.sweep`). Every figure takes
+speed range over a sweep (:mod:`bikecore.plots.sweep`); :func:`design_figure`
+and :func:`design_eigenvalue_figure` draw a design study's map and Figure 5
+of the Midracer paper redrawn (:mod:`bikecore.plots.design`). Every figure takes
 its data and an optional ``ax``, gets its axes from :func:`new_axes` and its
 colours and line styles from :mod:`bikecore.plots.style`; :func:`save`
 writes a figure to PNG, PDF or SVG atomically
@@ -22,12 +24,11 @@ from bikecore.plots.bicycle import (
     track_eigenvalues,
 )
 from bikecore.plots.canvas import FORMATS, new_axes, save
+from bikecore.plots.design import design_eigenvalue_figure, design_figure
 from bikecore.plots.style import IMAG_COLOR, LINE_STYLES, REAL_COLOR
 from bikecore.plots.sweep import sweep_figure
 
-#: The former private name of :func:`new_axes`, kept for the code that imports it.
-_new_axes = new_axes
-
 __all__ = ["eigenvalue_figure", "side_view_figure", "sweep_figure", "save",
+           "design_figure", "design_eigenvalue_figure",
            "track_eigenvalues", "new_axes", "LINE_STYLES", "REAL_COLOR", "IMAG_COLOR",
            "FORMATS", "DEFAULT_SPEEDS"]

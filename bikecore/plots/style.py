@@ -52,9 +52,16 @@ NOMINAL_LINE_COLOR = "0.3"
 GYRATION_COLOR = "0.45"
 NOTE_COLOR = "0.35"
 
+#: Curves of designs meeting each configuration's weave target on a design map.
+DESIGN_CURVE_COLORS: tuple[str, ...] = ("tab:red", "tab:orange", "white", "tab:pink",
+                                        "tab:cyan")
+#: Where a design map's objective is undefined (no weave speed).
+UNDEFINED_COLOR = "0.8"
+
 #: Default size of each figure, inches.
 FIGSIZES: Mapping[str, tuple[float, float]] = types.MappingProxyType({
     "eigenvalues": (6.4, 5.4),
+    "design_map": (6.4, 4.8),
     "side_view": (6.4, 4.4),
     "sweep_1d": (7.0, 4.4),
     "sweep_2d": (7.6, 5.6),
@@ -66,4 +73,5 @@ __all__ = [
     "STABLE_WIDTH_CMAP", "UNBOUNDED_COLOR", "NO_STABLE_HATCH", "NO_STABLE_EDGE",
     "NOT_PHYSICAL_COLOR", "SPEED_COLORS", "SPEED_STYLES", "HISTOGRAM_COLORS",
     "NOMINAL_COLOR", "NOMINAL_LINE_COLOR", "GYRATION_COLOR", "NOTE_COLOR", "FIGSIZES",
+    "DESIGN_CURVE_COLORS", "UNDEFINED_COLOR",
 ]

@@ -21,12 +21,6 @@ import numpy as np
 
 from bikecore import design
 from bikecore.design.evaluation import Evaluation, named_designs
-from bikecore.design.figures import (
-    FigureInputs,
-    check_writable,
-    design_figure_paths,
-    write_design_figures,
-)
 from bikecore.design.results import (
     METHOD_NELDER_MEAD,
     METHOD_SQUARE,
@@ -37,6 +31,12 @@ from bikecore.design.results import (
 from bikecore.design.study import Study
 from bikecore.design.variables import unit, variable_value
 from bikecore.model import PARAMETERS
+from bikecore.reports.figures import (
+    FigureInputs,
+    check_writable,
+    design_figure_paths,
+    write_design_figures,
+)
 from bikecore.reports.names import design_text, moved, num, result_name, solver_name
 from bikecore.speeds import critical_speeds
 
@@ -224,7 +224,7 @@ def design_study_report(study: Study, folder: str | Path | None = None, force: b
     study : bikecore.design.Study
     folder : str or Path, optional
         Where to write the figures
-        (:func:`~bikecore.design.figures.write_design_figures`); none if None.
+        (:func:`~bikecore.reports.figures.write_design_figures`); none if None.
     force : bool, optional
         Replace existing figure files.
     compare : bool, optional

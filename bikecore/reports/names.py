@@ -3,7 +3,7 @@
 ``75.83°`` and ``59.3 mm`` for the head angle and trail, ``optimum
 (Newton)`` for a result, ``the paper's design`` for the Midracer paper's
 named design; shared by :mod:`bikecore.reports.design` and the design
-figures (:mod:`bikecore.design.figures`).
+figures (:mod:`bikecore.plots.design`).
 """
 
 from __future__ import annotations

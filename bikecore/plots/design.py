@@ -1,29 +1,24 @@
-"""Figures of a design study: the design map and Figure 5 redrawn at each design.
+"""Figures of a design study: the design map and Figure 5 redrawn at a design.
 
 :func:`design_figure` draws a two-variable study's objective map with each
 configuration's curve of designs meeting its weave target, the optimum and
 the named designs; :func:`design_eigenvalue_figure` draws eigenvalues
 against speed of the reference and of each configuration at a design (the
-Midracer paper's Figure 5), with an inset on the weave speeds;
-:func:`write_design_figures` writes them all for a solved study. Every
-import from :mod:`bikecore.plots` is in this module.
+Midracer paper's Figure 5), with an inset on the weave speeds. Their data
+come from :mod:`bikecore.design`; the files a solved study writes are
+chosen in :mod:`bikecore.reports.figures`.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bikecore.design.evaluation import Evaluation, named_designs
 from bikecore.design.exploration import (
     ObjectiveMap,
     WeaveCurves,
-    has_weave_target,
     objective_map,
     two_variables,
     weave_curves,
@@ -31,26 +26,24 @@ from bikecore.design.exploration import (
 from bikecore.design.results import DesignResult
 from bikecore.design.study import Study
 from bikecore.design.variables import variable_value
-from bikecore.errors import OutputExistsError
 from bikecore.model import PARAMETERS
+from bikecore.plots.bicycle import eigenvalue_figure
+from bikecore.plots.canvas import new_axes
+from bikecore.plots.style import (
+    DESIGN_CURVE_COLORS,
+    FIGSIZES,
+    LINE_STYLES,
+    REAL_COLOR,
+    UNDEFINED_COLOR,
+)
 from bikecore.reports.names import (
     bike_label,
-    cap,
-    design_name,
-    design_text,
     fmt_variable,
     moved,
-    num,
     objective_unit,
     result_name,
 )
 from bikecore.speeds import critical_speeds
-
-#: Grid size (per variable) of the design map's objective.
-MAP_GRID = 81
-
-_CURVE_COLORS = ("tab:red", "tab:orange", "white", "tab:pink", "tab:cyan")
-_UNDEFINED_COLOR = "0.8"
 
 
 def _objective_contours(fig: Any, ax: Any, objective: ObjectiveMap) -> None:
@@ -71,8 +64,8 @@ def _objective_contours(fig: Any, ax: Any, objective: ObjectiveMap) -> None:
             bar = fig.colorbar(filled, ax=ax)
             bar.set_label("log10 objective")
     if not np.all(np.isfinite(J)):
-        ax.set_facecolor(_UNDEFINED_COLOR)
-        ax.add_patch(Rectangle((0, 0), 0, 0, color=_UNDEFINED_COLOR,
+        ax.set_facecolor(UNDEFINED_COLOR)
+        ax.add_patch(Rectangle((0, 0), 0, 0, color=UNDEFINED_COLOR,
                                label="objective undefined (no weave speed)"))
 
 
@@ -80,7 +73,7 @@ def _curves_and_designs(ax: Any, study: Study, curves: WeaveCurves,
                         result: DesignResult | None) -> None:
     v1, v2 = study.variables
     for k, (cfg, ys) in enumerate(curves.curves.items()):
-        ax.plot(curves.grid, ys, color=_CURVE_COLORS[k % len(_CURVE_COLORS)],
+        ax.plot(curves.grid, ys, color=DESIGN_CURVE_COLORS[k % len(DESIGN_CURVE_COLORS)],
                 ls=("solid", "dashed", "dotted")[k % 3], lw=1.8,
                 label=f"{cfg}: weave speed {curves.targets[cfg]:.3f} m/s")
     for k, c in enumerate(curves.crossings):
@@ -125,12 +118,10 @@ def design_figure(study: Study, curves: WeaveCurves | None = None,
     -------
     matplotlib.figure.Figure
     """
-    from bikecore.plots import _new_axes
-
     v1, v2 = two_variables(study, "design_figure")
     curves = weave_curves(study) if curves is None else curves
     objective = objective_map(study) if objective is None else objective
-    fig, ax = _new_axes(ax, (6.4, 4.8))
+    fig, ax = new_axes(ax, FIGSIZES["design_map"])
     _objective_contours(fig, ax, objective)
     _curves_and_designs(ax, study, curves, result)
     ax.set_xlim(objective.x[0], objective.x[-1])
@@ -150,8 +141,6 @@ def design_eigenvalue_figure(study: Study, parameters: Mapping[str, Mapping[str,
     the configurations (short dashed, long dotted), each labelled with its
     moved variables' values at the design.
     """
-    from bikecore import plots
-
     bikes: list[tuple[str, Mapping[str, float]]] = []
     if study.reference is not None:
         bikes.append((f"{study.bicycles.get('reference', 'reference')} (reference)",
@@ -160,7 +149,7 @@ def design_eigenvalue_figure(study: Study, parameters: Mapping[str, Mapping[str,
         p = parameters[cfg]
         values = ", ".join(fmt_variable(n, variable_value(n, p)) for n in moved(study, cfg))
         bikes.append((f"{bike_label(study, cfg)}" + (f" ({values})" if values else ""), p))
-    fig = plots.eigenvalue_figure(bikes)
+    fig = eigenvalue_figure(bikes)
     fig.axes[0].set_title(title, fontsize="medium")
     _weave_inset(fig.axes[0], bikes)
     return fig
@@ -184,8 +173,6 @@ def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
     """
     from matplotlib.ticker import MaxNLocator
 
-    from bikecore import plots
-
     crit = [critical_speeds(np.array([p[n] for n in PARAMETERS])).weave for _, p in bikes]
     found = [v for v in crit if v is not None]
     if not found:
@@ -197,14 +184,14 @@ def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
     top = 0.0
     for k, ((_, p), vw) in enumerate(zip(bikes, crit)):
         pair = _weave_pair_real(p, v)
-        style = plots.LINE_STYLES[k % len(plots.LINE_STYLES)]
-        inset.plot(v, pair, color=plots.REAL_COLOR, linestyle=style, linewidth=1.1)
+        style = LINE_STYLES[k % len(LINE_STYLES)]
+        inset.plot(v, pair, color=REAL_COLOR, linestyle=style, linewidth=1.1)
         top = max(top, float(np.nanmax(np.abs(pair))) if np.any(np.isfinite(pair)) else 0)
         if vw is not None:
             inset.plot([vw], [0.0], linestyle="none", marker="o", markersize=5,
-                       markerfacecolor="white", markeredgecolor=plots.REAL_COLOR,
+                       markerfacecolor="white", markeredgecolor=REAL_COLOR,
                        markeredgewidth=1.0, zorder=4)
-    inset.axhline(0.0, color=plots.REAL_COLOR, linewidth=0.5)
+    inset.axhline(0.0, color=REAL_COLOR, linewidth=0.5)
     inset.set_xlim(v[0], v[-1])
     inset.set_ylim(-top, top)
     inset.tick_params(labelsize="x-small", length=2, pad=1)
@@ -215,49 +202,7 @@ def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
                fontsize="x-small", linespacing=1.1)
 
 
-def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-") or "study"
-
-
-def design_figure_paths(study: Study, folder: str | Path) -> dict[str, Path]:
-    """Files :func:`write_design_figures` writes, by what they show.
-
-    ``"optimum"`` and each named design: eigenvalues against speed of the
-    reference and the configurations (the Midracer paper's Figure 5,
-    redrawn); ``"map"`` (two free variables only): the design map of
-    :func:`design_figure`.
-
-    Examples
-    --------
-    >>> from bikecore.design import load_study
-    >>> for path in design_figure_paths(load_study("midracer"), "out").values():
-    ...     print(path.name)
-    midracer-eigenvalues-optimum.png
-    midracer-eigenvalues-paper.png
-    midracer-design-map.png
-    """
-    folder, stem = Path(folder), _safe(study.name)
-    out = {"optimum": folder / f"{stem}-eigenvalues-optimum.png"}
-    for name in study.designs:
-        out[name] = folder / f"{stem}-eigenvalues-{_safe(name)}.png"
-    if len(study.variables) == 2 and has_weave_target(study):
-        out["map"] = folder / f"{stem}-design-map.png"
-    return out
-
-
-def check_writable(paths: Mapping[str, Path] | list[Path], force: bool,
-                   hint: str = "pass force=True") -> None:
-    """Raise OutputExistsError if one of ``paths`` exists and ``force`` is false."""
-    existing = [str(p) for p in (paths.values() if isinstance(paths, Mapping) else paths)
-                if Path(p).exists()]
-    if existing and not force:
-        raise OutputExistsError(
-            f"output file{'s' if len(existing) > 1 else ''} {', '.join(existing)} "
-            f"exist{'' if len(existing) > 1 else 's'}: {hint} to replace "
-            f"{'them' if len(existing) > 1 else 'it'}")
-
-
-def _tidy_map(fig: Any, study: Study, result: DesignResult) -> None:
+def tidy_design_map(fig: Any, study: Study, result: DesignResult) -> None:
     """Tidy the design map: decades on the colour bar, units, the result's name.
 
     The result is named as in the report (not an optimum if it failed).
@@ -279,62 +224,4 @@ def _tidy_map(fig: Any, study: Study, result: DesignResult) -> None:
             break
 
 
-@dataclass(frozen=True)
-class FigureInputs:
-    """What :func:`write_design_figures` would otherwise compute.
-
-    ``designs``: the named designs' evaluations (:func:`named_designs`);
-    ``curves`` and ``objective``: those of :func:`~bikecore.design.weave_curves`
-    and :func:`~bikecore.design.objective_map` (at :data:`MAP_GRID`).
-    """
-
-    designs: Mapping[str, Evaluation] | None = None
-    curves: WeaveCurves | None = None
-    objective: ObjectiveMap | None = None
-
-
-def _eigenvalue_figures(study: Study, result: DesignResult,
-                        designs: Mapping[str, Evaluation]) -> list[tuple[str, Any, str]]:
-    unit = objective_unit(study)
-    figures = [("optimum", design_eigenvalue_figure(
-        study, result.parameters,
-        f"{cap(result_name(result))}: {design_text(study, result.variables)}; "
-        f"J = {num(result.objective, '.1e')} {unit}"),
-        f"eigenvalues against speed at the {result_name(result)} (Figure 5 redrawn)")]
-    for name, ev in designs.items():
-        figures.append((name, design_eigenvalue_figure(
-            study, ev.parameters,
-            f"{cap(design_name(name))}: {design_text(study, ev.variables)}; "
-            f"J = {num(ev.objective, '.1e')} {unit}"),
-            f"eigenvalues against speed at {design_name(name)} (Figure 5 redrawn)"))
-    return figures
-
-
-def write_design_figures(study: Study, result: DesignResult, folder: str | Path,
-                         force: bool = False, inputs: FigureInputs | None = None
-                         ) -> list[tuple[str, str]]:
-    """Write the figures of a solved study; return (path, what it shows) pairs.
-
-    See :func:`design_figure_paths`; ``inputs`` gives what has been computed
-    already (:class:`FigureInputs`). Nothing is written if a file exists and
-    ``force`` is false.
-    """
-    from bikecore import plots
-
-    inputs = FigureInputs() if inputs is None else inputs
-    paths = design_figure_paths(study, folder)
-    check_writable(paths, force)
-    Path(folder).mkdir(parents=True, exist_ok=True)
-    designs = named_designs(study) if inputs.designs is None else inputs.designs
-    written = []
-    for key, fig, what in _eigenvalue_figures(study, result, designs):
-        written.append((str(plots.save(fig, paths[key], force=force)), what))
-    if "map" in paths:
-        objective = inputs.objective
-        if objective is None:
-            objective = objective_map(study, n=MAP_GRID)
-        fig = design_figure(study, curves=inputs.curves, objective=objective, result=result)
-        _tidy_map(fig, study, result)
-        written.append((str(plots.save(fig, paths["map"], force=force)),
-                        "design map: objective, curves of matching designs, optimum"))
-    return written
+__all__ = ["design_eigenvalue_figure", "design_figure", "tidy_design_map"]
