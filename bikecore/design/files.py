@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -29,7 +28,9 @@ from bikecore.design.variables import (
     unit,
 )
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.model import PARAMETERS, benchmark_parameters, parameter_vector
+from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.parameters.shipped import SHIPPED, load_shipped
+from bikecore.parameters.source import TomlProblem, parse_toml
 
 PathLike = Union[str, "os.PathLike[str]"]
 Bicycles = Mapping[str, Mapping[str, float]]
@@ -91,11 +92,13 @@ def load_study(name_or_path: PathLike, bicycles: Bicycles | None = None) -> Stud
     ('short.head_angle', 'short.trail')
     """
     text, where = _read_study(name_or_path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise FileFormatError(f"{where}: invalid TOML: {err}") from err
+    data = parse_toml(text, where, describe=_toml_problem)
     return study_from_dict(data, bicycles=bicycles, where=where)
+
+
+def _toml_problem(problem: TomlProblem) -> str:
+    """``invalid TOML: <tomllib's message>``, as study files have always said."""
+    return f"invalid TOML: {problem.message}"
 
 
 def _read_study(name_or_path: PathLike) -> tuple[str, str]:
@@ -119,21 +122,10 @@ def _named_bicycle(name: str, bicycles: Bicycles | None, where: str,
                    entry: str) -> dict[str, float]:
     if bicycles is not None and name in bicycles:
         return dict(bicycles[name])
-    if name == "benchmark":
-        return benchmark_parameters()
-    try:
-        from bikecore import measured
-    except ImportError as err:  # pragma: no cover - depends on the installation
-        raise fail(where, f"{entry} = {name!r}: only 'benchmark' is shipped with "
-                   f"this installation (bikecore.measured is missing)") from err
-    shipped = tuple(getattr(measured, "SHIPPED", ()))
-    if name not in shipped:
+    if name not in SHIPPED:
         raise fail(where, f"{entry} = {name!r} is not a known bicycle: choose "
-                   f"one of {', '.join(('benchmark',) + shipped)}")
-    data = measured.shipped_measured(name)
-    if all(n in data for n in PARAMETERS):
-        return {n: float(data[n]) for n in PARAMETERS}
-    return dict(measured.measured_to_benchmark(data))
+                   f"one of {', '.join(SHIPPED)}")
+    return dict(load_shipped(name).values)
 
 
 def _base_bicycle(spec: Mapping[str, Any], bicycles: Bicycles | None, where: str,
