@@ -134,6 +134,19 @@ def hurwitz_in_V(t: Terms) -> tuple[Any, Any, Any]:
     return q0, q1, q2
 
 
+def characteristic_expressions(p: Any, v: Any) -> list[Any]:
+    """CasADi SX coefficients ``[a0, a1, a2, a3, a4]`` of P(s) at speed ``v``.
+
+    ``p`` is the SX parameter vector (in :data:`bikecore.PARAMETERS` order);
+    the matrices are the generated ones of ``make derive``.
+    """
+    from bikecore.generated import whipple
+    from bikecore.model import GRAVITY
+
+    M, C1, K0, K2 = whipple.canonical_expressions(p)
+    return at_speed(terms(M, C1, K0, K2, p[GRAVITY]), v)
+
+
 def is_stable(a: list[Any]) -> Any:
     """Routh-Hurwitz: whether every root of P(s) has a negative real part.
 
@@ -148,5 +161,5 @@ def is_stable(a: list[Any]) -> Any:
                 & (hurwitz_determinant([a0, a1, a2, a3, a4]) > 0))
 
 
-__all__ = ["TERMS", "at_speed", "coefficients", "hurwitz_determinant", "hurwitz_in_V",
-           "is_stable", "terms", "terms_of", "value"]
+__all__ = ["TERMS", "at_speed", "characteristic_expressions", "coefficients",
+           "hurwitz_determinant", "hurwitz_in_V", "is_stable", "terms", "terms_of", "value"]

@@ -30,18 +30,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from bikecore import model, polynomial
 from bikecore.errors import ParameterError
-from bikecore.generated import whipple as _generated
-from bikecore.model import GRAVITY, PARAMETERS, ParameterInput, one_bicycle, speed_vector
+from bikecore.model import PARAMETERS, ParameterInput, one_bicycle, speed_vector
+from bikecore.polynomial import characteristic_expressions
 from bikecore.speeds import CriticalSpeeds, critical_speeds
-
-
-def characteristic_expressions(p: ca.SX, v: ca.SX) -> list[ca.SX]:
-    """SX coefficients ``[a0, a1, a2, a3, a4]`` of P(s, v) in powers of s.
-
-    From :mod:`bikecore.polynomial` applied to the generated matrices.
-    """
-    M, C1, K0, K2 = _generated.canonical_expressions(p)
-    return polynomial.at_speed(polynomial.terms(M, C1, K0, K2, p[GRAVITY]), v)
 
 
 @functools.cache

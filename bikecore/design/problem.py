@@ -8,7 +8,7 @@ parts, that the study uses), tied by one defining equation each,
 (kept on a Hopf crossing by ``a1 / a3 >= OMEGA2_MIN``), ``a0(p(x), v)`` for
 a capsize speed, ``Re P(s, v), Im P(s, v)`` for an eigenvalue, with ``a_k``
 the coefficients of ``P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)``
-(:func:`bikecore.sensitivity.characteristic_expressions`). The reference
+(:func:`bikecore.polynomial.characteristic_expressions`). The reference
 bicycle's values enter as parameters, so the expressions are built once per
 study (:func:`problem_of`, cached apart from the study); the solvers of
 :mod:`bikecore.design.solvers` use the functions built here.
@@ -25,11 +25,12 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import polynomial
 from bikecore.design.cache import per_study
 from bikecore.design.designs import assignments, config_vector
 from bikecore.design.measure import Needs, State, needs
 from bikecore.design.study import Quantity, Study
-from bikecore.sensitivity import characteristic_expressions
+from bikecore.polynomial import characteristic_expressions
 
 #: Lower bound on ``a1 / a3`` (the squared weave frequency, (rad/s)**2) that
 #: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
@@ -110,7 +111,7 @@ def _parameter_vectors(study: Study, x: ca.SX) -> dict[str, ca.SX]:
 def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX) -> None:
     v = ca.SX.sym(f"weave_{cfg}")
     a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
-    h = (a3 * a2 * a1 - a4 * a1 ** 2 - a0 * a3 ** 2) / v ** 2
+    h = polynomial.hurwitz_determinant([a0, a1, a2, a3, a4]) / v ** 2
     u.ys.append(v)
     u.eqs.append(h)
     u.branch.append(a1 / a3)
