@@ -161,10 +161,10 @@ def test_ipopt_meets_both_weave_targets(study, which, request):
     assert v["long.trail"] == pytest.approx(v["short.trail"] - 0.015)
     assert 0 < solved.iterations < 50
     if which == "solved":  # an exact match exists: the square system is solved
-        assert solved.method == design.METHOD_SQUARE
+        assert solved.solver == design.METHOD_SQUARE
         assert set(solved.evaluations) == {design.SQUARE_CALLS}
     else:
-        assert solved.method == design.METHOD_LEAST_SQUARES
+        assert solved.solver == design.METHOD_LEAST_SQUARES
         assert set(solved.evaluations) >= {"n_call_nlp_f", "n_call_nlp_grad_f",
                                            "n_call_nlp_jac_g", "n_call_nlp_hess_l"}
     assert solved.constraint_violation < 1e-8
@@ -193,7 +193,7 @@ def test_nelder_mead_solves_the_same_problem(study, solved):
 def test_square_system_meets_both_targets_from_the_start(study):
     s = design.load_study("midracer")  # fresh: nothing built or solved yet
     r = design.run_study(s)
-    assert r.method == design.METHOD_SQUARE
+    assert r.solver == design.METHOD_SQUARE
     assert r.status == "success", r.message
     assert r.start == study.start == {"short.head_angle": 72.0, "short.trail": 0.065}
     assert r.objective <= 1e-12
@@ -219,7 +219,7 @@ def test_square_system_gives_the_least_squares_optimum(study, solved):
     # IPOPT on the least-squares problem, to a tighter tolerance than its
     # default, from the same start.
     ls = design.run_study(study, method="least_squares", options={"tol": 1e-12})
-    assert ls.method == design.METHOD_LEAST_SQUARES and ls.status == "success"
+    assert ls.solver == design.METHOD_LEAST_SQUARES and ls.status == "success"
     assert set(ls.variables) == set(solved.variables)
     for key, value in solved.variables.items():
         assert abs(ls.variables[key] - value) <= 1e-8, key
@@ -230,7 +230,7 @@ def test_no_exact_match_falls_back_to_least_squares():
     s = design.load_study("midracer-text-sensitivities")
     r = design.run_study(s)
     assert design.problem_of(s).square is not None  # a square system ...
-    assert r.method == design.METHOD_LEAST_SQUARES  # ... without a solution in the bounds
+    assert r.solver == design.METHOD_LEAST_SQUARES  # ... without a solution in the bounds
     assert r.status == "target_not_met"
     assert 1e-3 < r.objective < 1e-2
     assert "the square system was tried first" in r.message
@@ -248,7 +248,7 @@ def test_no_exact_match_falls_back_to_least_squares():
 def test_unreachable_square_target_falls_back(midracer_data):
     data = _variant(midracer_data, objective=[{"term": "weave_match", "value": 20.0}])
     r = design.run_study(design.study_from_dict(data))
-    assert r.method == design.METHOD_LEAST_SQUARES
+    assert r.solver == design.METHOD_LEAST_SQUARES
     assert r.status == "target_not_met"
     assert "square system was tried first" in r.message
 
@@ -285,7 +285,7 @@ def test_square_equality_constraint_is_met(midracer_data):
                     constraints=[{"quantity": "capsize_speed", "configuration": "long",
                                   "equal": 8.6}])
     r = design.run_study(design.study_from_dict(data))
-    assert r.method == design.METHOD_SQUARE, r.message
+    assert r.solver == design.METHOD_SQUARE, r.message
     assert r.status == "success"
     assert r.objective <= 1e-12
     assert r.capsize_speeds["long"] == pytest.approx(8.6, abs=1e-8)
@@ -324,7 +324,7 @@ def test_other_targets_are_met_exactly(midracer_data):
          "speed": 6.0, "mode": "weave", "value": [-1.0, 3.0]}])
     r = design.run_study(design.study_from_dict(data))
     assert r.status == "success", r.message
-    assert r.method == design.METHOD_SQUARE  # re and im: two residuals, two variables
+    assert r.solver == design.METHOD_SQUARE  # re and im: two residuals, two variables
     assert r.objective <= 1e-12
     s = r.quantities["short.eigenvalue[weave at 6 m/s]"]
     assert s == pytest.approx(complex(-1.0, 3.0), abs=1e-6)

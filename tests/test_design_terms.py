@@ -181,7 +181,7 @@ def test_solve_dispatches_on_the_lower_cased_method():
     assert ls.nhev == ls.evaluations["n_call_nlp_hess_l"] > 0
     assert nm.njev == nm.nhev == 0 and nm.nfev == nm.evaluations["n_call_f"]
     # run_study keeps naming the solver in `method`, as it always has.
-    assert design.run_study(s).method == design.METHOD_SQUARE
+    assert design.run_study(s).solver == design.METHOD_SQUARE
 
 
 def test_solve_refuses_unknown_methods_and_non_square_newton(midracer_data):

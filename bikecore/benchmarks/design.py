@@ -359,7 +359,7 @@ def _count(bench: Bench, name: str, methods: dict[str, Callable[[], Any]]) -> No
     whole = {k: whole_call_evaluations(bench.study, f) for k, f in methods.items()}
     med = {k: statistics.median(v) for k, v in bench.walls.items()}
     med_solve = {k: statistics.median(v) for k, v in bench.solves.items()}
-    labels = {"auto": f"run_study: {auto.method}",
+    labels = {"auto": f"run_study: {auto.solver}",
               "ls": "run_study(method='least_squares'): IPOPT",
               "nm": "Nelder-Mead, TolX = TolFun = 1e-4",
               "nm_tight": "Nelder-Mead, xatol 1e-10, fatol 1e-16",
@@ -398,7 +398,7 @@ def _print_notes(bench: Bench) -> None:
     n_cfg = len(study.configurations)
     (first_wall, first), (first_ls_wall, first_ls) = bench.first, bench.first_ls
     print(f"First calls, which build the study's expressions and solvers: run_study "
-          f"{_ms(first_wall)} ({first.method}, {first.status}); "
+          f"{_ms(first_wall)} ({first.solver}, {first.status}); "
           f"run_study(method='least_squares') {_ms(first_ls_wall)} ({first_ls.status}).")
     if auto.solver == design.METHOD_SQUARE:
         print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
@@ -435,7 +435,7 @@ def _nm_rows(rows: dict[str, Row]) -> list[str]:
 def _print_ratios(bench: Bench) -> None:
     assert bench.rows is not None
     rows = bench.rows
-    for key, name in (("auto", f"run_study ({bench.results['auto'].method})"),
+    for key, name in (("auto", f"run_study ({bench.results['auto'].solver})"),
                       ("ls", "least squares (IPOPT)")):
         base = rows[key]
         print(f"{'Ratios Nelder-Mead / ' + name:<62}{'solver calls':>13}{'points':>8}"
@@ -481,7 +481,7 @@ def _print_target(bench: Bench) -> None:
           f"J <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model evaluations "
           f"and >= {TARGET_RATIO:g}x less wall time than Nelder-Mead from the same start.")
     reached = auto.objective <= TARGET_OBJECTIVE
-    print(f"  objective: J = {auto.objective:.2e} ({auto.method}, {auto.status}): "
+    print(f"  objective: J = {auto.objective:.2e} ({auto.solver}, {auto.status}): "
           f"{_met(reached)}.")
     verdict: dict[str, list[bool]] = {"solver calls": [], "distinct points": [],
                                       "whole-call evaluations": [], "whole-call time": [],

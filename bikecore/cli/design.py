@@ -33,15 +33,16 @@ def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
 
     Keys: ``study``, ``status`` (``"success"`` or a short word naming the
     failure, see :class:`bikecore.design.DesignResult`), ``message``,
-    ``method``, ``objective``, ``variables`` (``"<configuration>.<name>"``
-    -> value, free then coupled), ``weave_speeds`` and ``capsize_speeds``
-    (configuration -> m/s), ``iterations``, ``evaluations`` (the solver's
-    call counts by function), ``solve_seconds`` (the solver's wall time)
-    and, with ``--plot``, ``figures``. Numbers that do not exist are null.
+    ``method`` (the solver that gave the result), ``objective``,
+    ``variables`` (``"<configuration>.<name>"`` -> value, free then
+    coupled), ``weave_speeds`` and ``capsize_speeds`` (configuration ->
+    m/s), ``iterations``, ``evaluations`` (the solver's call counts by
+    function), ``solve_seconds`` (the solver's wall time) and, with
+    ``--plot``, ``figures``. Numbers that do not exist are null.
     """
     obj: dict[str, Any] = {
         "study": study.name, "status": result.status, "message": result.message,
-        "method": result.method,
+        "method": result.solver,
         "objective": num(result.objective),
         "variables": {k: num(v) for k, v in result.variables.items()},
         "weave_speeds": {c: num(v) for c, v in result.weave_speeds.items()},

@@ -266,7 +266,7 @@ class DesignResult:
 
     def summary(self) -> str:
         """A few lines for a terminal."""
-        lines = [f"{self.study} ({self.method}): {self.status}: {self.message}"]
+        lines = [f"{self.study} ({self.solver}): {self.status}: {self.message}"]
         for k, v in self.variables.items():
             lines.append(f"  {k:28s} {v:.9g}")
         lines.append(f"  objective {self.objective:.3e}, {self.iterations} iterations, "

@@ -10,7 +10,6 @@ key asked for (``result.solver`` names the solver that gave it).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -146,10 +145,10 @@ def run_study(study: Study, start: Mapping[str, float] | None = None,
 
     :func:`solve` with ``method`` ``"auto"`` (default: the square system by
     Newton's method where the study is one, else, and after it fails, least
-    squares by IPOPT) or ``"least_squares"`` (IPOPT only). Unlike
-    :func:`solve`, ``result.method`` is the solver that gave the result,
-    :data:`~bikecore.design.METHOD_SQUARE` or
-    :data:`~bikecore.design.METHOD_LEAST_SQUARES`; after a failed
+    squares by IPOPT) or ``"least_squares"`` (IPOPT only). As with every
+    solver, ``result.method`` is the method asked for and ``result.solver``
+    the solver that gave the result, :data:`~bikecore.design.METHOD_SQUARE`
+    or :data:`~bikecore.design.METHOD_LEAST_SQUARES`; after a failed
     square-system solve the message says why and ``evaluations`` and
     ``solve_time`` include that solve. The problem is built once per study
     and kept apart from it (:mod:`bikecore.design.cache`).
@@ -164,21 +163,20 @@ def run_study(study: Study, start: Mapping[str, float] | None = None,
     --------
     >>> from bikecore.design import load_study
     >>> r = run_study(load_study("midracer"))
-    >>> r.method, r.status, r.objective < 1e-12
-    ('square system (Newton)', 'success', True)
+    >>> r.method, r.solver, r.status, r.objective < 1e-12
+    ('auto', 'square system (Newton)', 'success', True)
     >>> r.evaluations
     {'n_call_residuals_and_jacobian': 5}
     >>> ls = run_study(load_study("midracer"), method="least_squares")
-    >>> ls.method, ls.status
-    ('least squares (IPOPT)', 'success')
+    >>> ls.method, ls.solver, ls.status
+    ('least_squares', 'least squares (IPOPT)', 'success')
     >>> all(abs(ls.variables[k] - v) < 1e-8 * abs(v) for k, v in r.variables.items())
     True
     """
     if method not in ("auto", "least_squares"):
         raise ParameterError(f"method = {method!r}: choose 'auto' (square system where "
                              f"possible, else least squares) or 'least_squares'")
-    result = solve(study, method, start=start, options=options)
-    return dataclasses.replace(result, method=result.solver)
+    return solve(study, method, start=start, options=options)
 
 
 def nelder_mead(study: Study, start: Mapping[str, float] | None = None, *,
