@@ -61,6 +61,33 @@ class Modes:
     labels: NDArray[np.str_]
     critical: CriticalSpeeds
 
+    def branches(self) -> tuple[list[str], NDArray[np.complex128]]:
+        """The eigenvalues as continuous branches over the speeds, by mode.
+
+        Returns the label of each branch and an array (n, k) whose column
+        ``j`` is that mode's ``m``-th eigenvalue at each speed (``m`` counting
+        the branches with the same label; NaN where the mode has fewer
+        members). With the speeds in increasing order the columns are
+        continuous: labels follow the eigenvalues through every double root,
+        and a pair's first member (positive imaginary part) continues the
+        lower of the two reals it is born from.
+        """
+        counts: dict[str, int] = {}
+        for row in self.labels:
+            for label in set(row):
+                counts[label] = max(counts.get(label, 0), int(np.sum(row == label)))
+        names = [label for label in MODE_LABELS for _ in range(counts.get(label, 0))]
+        out = np.full((self.speeds.size, len(names)), np.nan + 0j)
+        start = 0
+        for label in MODE_LABELS:
+            m = counts.get(label, 0)
+            if m:
+                for k in range(self.speeds.size):
+                    vals = self.eigenvalues[k, self.labels[k] == label]
+                    out[k, start:start + vals.size] = vals
+                start += m
+        return names, out
+
     def of(self, label: str) -> NDArray[np.complex128]:
         """Eigenvalues with ``label`` at each speed, NaN where absent, (n, 2)."""
         out = np.full((self.speeds.size, 2), np.nan + 0j)

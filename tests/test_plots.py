@@ -67,7 +67,11 @@ def test_benchmark_branches_start_at_published_values_and_are_continuous(bench_f
         assert len(v) >= 501
         # No jumps between branches: steps stay small, even at v = 0.68 m/s
         # where the two positive real eigenvalues meet.
-        assert np.max(np.abs(np.diff(y))) < 0.5
+        assert np.nanmax(np.abs(np.diff(y))) < 0.5
+    # Above that speed the weave pair's real part is drawn once, not twice.
+    above = real[0].get_xdata() > 0.7
+    drawn = sum(np.isfinite(line.get_ydata()[above]) for line in real)
+    assert (drawn == 3).all()
     # The pair born there has one gray imaginary branch, starting from zero.
     imag = _lines(bench_figure.axes[0], "imag")["benchmark"]
     assert len(imag) == 1

@@ -6,8 +6,10 @@ real parts black and imaginary parts gray, several bicycles overlaid with
 solid, dashed and dotted lines, the self-stable speed range shaded, like
 Figures 4 and 5 of "On the design of a recumbent bicycle with a perspective
 on handling qualities" and the eigenvalue plot of Meijaard et al. (2007),
-doi:10.1098/rspa.2007.1857; :func:`track_eigenvalues` orders the
-eigenvalues into continuous branches for it. :func:`side_view_figure` draws
+doi:10.1098/rspa.2007.1857, its branches labelled by mode by
+:func:`bikecore.eig.modes`. :func:`track_eigenvalues` orders eigenvalues
+from elsewhere (any (n, k) array over increasing speeds) into continuous
+branches by nearest continuation. :func:`side_view_figure` draws
 a bicycle's geometry and mass centres to scale, like the sketches above
 those papers' parameter tables. Each takes the data and an optional ``ax``;
 colours and line styles come from :mod:`bikecore.plots.style`.
@@ -27,11 +29,12 @@ from matplotlib.patches import Arc, Circle, Patch, Wedge
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
+from bikecore.eig import modes
 from bikecore.errors import ParameterTypeError, SpeedError
 from bikecore.model import (
     PARAMETERS,
     ParameterInput,
-    eigenvalues,
+    one_bicycle,
     parameter_vector,
     speed_vector,
 )
@@ -138,11 +141,16 @@ def _fmt_speed(v: float | None) -> str:
 
 def _plot_branches(ax: Axes, v: NDArray, branches: NDArray, label: str,
                    style: Any) -> None:
-    """Real parts of every branch, and the imaginary parts where positive."""
+    """Real parts of every branch, and the imaginary parts where positive.
+
+    A complex pair's real part is drawn once, by its member with the positive
+    imaginary part: two dashed lines on top of each other would look solid.
+    """
     scale = 1.0 + np.abs(branches)
     for j in range(branches.shape[1]):
         lam = branches[:, j]
-        ax.plot(v, lam.real, color=REAL_COLOR, linestyle=style, linewidth=1.3,
+        ax.plot(v, np.where(lam.imag < -1e-6 * scale[:, j], np.nan, lam.real),
+                color=REAL_COLOR, linestyle=style, linewidth=1.3,
                 gid=f"{label}/real/{j}", zorder=3)
         show = lam.imag > 1e-6 * scale[:, j]
         # Start and end each imaginary branch on zero, where it is born.
@@ -195,22 +203,24 @@ def _legend_keys() -> list[Any]:
 
 
 def _draw_bike(ax: Axes, bike: tuple[str, ParameterInput], speeds: ArrayLike | None,
-               style: Any, bikes: int) -> tuple[NDArray, NDArray, Line2D]:
+               style: Any, bikes: int) -> tuple[NDArray, tuple[list[str], NDArray], Line2D]:
     """Draw one bicycle's branches, stable ranges and critical speeds.
 
-    Returns its speeds, its eigenvalue branches and its legend entry.
+    The branches are the eigenvalues labelled by mode (:func:`bikecore.eig.modes`).
+    Returns its speeds, its branches' labels and values, and its legend entry.
     """
     label, p = bike
-    crit = critical_speeds(p)
+    lin = one_bicycle(p)
+    crit = critical_speeds(lin)
     v = _speed_grid(speeds, [d.speed for d in crit.double_roots])
-    branches = track_eigenvalues(eigenvalues(p, v))
+    names, branches = modes(lin, v).branches()
     _plot_branches(ax, v, branches, label, style)
     _shade_stable(ax, crit, (v[0], v[-1]), label, bikes)
     _mark_speeds(ax, crit, (v[0], v[-1]), label, style)
     handle = Line2D([], [], color=REAL_COLOR, linestyle=cast(Any, style), linewidth=1.3,
                     label=(f"{label}: $v_w$ = {_fmt_speed(crit.weave)}, "
                            f"$v_c$ = {_fmt_speed(crit.capsize)} m/s"))
-    return v, branches, handle
+    return v, (names, branches), handle
 
 
 def eigenvalue_figure(bikes: Any, speeds: ArrayLike | None = None,
@@ -285,17 +295,13 @@ def _finish_eigenvalue_axes(ax: Axes, handles: list[Any], span: tuple[float, flo
     ax.set_ylabel("eigenvalues λ [1/s]")
 
 
-def _label_modes(ax: Axes, v: NDArray, branches: NDArray,
+def _label_modes(ax: Axes, v: NDArray, labelled: tuple[list[str], NDArray],
                  ylim: tuple[float, float] | None) -> None:
     """Name the weave, capsize and castering branches next to their lines."""
-    last = branches[-1]
-    cplx = np.abs(last.imag) > 1e-6 * (1.0 + np.abs(last))
-    if cplx.sum() != 2:
+    names, branches = labelled
+    if not {"weave", "capsize", "caster"} <= set(names):
         return
-    real = np.flatnonzero(~cplx)
-    capsize = real[np.argmax(last.real[real])]
-    caster = real[np.argmin(last.real[real])]
-    weave = np.flatnonzero(cplx)[0]
+    weave, capsize, caster = (names.index(n) for n in ("weave", "capsize", "caster"))
     lo, hi = ylim if ylim is not None else ax.get_ylim()
     span = hi - lo
     i = int(0.85 * (len(v) - 1))
