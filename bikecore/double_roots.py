@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import polynomial
 from bikecore.speeds import MAX_SPEED, DoubleRoot
 
 
@@ -28,17 +29,6 @@ def double_roots(P: NDArray[np.float64]) -> tuple[DoubleRoot, ...]:
     """
     found = (_double_root(P, v) for v in _positive_square_roots(_discriminant_in_V(P)))
     return tuple(d for d in found if d is not None)
-
-
-def _poly_value(P: NDArray, s: complex, v: float) -> tuple[complex, complex, complex, complex]:
-    """P, dP/ds, dP/dv and d2P/ds2 at (s, v)."""
-    a = [sum(P[k, j] * v**j for j in range(5)) for k in range(5)]
-    da = [sum(j * P[k, j] * v ** (j - 1) for j in range(1, 5)) for k in range(5)]
-    val = (((a[4] * s + a[3]) * s + a[2]) * s + a[1]) * s + a[0]
-    ds = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
-    dv = (((da[4] * s + da[3]) * s + da[2]) * s + da[1]) * s + da[0]
-    dss = (12 * a[4] * s + 6 * a[3]) * s + 2 * a[2]
-    return val, ds, dv, dss
 
 
 def _positive_square_roots(coeffs_low_to_high: NDArray) -> list[float]:
@@ -90,16 +80,13 @@ def _discriminant_in_V(P: NDArray) -> NDArray:
     return disc[::2]  # the discriminant is even in v
 
 
-def _newton_2d(P: NDArray, s: float, v: float) -> tuple[float, float]:
+def _newton_2d(t: polynomial.Terms, s: float, v: float) -> tuple[float, float]:
     """Newton's method on ``P = dP/ds = 0`` in (s, v) from (s, v)."""
-    k = np.arange(5)
     for _ in range(50):
-        val, ds, dv, dss = (complex(x).real for x in _poly_value(P, s, v))
-        # d(ds)/dv: derivative of P_s with respect to v
-        dsv = ((k[1:] * s ** (k[1:] - 1)) @ P[1:, 1:] @ (k[1:] * v ** (k[1:] - 1)))
-        J = np.array([[ds, dv], [dss, dsv]])
+        d = polynomial.derivatives(t, s, v)
+        J = np.array([[d["Ps"], d["Pv"]], [d["Pss"], d["Psv"]]])
         try:
-            step = np.linalg.solve(J, [val, ds])
+            step = np.linalg.solve(J, [d["P"], d["Ps"]])
         except np.linalg.LinAlgError:
             break
         s, v = s - step[0], v - step[1]
@@ -117,8 +104,10 @@ def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
     s = 0.5 * (roots[best[1]] + roots[best[2]])
     if abs(s.imag) > 1e-6 * max(1.0, abs(s)):
         return None  # two complex pairs coinciding
-    s_, v = _newton_2d(P, s.real, v0)
+    t = {k: float(x) for k, x in polynomial.terms_of(P).items()}
+    s_, v = _newton_2d(t, float(s.real), v0)
     if not (math.isfinite(v) and 0 < v <= MAX_SPEED and abs(v - v0) < 1e-3 * max(1, v0)):
         return None
-    _, _, dv, dss = (complex(x).real for x in _poly_value(P, s_, v))
-    return DoubleRoot(float(v), float(s_), bool(dv / dss > 0))
+    d = polynomial.derivatives(t, s_, v)
+    # Near the double root (s - s0)**2 = -2 P_v (v - v0) / P_ss.
+    return DoubleRoot(float(v), float(s_), bool(d["Pv"] / d["Pss"] > 0))

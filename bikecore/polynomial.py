@@ -109,6 +109,22 @@ def value(a: list[Any], s: Any) -> Any:
     return (((a[4] * s + a[3]) * s + a[2]) * s + a[1]) * s + a[0]
 
 
+def derivatives(t: Terms, s: Any, v: Any) -> dict[str, Any]:
+    """P and its partial derivatives at ``(s, v)``: ``P, Ps, Pv, Pss, Psv``.
+
+    ``Ps`` is dP/ds, ``Pv`` dP/dv, ``Pss`` d2P/ds2 and ``Psv`` d2P/ds dv;
+    for NumPy arrays (elementwise) or numbers.
+    """
+    a = at_speed(t, v)
+    V = v * v
+    # da_k/dv, from the powers of v in each coefficient.
+    da = [2 * t[0, 2] * v + 4 * t[0, 4] * v * V, t[1, 1] + 3 * t[1, 3] * V,
+          2 * t[2, 2] * v, t[3, 1] + 0 * v, 0 * v]
+    return {"P": value(a, s), "Ps": ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1],
+            "Pv": value(da, s), "Pss": (12 * a[4] * s + 6 * a[3]) * s + 2 * a[2],
+            "Psv": ((4 * da[4] * s + 3 * da[3]) * s + 2 * da[2]) * s + da[1]}
+
+
 def hurwitz_determinant(a: list[Any]) -> Any:
     """The Hurwitz determinant ``a3 a2 a1 - a4 a1**2 - a0 a3**2`` of P(s).
 
@@ -162,4 +178,5 @@ def is_stable(a: list[Any]) -> Any:
 
 
 __all__ = ["TERMS", "at_speed", "characteristic_expressions", "coefficients",
-           "hurwitz_determinant", "hurwitz_in_V", "is_stable", "terms", "terms_of", "value"]
+           "derivatives", "hurwitz_determinant", "hurwitz_in_V", "is_stable", "terms",
+           "terms_of", "value"]

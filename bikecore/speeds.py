@@ -367,12 +367,8 @@ def _hopf_crossings(t: polynomial.Terms) -> tuple[NDArray, NDArray, NDArray]:
     omega = np.sqrt(np.where(pair, w2, np.nan))
     # Direction from ds/dv = -P_v / P_s at s = i omega.
     tt = {k: x[..., None] for k, x in t.items()}
-    s = 1j * omega
-    a = polynomial.at_speed(tt, v)
-    da = [2 * tt[0, 2] * v + 4 * tt[0, 4] * v**3, tt[1, 1] + 3 * tt[1, 3] * v * v,
-          2 * tt[2, 2] * v, tt[3, 1] + 0 * v, 0 * v]
-    Ps = ((4 * a[4] * s + 3 * a[3]) * s + 2 * a[2]) * s + a[1]
-    stabilizing = (-polynomial.value(da, s) / Ps).real < 0
+    d = polynomial.derivatives(tt, 1j * omega, v)
+    stabilizing = (-d["Pv"] / d["Ps"]).real < 0
     # Keep increasing order where the first was a real pair and dropped.
     swap = (np.isnan(v[..., 0]) & ~np.isnan(v[..., 1]))[..., None]
     return tuple(np.where(swap, x[..., ::-1], x)  # type: ignore[return-value]
