@@ -149,6 +149,7 @@ def test_no_weave_speed_at_start_gives_null_not_nan(capsys, tmp_path, midracer_t
     assert len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_plot_writes_figures_and_refuses_to_overwrite(capsys, tmp_path, small_map):
     folder = tmp_path / "figures"
     code, out, err = run(capsys, "design", "midracer", "--json", "--plot", str(folder))

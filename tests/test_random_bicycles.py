@@ -7,6 +7,7 @@ independently) is the oracle; bicycles come from ``strategies.py``.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from closed_form import canonical
 from hypothesis import given, settings
 from strategies import bicycles, random_bicycle
@@ -24,6 +25,7 @@ def _assert_close(got, expected, what):
     assert err <= 1e-10, f"{what}: relative deviation {err:.3g}\n{got}\n{expected}"
 
 
+@pytest.mark.slow
 @settings(max_examples=1000, deadline=None)
 @given(bicycles())
 def test_matrices_match_closed_form(p):
