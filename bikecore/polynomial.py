@@ -29,8 +29,12 @@ Terms = dict[tuple[int, int], Any]
 
 
 def _entry(A: Any, i: int, j: int) -> Any:
-    """Entry (i, j) of a 2x2 matrix or of each matrix of a NumPy stack."""
-    return A[..., i, j] if isinstance(A, np.ndarray) else A[i, j]
+    """Entry (i, j) of a 2x2 matrix or of each matrix of a NumPy stack.
+
+    One matrix gives a scalar, whose arithmetic is much cheaper than that
+    of a zero-dimensional array.
+    """
+    return A[..., i, j] if isinstance(A, np.ndarray) and A.ndim > 2 else A[i, j]
 
 
 def _det(A: Any) -> Any:
@@ -90,7 +94,12 @@ def coefficients(M: NDArray, C1: NDArray, K0: NDArray, K2: NDArray,
 
 
 def terms_of(P: NDArray) -> Terms:
-    """The nonzero coefficients of an array from :func:`coefficients`."""
+    """The nonzero coefficients of an array from :func:`coefficients`.
+
+    Scalars for one bicycle's (5, 5) array, arrays for a stack.
+    """
+    if P.ndim == 2:
+        return {(k, j): P[k, j] for k, j in TERMS}
     return {(k, j): P[..., k, j] for k, j in TERMS}
 
 

@@ -294,10 +294,26 @@ def from_coefficients(P: NDArray[np.float64]) -> CriticalSpeeds:
     """Critical speeds from the coefficients of P(s, v), (5, 5) or (n, 5, 5)."""
     t = polynomial.terms_of(P)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        real_v, real_stab = _real_crossings(t)
-        hopf_v, hopf_w, hopf_stab = _hopf_crossings(t)
+        real_v, hopf_v = _roots_in_V(t)
+        real_stab = _real_directions(t, real_v)
+        hopf_v, hopf_w, hopf_stab = _hopf_crossings(t, hopf_v)
         ranges = _stable_ranges(t, np.concatenate([real_v, hopf_v], axis=-1))
     return CriticalSpeeds(P, real_v, real_stab, hopf_v, hopf_w, hopf_stab, ranges)
+
+
+def _roots_in_V(t: polynomial.Terms) -> tuple[NDArray, NDArray]:
+    """The speeds of both kinds of crossing: roots in V = v**2 of two quadratics.
+
+    A real eigenvalue passes through zero where ``a0(v) = 0``, and a complex
+    pair may cross the imaginary axis where the Hurwitz determinant over
+    ``v**2`` vanishes (:func:`bikecore.polynomial.hurwitz_in_V`). Both are
+    quadratics in V, solved and polished together; each gives at most two
+    positive speeds, shape (..., 2).
+    """
+    q = polynomial.hurwitz_in_V(t)
+    c = [np.stack([a, b], axis=-1) for a, b in zip((t[0, 0], t[0, 2], t[0, 4]), q)]
+    v = _positive_speeds(c, _in_V(*c))
+    return v[..., 0, :], v[..., 1, :]
 
 
 def _quadratic_V(c0: NDArray, c1: NDArray, c2: NDArray) -> NDArray[np.float64]:
@@ -325,7 +341,7 @@ def _newton(f: _Residual, v: NDArray) -> NDArray[np.float64]:
     return v
 
 
-def _positive_speeds(q: tuple[NDArray, NDArray, NDArray], f: _Residual) -> NDArray[np.float64]:
+def _positive_speeds(q: list[NDArray], f: _Residual) -> NDArray[np.float64]:
     """Speeds v > 0 with V = v**2 a root of the quadratic ``q`` in V, polished on f.
 
     Shape (..., 2), increasing, distinct, NaN-padded, at most :data:`MAX_SPEED`.
@@ -348,19 +364,15 @@ def _in_V(c0: NDArray, c1: NDArray, c2: NDArray) -> _Residual:
     return f
 
 
-def _real_crossings(t: polynomial.Terms) -> tuple[NDArray, NDArray]:
-    """A real eigenvalue through zero: a0(v) = 0, stabilizing where a0'(v) / a1(v) > 0."""
-    d0, d2, d4 = t[0, 0], t[0, 2], t[0, 4]
-    a0 = _in_V(d0, d2, d4)
-    v = _positive_speeds((d0, d2, d4), a0)
+def _real_directions(t: polynomial.Terms, v: NDArray) -> NDArray[np.bool_]:
+    """Whether each real crossing stabilizes: a0'(v) / a1(v) > 0."""
+    d2, d4 = t[0, 2][..., None], t[0, 4][..., None]
     a1 = t[1, 1][..., None] * v + t[1, 3][..., None] * v**3
-    return v, a0(v)[1] / a1 > 0
+    return (d2 + 2 * d4 * (v * v)) * 2 * v / a1 > 0
 
 
-def _hopf_crossings(t: polynomial.Terms) -> tuple[NDArray, NDArray, NDArray]:
-    """A complex pair through the imaginary axis: the Hurwitz quadratic, a1 / a3 > 0."""
-    q = polynomial.hurwitz_in_V(t)
-    v = _positive_speeds(q, _in_V(*q))
+def _hopf_crossings(t: polynomial.Terms, v: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """Complex pairs through the imaginary axis, where a1 / a3 > 0, and their directions."""
     w2 = (t[1, 1][..., None] + t[1, 3][..., None] * v * v) / t[3, 1][..., None]
     pair = w2 > 0  # otherwise a real pair +-sigma, not a crossing
     v = np.where(pair, v, np.nan)
