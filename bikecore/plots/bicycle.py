@@ -384,7 +384,9 @@ def _mass_centres(ax: Axes, w: float,
     # The size of a symbol grows with the cube root of the mass, like balls of
     # one density; the wheels' centres are their axles.
     size = 0.05 * w
-    where = {"B": ((-4, 4), "right", "bottom"), "H": ((-6, 0), "right", "center")}
+    # B's label above its left, H's above its right: the whole bicycle's mass
+    # centre, between them, has its label below its right.
+    where = {"B": ((-4, 4), "right", "bottom"), "H": ((4, 4), "left", "bottom")}
     for key, (m, x, y) in masses.items():
         if m <= 0:
             continue
@@ -392,7 +394,7 @@ def _mass_centres(ax: Axes, w: float,
         _mass_symbol(ax, (x, y), r, gid=f"mass centre {key}")
         if key in where:
             offset, ha, va = where[key]
-            ax.annotate(f"{key} ({m:.3g} kg)", (x - r, y + (r if key == "B" else 0)),
+            ax.annotate(f"{key} ({m:.3g} kg)", (x + (r if key == "H" else -r), y + r),
                         xytext=offset, textcoords="offset points", ha=ha, va=va,
                         fontsize="small")
     r = 0.7 * size
