@@ -24,6 +24,7 @@ import tempfile
 from importlib import resources
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
@@ -33,6 +34,7 @@ from bikecore.generated import whipple as _generated
 N_PARAMETERS = len(_generated.PARAMETERS)
 
 _BATCH_TEMPLATE = r"""
+#include <stdlib.h>
 #include "whipple.h"
 
 /* Canonical matrices of n bicycles: p is n x WHIPPLE_N_PARAMETERS
@@ -46,6 +48,29 @@ int bikecore_canonical_batch(const double* p, double* out, long long n) {
         if (canonical_matrices(arg, res, 0, 0, 0)) return 1;
     }
     return 0;
+}
+
+/* Critical speeds of n bicycles (speeds.c, from bikecore.crossings): p is
+   n x WHIPPLE_N_PARAMETERS (row-major), out is n x n_out, n_out the length
+   of the function's one output. */
+int critical_speeds(const double** arg, double** res, long long* iw, double* w, int mem);
+int critical_speeds_work(long long* sz_arg, long long* sz_res, long long* sz_iw,
+                         long long* sz_w);
+
+int bikecore_critical_batch(const double* p, double* out, long long n, long long n_out) {
+    long long sz_arg, sz_res, sz_iw, sz_w;
+    if (critical_speeds_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
+    double* w = malloc((size_t)(sz_w > 0 ? sz_w : 1) * sizeof(double));
+    long long* iw = malloc((size_t)(sz_iw > 0 ? sz_iw : 1) * sizeof(long long));
+    int failed = w == 0 || iw == 0;
+    for (long long k = 0; k < n && !failed; ++k) {
+        const double* arg[1] = {p + WHIPPLE_N_PARAMETERS * k};
+        double* res[1] = {out + n_out * k};
+        failed = critical_speeds(arg, res, iw, w, 0) != 0;
+    }
+    free(w);
+    free(iw);
+    return failed;
 }
 """
 
@@ -74,6 +99,45 @@ def _compiler() -> str | None:
     return None
 
 
+def _speeds_source() -> str:
+    """C of :func:`bikecore.crossings.function`, from CasADi's code generator."""
+    from bikecore import crossings
+
+    gen = ca.CodeGenerator("speeds.c", {"casadi_int": "long long"})
+    gen.add(crossings.function())
+    return gen.dump()
+
+
+def _key(sources: dict[str, str], cc: str) -> str:
+    """Hash of what the library is built from.
+
+    The critical speeds' C is keyed by the Python that writes it and the
+    CasADi version.
+    """
+    here = Path(__file__).parent
+    writers = "".join((here / name).read_text() for name in ("crossings.py", "polynomial.py"))
+    text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _build(target: Path, sources: dict[str, str], cc: str) -> None:
+    """Compile the library into ``target`` through a temporary file and a rename."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        files = dict(sources, **{"speeds.c": _speeds_source(), "batch.c": _batch_source()})
+        for name, text in files.items():
+            (folder / name).write_text(text)
+        built = folder / "lib.so"
+        subprocess.run(
+            [cc, "-O2", "-fPIC", "-shared", "-std=c99", "-o", str(built)]
+            + [str(folder / n) for n in ("whipple.c", "speeds.c", "batch.c")] + ["-lm"],
+            check=True, capture_output=True, timeout=300)
+        partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+        shutil.copyfile(built, partial)
+        os.replace(partial, target)
+
+
 @functools.cache
 def _library() -> ctypes.CDLL | None:
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
@@ -83,35 +147,17 @@ def _library() -> ctypes.CDLL | None:
         return None
     gen = resources.files("bikecore.generated")
     sources = {name: gen.joinpath(name).read_text() for name in ("whipple.c", "whipple.h")}
-    key = hashlib.sha256(
-        (sources["whipple.c"] + sources["whipple.h"] + _batch_source() + cc).encode()
-    ).hexdigest()[:16]
-    target = _cache_dir() / f"whipple-{key}.so"
-    if not target.exists():
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory() as tmp:
-                folder = Path(tmp)
-                for name, text in sources.items():
-                    (folder / name).write_text(text)
-                (folder / "batch.c").write_text(_batch_source())
-                built = folder / "lib.so"
-                subprocess.run(
-                    [cc, "-O2", "-fPIC", "-shared", "-std=c99", "-o", str(built),
-                     str(folder / "whipple.c"), str(folder / "batch.c"), "-lm"],
-                    check=True, capture_output=True, timeout=120)
-                partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-                shutil.copyfile(built, partial)
-                os.replace(partial, target)
-        except (OSError, subprocess.SubprocessError):
-            return None
+    target = _cache_dir() / f"whipple-{_key(sources, cc)}.so"
     try:
+        if not target.exists():
+            _build(target, sources, cc)
         lib = ctypes.CDLL(str(target))
-    except OSError:
+    except (OSError, subprocess.SubprocessError):
         return None
-    fn = lib.bikecore_canonical_batch
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_longlong]
-    fn.restype = ctypes.c_int
+    for name, args in (("bikecore_canonical_batch", 3), ("bikecore_critical_batch", 4)):
+        fn = getattr(lib, name)
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * (args - 2)
+        fn.restype = ctypes.c_int
     return lib
 
 
@@ -137,3 +183,20 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
         return None
     # Stored column by column: transpose each 2x2 block.
     return out.reshape(n, len(sizes), 2, 2).swapaxes(-1, -2)
+
+
+def critical_batch(vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
+    """Critical speeds of the rows of ``vec`` (n x 26) via the compiled C.
+
+    Returns an (n, n_out) array of the stacked outputs of
+    :func:`bikecore.crossings.function`, or ``None`` when the compiled path is
+    not available.
+    """
+    lib = _library()
+    if lib is None:
+        return None
+    p = np.ascontiguousarray(vec, dtype=np.float64)
+    out = np.empty((p.shape[0], n_out))
+    if lib.bikecore_critical_batch(p.ctypes.data, out.ctypes.data, p.shape[0], n_out) != 0:
+        return None
+    return out

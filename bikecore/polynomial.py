@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
@@ -134,6 +135,22 @@ def derivatives(t: Terms, s: Any, v: Any) -> dict[str, Any]:
             "Psv": ((4 * da[4] * s + 3 * da[3]) * s + 2 * da[2]) * s + da[1]}
 
 
+def hopf_stabilizing(t: Terms, omega: Any, v: Any) -> Any:
+    """Whether a pair ``+-i omega`` on the imaginary axis at speed ``v`` becomes stable.
+
+    The real part of ``ds/dv = -P_v / P_s`` at ``s = i omega`` is negative
+    where ``Re(P_v conj(P_s)) > 0``; written in real arithmetic (with
+    ``s**2 = -omega**2``), so that it serves CasADi expressions too.
+    """
+    a = at_speed(t, v)
+    V, W = v * v, omega * omega
+    ps_re = a[1] - 3 * a[3] * W
+    ps_im = (2 * a[2] - 4 * a[4] * W) * omega
+    pv_re = 2 * t[0, 2] * v + 4 * t[0, 4] * v * V - 2 * t[2, 2] * v * W
+    pv_im = (t[1, 1] + 3 * t[1, 3] * V - t[3, 1] * W) * omega
+    return pv_re * ps_re + pv_im * ps_im > 0
+
+
 def hurwitz_determinant(a: list[Any]) -> Any:
     """The Hurwitz determinant ``a3 a2 a1 - a4 a1**2 - a0 a3**2`` of P(s).
 
@@ -172,20 +189,39 @@ def characteristic_expressions(p: Any, v: Any) -> list[Any]:
     return at_speed(terms(M, C1, K0, K2, p[GRAVITY]), v)
 
 
+def _symbolic(x: Any) -> bool:
+    return isinstance(x, (ca.SX, ca.MX))
+
+
+def where(cond: Any, a: Any, b: Any) -> Any:
+    """``a`` where ``cond`` holds, else ``b``: NumPy elementwise, or CasADi's if_else."""
+    if _symbolic(cond) or _symbolic(a) or _symbolic(b):
+        return ca.if_else(cond, a, b)
+    return np.where(cond, a, b)
+
+
+def both(a: Any, b: Any) -> Any:
+    """Logical and, elementwise (NumPy) or symbolic (CasADi)."""
+    return ca.logic_and(a, b) if _symbolic(a) or _symbolic(b) else a & b
+
+
 def is_stable(a: list[Any]) -> Any:
     """Routh-Hurwitz: whether every root of P(s) has a negative real part.
 
-    ``a`` holds NumPy arrays (or floats) ``[a0, ..., a4]``; the result is
-    elementwise.
+    ``a`` holds NumPy arrays (or floats) or CasADi expressions
+    ``[a0, ..., a4]``; the result is elementwise.
     """
-    sign = np.where(np.asarray(a[4]) < 0, -1.0, 1.0)
+    sign = where(a[4] < 0, -1.0, 1.0)
     a0, a1, a2, a3, a4 = (sign * x for x in a)
     with np.errstate(invalid="ignore", over="ignore"):
-        return ((a4 > 0) & (a3 > 0) & (a2 > 0) & (a1 > 0) & (a0 > 0)
-                & (a3 * a2 - a4 * a1 > 0)
-                & (hurwitz_determinant([a0, a1, a2, a3, a4]) > 0))
+        conditions = [a4 > 0, a3 > 0, a2 > 0, a1 > 0, a0 > 0, a3 * a2 - a4 * a1 > 0,
+                      hurwitz_determinant([a0, a1, a2, a3, a4]) > 0]
+    out = conditions[0]
+    for c in conditions[1:]:
+        out = both(out, c)
+    return out
 
 
-__all__ = ["TERMS", "at_speed", "characteristic_expressions", "coefficients",
-           "derivatives", "hurwitz_determinant", "hurwitz_in_V", "is_stable", "terms",
-           "terms_of", "value"]
+__all__ = ["TERMS", "at_speed", "both", "characteristic_expressions", "coefficients",
+           "derivatives", "hopf_stabilizing", "hurwitz_determinant", "hurwitz_in_V",
+           "is_stable", "terms", "terms_of", "value", "where"]

@@ -22,32 +22,28 @@ Which way an eigenvalue crosses follows from implicit differentiation,
 ``ds/dv = -P_v / P_s``, and the speed ranges in which every eigenvalue has a
 negative real part follow from the crossings. Definitions follow Meijaard et
 al. (2007), doi:10.1098/rspa.2007.1857, Section 3 and Table 2.
+
+The crossings and stable ranges are one CasADi expression of the parameters
+(:mod:`bikecore.crossings`), evaluated by its C (:mod:`bikecore.compiled`)
+for one bicycle and for many, or by CasADi's virtual machine where no C
+compiler is found; the double roots follow on first use
+(:mod:`bikecore.double_roots`).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import polynomial
+from bikecore import compiled, crossings, polynomial
+from bikecore.crossings import MAX_SPEED
 from bikecore.errors import ParameterTypeError
-from bikecore.model import ParameterInput, linearize
-
-#: Speeds above this (m/s) are not reported; no bicycle is ridden there.
-MAX_SPEED = 1000.0
-
-#: Newton steps that polish each root at most, and the relative step at
-#: which a root counts as polished.
-NEWTON_STEPS = 30
-NEWTON_RTOL = 1e-15
-
-_Residual = Callable[[NDArray], tuple[NDArray, NDArray]]
+from bikecore.model import Linearized, ParameterInput, parameter_vector
 
 
 @dataclass(frozen=True)
@@ -114,8 +110,9 @@ class CriticalSpeeds:
     (at most three) stable intervals.
     """
 
-    #: Coefficients of P(s, v), (..., 5, 5), see :func:`bikecore.polynomial.coefficients`.
-    coefficients: NDArray[np.float64]
+    #: The nonzero coefficients of P(s, v), (..., 9), in the order of
+    #: :data:`bikecore.polynomial.TERMS`.
+    terms: NDArray[np.float64]
     real_speeds: NDArray[np.float64]  #: (..., 2), m/s
     real_stabilizing: NDArray[np.bool_]  #: (..., 2)
     hopf_speeds: NDArray[np.float64]  #: (..., 2), m/s
@@ -123,10 +120,18 @@ class CriticalSpeeds:
     hopf_stabilizing: NDArray[np.bool_]  #: (..., 2)
     ranges: NDArray[np.float64]  #: (..., 3, 2), m/s: low and high ends
 
+    @functools.cached_property
+    def coefficients(self) -> NDArray[np.float64]:
+        """Coefficients of P(s, v), (..., 5, 5); see :func:`bikecore.polynomial.coefficients`."""
+        P = np.zeros(self.terms.shape[:-1] + (5, 5))
+        for i, (k, j) in enumerate(polynomial.TERMS):
+            P[..., k, j] = self.terms[..., i]
+        return P
+
     @property
     def shape(self) -> tuple[int, ...]:
         """``()`` for one bicycle, ``(n,)`` for n."""
-        return self.coefficients.shape[:-2]
+        return self.terms.shape[:-1]
 
     def __len__(self) -> int:
         if not self.shape:
@@ -264,7 +269,46 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     >>> print(f"{s.weave:.12f} {s.capsize:.12f}")
     4.292382536341 6.024262015388
     """
-    return from_coefficients(linearize(p).coefficients)
+    vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
+    out = evaluate(vec if vec.ndim == 2 else vec[None, :])
+    return from_outputs(out if vec.ndim == 2 else out[0])
+
+
+def evaluate(vec: NDArray[np.float64], backend: str = "auto") -> NDArray[np.float64]:
+    """The stacked outputs of :func:`bikecore.crossings.function` for each row of ``vec``.
+
+    ``backend`` ``"c"`` runs the compiled C, ``"casadi"`` CasADi's virtual
+    machine, ``"auto"`` the C where it is available; they agree to 1e-13.
+    """
+    if backend != "casadi":
+        out = compiled.critical_batch(vec, crossings.N_OUTPUTS)
+        if out is not None:
+            return out
+        if backend == "c":
+            raise ParameterTypeError(
+                "backend 'c' is not available: no working C compiler was found "
+                "(set CC, or use backend='casadi')")
+    f = crossings.function()
+    return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
+
+
+def from_outputs(out: NDArray[np.float64]) -> CriticalSpeeds:
+    """:class:`CriticalSpeeds` from the stacked outputs of one bicycle, or of many (rows)."""
+    part = {name: out[..., sl] for name, sl in crossings.output_slices().items()}
+
+    def found(name: str) -> NDArray[np.bool_]:
+        return part[name] != 0
+
+    def present(values: str, flag: str) -> NDArray[np.float64]:
+        return np.where(found(flag), part[values], np.nan)
+
+    hopf = found("hopf_found")
+    ranges = np.stack([present("range_low", "range_found"),
+                       present("range_high", "range_found")], axis=-1)
+    return CriticalSpeeds(
+        part["terms"], present("real_speeds", "real_found"),
+        found("real_stabilizing") & found("real_found"), present("hopf_speeds", "hopf_found"),
+        present("hopf_frequencies", "hopf_found"), found("hopf_stabilizing") & hopf, ranges)
 
 
 def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:
@@ -284,135 +328,12 @@ def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:
     >>> print(f"{out['weave'][2]:.10f} {out['capsize'][2]:.10f}")
     4.2923825363 6.0242620154
     """
-    lin = linearize(p)
-    if lin.vector.ndim == 1:
-        lin = linearize(lin.vector[None, :])
-    return critical_speeds(lin).as_arrays()
-
-
-def from_coefficients(P: NDArray[np.float64]) -> CriticalSpeeds:
-    """Critical speeds from the coefficients of P(s, v), (5, 5) or (n, 5, 5)."""
-    t = polynomial.terms_of(P)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        real_v, hopf_v = _roots_in_V(t)
-        real_stab = _real_directions(t, real_v)
-        hopf_v, hopf_w, hopf_stab = _hopf_crossings(t, hopf_v)
-        ranges = _stable_ranges(t, np.concatenate([real_v, hopf_v], axis=-1))
-    return CriticalSpeeds(P, real_v, real_stab, hopf_v, hopf_w, hopf_stab, ranges)
-
-
-def _roots_in_V(t: polynomial.Terms) -> tuple[NDArray, NDArray]:
-    """The speeds of both kinds of crossing: roots in V = v**2 of two quadratics.
-
-    A real eigenvalue passes through zero where ``a0(v) = 0``, and a complex
-    pair may cross the imaginary axis where the Hurwitz determinant over
-    ``v**2`` vanishes (:func:`bikecore.polynomial.hurwitz_in_V`). Both are
-    quadratics in V, solved and polished together; each gives at most two
-    positive speeds, shape (..., 2).
-    """
-    q = polynomial.hurwitz_in_V(t)
-    c = [np.stack([a, b], axis=-1) for a, b in zip((t[0, 0], t[0, 2], t[0, 4]), q)]
-    v = _positive_speeds(c, _in_V(*c))
-    return v[..., 0, :], v[..., 1, :]
-
-
-def _quadratic_V(c0: NDArray, c1: NDArray, c2: NDArray) -> NDArray[np.float64]:
-    """Real roots of c0 + c1 V + c2 V**2 without cancellation, (..., 2), NaN-padded."""
-    disc = c1 * c1 - 4 * c2 * c0
-    q = -0.5 * (c1 + np.copysign(np.sqrt(np.where(disc >= 0, disc, np.nan)), c1))
-    quadratic = c2 != 0
-    r1 = np.where(quadratic, np.where(q == 0, 0.0, q / c2),
-                  np.where(c1 != 0, -c0 / c1, np.nan))
-    r2 = np.where(quadratic & (q != 0), c0 / q, np.nan)
-    return np.stack([r1, r2], axis=-1)
-
-
-def _newton(f: _Residual, v: NDArray) -> NDArray[np.float64]:
-    """Polish roots of ``f`` (value and derivative) elementwise by Newton's method."""
-    active = np.isfinite(v)
-    for _ in range(NEWTON_STEPS):
-        if not active.any():
-            break
-        val, der = f(v)
-        active &= (der != 0) & np.isfinite(val)
-        step = np.where(active, val / np.where(der != 0, der, 1.0), 0.0)
-        v = v - step
-        active &= ~(np.abs(step) <= NEWTON_RTOL * np.maximum(1.0, np.abs(v)))
-    return v
-
-
-def _positive_speeds(q: list[NDArray], f: _Residual) -> NDArray[np.float64]:
-    """Speeds v > 0 with V = v**2 a root of the quadratic ``q`` in V, polished on f.
-
-    Shape (..., 2), increasing, distinct, NaN-padded, at most :data:`MAX_SPEED`.
-    """
-    V = _quadratic_V(*(np.asarray(c, dtype=float) for c in q))
-    v = _newton(f, np.sqrt(np.where(V > 0, V, np.nan)))
-    v = np.sort(np.where((v > 0) & (v <= MAX_SPEED), v, np.nan), axis=-1)
-    v[..., 1] = np.where(v[..., 1] == v[..., 0], np.nan, v[..., 1])
-    return v
-
-
-def _in_V(c0: NDArray, c1: NDArray, c2: NDArray) -> _Residual:
-    """``v -> (c0 + c1 V + c2 V**2, its v-derivative)`` with V = v**2, per row."""
-    c0, c1, c2 = (np.asarray(c)[..., None] for c in (c0, c1, c2))
-
-    def f(v: NDArray) -> tuple[NDArray, NDArray]:
-        V = v * v
-        return c0 + c1 * V + c2 * V * V, (c1 + 2 * c2 * V) * 2 * v
-
-    return f
-
-
-def _real_directions(t: polynomial.Terms, v: NDArray) -> NDArray[np.bool_]:
-    """Whether each real crossing stabilizes: a0'(v) / a1(v) > 0."""
-    d2, d4 = t[0, 2][..., None], t[0, 4][..., None]
-    a1 = t[1, 1][..., None] * v + t[1, 3][..., None] * v**3
-    return (d2 + 2 * d4 * (v * v)) * 2 * v / a1 > 0
-
-
-def _hopf_crossings(t: polynomial.Terms, v: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    """Complex pairs through the imaginary axis, where a1 / a3 > 0, and their directions."""
-    w2 = (t[1, 1][..., None] + t[1, 3][..., None] * v * v) / t[3, 1][..., None]
-    pair = w2 > 0  # otherwise a real pair +-sigma, not a crossing
-    v = np.where(pair, v, np.nan)
-    omega = np.sqrt(np.where(pair, w2, np.nan))
-    # Direction from ds/dv = -P_v / P_s at s = i omega.
-    tt = {k: x[..., None] for k, x in t.items()}
-    d = polynomial.derivatives(tt, 1j * omega, v)
-    stabilizing = (-d["Pv"] / d["Ps"]).real < 0
-    # Keep increasing order where the first was a real pair and dropped.
-    swap = (np.isnan(v[..., 0]) & ~np.isnan(v[..., 1]))[..., None]
-    return tuple(np.where(swap, x[..., ::-1], x)  # type: ignore[return-value]
-                 for x in (v, omega, stabilizing))
-
-
-def _stable_ranges(t: polynomial.Terms, crossings: NDArray) -> NDArray[np.float64]:
-    """Speed intervals in which every eigenvalue has a negative real part, (..., 3, 2).
-
-    Stability is constant between crossings: one speed in each interval is
-    tested (Routh-Hurwitz), and stable neighbours are merged.
-    """
-    c = np.sort(np.where(np.isfinite(crossings), crossings, np.inf), axis=-1)
-    c[..., 1:] = np.where(c[..., 1:] == c[..., :-1], np.inf, c[..., 1:])
-    c = np.sort(c, axis=-1)
-    zero = np.zeros(c.shape[:-1] + (1,))
-    edges = np.concatenate([zero, c, zero + np.inf], axis=-1)
-    lo, hi = edges[..., :-1], edges[..., 1:]
-    mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lo + 1.0)
-    stable = np.isfinite(lo) & (hi > lo) & polynomial.is_stable(
-        polynomial.at_speed({k: x[..., None] for k, x in t.items()}, mid))
-    # A range starts at a stable interval after an unstable one and ends at
-    # a stable interval before one; lo and hi increase, so sorting pairs them.
-    before = np.concatenate([zero.astype(bool), stable[..., :-1]], axis=-1)
-    after = np.concatenate([stable[..., 1:], zero.astype(bool)], axis=-1)
-    starts = np.sort(np.where(stable & ~before, lo, np.nan), axis=-1)[..., :3]
-    ends = np.sort(np.where(stable & ~after, hi, np.nan), axis=-1)[..., :3]
-    return np.stack([starts, ends], axis=-1)
+    vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
+    return critical_speeds(vec if vec.ndim == 2 else vec[None, :]).as_arrays()
 
 
 __all__ = [
     "MAX_SPEED", "CriticalSpeeds", "DoubleRoot", "HopfCrossing", "RealCrossing",
     "characteristic_coefficients", "critical_speeds", "critical_speeds_batch",
-    "from_coefficients",
+    "evaluate", "from_outputs",
 ]

@@ -12,12 +12,16 @@ agreed with the first recording to 2e-13 relative (the sweeps' arrays to
 3e-16), and every word and every other digit was unchanged.
 
 Record again (only when an output is meant to change) with
-``python tests/golden.py record``.
+``python tests/golden.py record``. When a change of numerics moves only the
+last digits of full-precision numbers, ``python tests/golden.py roundoff``
+records again exactly the cases whose words and layout are unchanged and
+whose numbers agree with the recording to 1e-11 relative (round-off noise
+below 1e-20 counts as zero), prints the largest difference of each, and
+refuses the rest.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import re
@@ -99,14 +103,66 @@ def run_case(argv: list[str]) -> str:
             if path.suffix in (".toml", ".txt", ".json"):
                 files.append(f"--- file {rel}\n{path.read_text()}")
             elif path.suffix == ".nc":
-                files.append(f"--- file {rel} sha256 "
-                             f"{hashlib.sha256(path.read_bytes()).hexdigest()}")
+                files.append(f"--- file {rel}\n{describe_netcdf(path)}")
             else:
                 files.append(f"--- file {rel}")  # figures: presence only
         text = (f"$ bikecore {' '.join(argv)}\n--- exit {proc.returncode}\n"
                 f"--- stdout\n{proc.stdout}--- stderr\n{proc.stderr}"
                 + "".join(f + "\n" for f in files))
         return mask(text.replace(tmp, "{out}").replace(str(DATA), "{data}"))
+
+
+def describe_netcdf(path: Path) -> str:
+    """A NetCDF file as text: its attributes, and every variable with its values."""
+    import numpy as np
+    import xarray as xr
+
+    def plain(attrs: dict) -> dict:
+        # Numbers as Python numbers, the same on every NumPy version.
+        return {k: (v.tolist() if isinstance(v, (np.generic, np.ndarray)) else v)
+                for k, v in sorted(attrs.items())}
+
+    with xr.open_dataset(path, decode_cf=False) as ds:
+        lines = [f"dims {dict(ds.sizes)}", f"attrs {plain(ds.attrs)}"]
+        for name in list(ds.coords) + list(ds.data_vars):
+            var = ds[name]
+            values = " ".join(repr(x) for x in var.values.ravel().tolist())
+            lines.append(f"{name} {var.dims} {var.dtype} {plain(var.attrs)}\n{values}")
+    return "\n".join(lines)
+
+
+_NUMBER = re.compile(r"-?\d+\.\d+(?:e[-+]?\d+)?|-?\d+e[-+]?\d+")
+
+
+def roundoff_difference(old: str, new: str) -> float | None:
+    """Largest relative difference of the numbers, or None if anything else differs."""
+    if _NUMBER.sub("#", old) != _NUMBER.sub("#", new):
+        return None
+    worst = 0.0
+    for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new)):
+        x, y = float(a), float(b)
+        if abs(x) < 1e-20 and abs(y) < 1e-20:
+            continue
+        worst = max(worst, abs(x - y) / max(abs(x), abs(y)))
+    return worst
+
+
+def roundoff() -> int:
+    """Record again the cases that moved by round-off only; refuse the others."""
+    refused = 0
+    for name, argv in cases().items():
+        path = GOLDEN / f"{name}.txt"
+        old, new = path.read_text(), run_case(argv)
+        if old == new:
+            continue
+        worst = roundoff_difference(old, new)
+        if worst is None or worst > 1e-11:
+            refused += 1
+            print(f"{name}: differs beyond round-off, not recorded")
+            continue
+        path.write_text(new)
+        print(f"{name}: recorded again, numbers moved by at most {worst:.1e} relative")
+    return 1 if refused else 0
 
 
 def record() -> None:
@@ -121,5 +177,7 @@ def record() -> None:
 if __name__ == "__main__":
     if sys.argv[1:] == ["record"]:
         record()
+    elif sys.argv[1:] == ["roundoff"]:
+        sys.exit(roundoff())
     else:
-        sys.exit("usage: python tests/golden.py record")
+        sys.exit("usage: python tests/golden.py record | roundoff")

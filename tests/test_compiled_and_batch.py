@@ -9,7 +9,7 @@ import pytest
 from strategies import random_bicycle
 
 import bikecore
-from bikecore import compiled
+from bikecore import compiled, crossings, speeds
 from bikecore.speeds import critical_speeds, critical_speeds_batch
 
 
@@ -27,6 +27,32 @@ def test_compiled_matches_casadi(bikes):
     for name, a, b in zip(("M", "C1", "K0", "K2"), c, vm):
         scale = np.maximum(np.abs(b), 1.0)
         assert (np.abs(a - b) / scale).max() <= 1e-14, name
+
+
+def test_compiled_critical_speeds_match_casadi(bikes):
+    """The critical speeds' C and CasADi's virtual machine: one expression, two runs."""
+    if not compiled.available():
+        pytest.skip("no C compiler on this machine")
+    c = speeds.evaluate(bikes, backend="c")
+    vm = speeds.evaluate(bikes, backend="casadi")
+    np.testing.assert_allclose(c, vm, rtol=1e-13, atol=1e-13)  # inf where unbounded
+    # Every kind of answer is in the sample: found and missing crossings.
+    found = c[:, crossings.output_slices()["hopf_found"]]
+    assert found.min() == 0 and found.max() == 1
+
+
+def test_critical_speeds_without_compiler(bikes, monkeypatch):
+    monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    compiled._library.cache_clear()
+    try:
+        fallback = critical_speeds(bikes[:50])
+        with pytest.raises(bikecore.ParameterTypeError, match="backend 'c' is not available"):
+            speeds.evaluate(bikes[:2], backend="c")
+    finally:
+        monkeypatch.delenv("BIKECORE_COMPILED")
+        compiled._library.cache_clear()
+    np.testing.assert_allclose(fallback.as_arrays()["weave"],
+                               critical_speeds(bikes[:50]).as_arrays()["weave"], rtol=1e-13)
 
 
 def test_fallback_without_compiler(bikes, monkeypatch):

@@ -1,0 +1,225 @@
+"""Critical speeds as one CasADi expression of the parameters.
+
+Every critical speed of the bicycle is a root of a polynomial in
+``V = v**2`` (Meijaard et al. 2007, doi:10.1098/rspa.2007.1857, Section 3;
+:mod:`bikecore.polynomial`):
+
+* a real eigenvalue passes through zero where ``a0(v) = d0 + d2 V + d4 V**2``
+  vanishes, and becomes unstable there if ``a0'(v) / a1(v) < 0``;
+* a complex pair crosses the imaginary axis (a Hopf bifurcation, such as the
+  weave speed) where the Hurwitz determinant over ``v**2``,
+  ``q0 + q1 V + q2 V**2``, vanishes and ``a1 / a3 > 0``; the pair is then
+  ``+-i omega`` with ``omega**2 = a1 / a3``, and it becomes stable if the
+  real part of ``ds/dv = -P_v / P_s`` is negative there.
+
+:func:`expressions` writes all of it, for one bicycle, as CasADi SX
+expressions of the 26 parameters: the canonical matrices of the generated
+derivation, the polynomial's nine coefficients, each quadratic's roots in
+closed form (without cancellation), :data:`NEWTON_STEPS` Newton steps on
+each root in ``v``, the existence tests, the directions, and the speed
+ranges in which the Routh-Hurwitz conditions hold (tested once between
+neighbouring crossings, and merged). Branches are ``if_else``; a value that
+does not exist comes with a zero in its ``found`` output. :func:`function`
+is that expression as a CasADi Function with the outputs of
+:data:`OUTPUTS`; :mod:`bikecore.compiled` compiles it to C with CasADi's code
+generator, and its virtual machine is the fallback. Both are read by
+:mod:`bikecore.speeds`.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import casadi as ca
+
+from bikecore import polynomial
+from bikecore.generated import whipple as _generated
+from bikecore.model import GRAVITY, PARAMETERS
+
+#: Speeds above this (m/s) are not reported; no bicycle is ridden there.
+MAX_SPEED = 1000.0
+
+#: Newton steps that polish each root after the closed form.
+NEWTON_STEPS = 5
+
+#: Outputs of :func:`function`, in order, with their sizes.
+OUTPUTS: tuple[tuple[str, int], ...] = (
+    ("real_speeds", 2), ("real_found", 2), ("real_stabilizing", 2),
+    ("hopf_speeds", 2), ("hopf_found", 2), ("hopf_frequencies", 2),
+    ("hopf_stabilizing", 2),
+    ("range_low", 3), ("range_high", 3), ("range_found", 3),
+    ("terms", len(polynomial.TERMS)),
+)
+
+# Where no crossing is, sorting puts this finite stand-in.
+_ABSENT = 2.0 * MAX_SPEED
+
+Root = tuple[Any, Any]  # (value, found)
+
+
+def _quadratic_roots(c0: Any, c1: Any, c2: Any) -> list[Root]:
+    """Real roots V of ``c0 + c1 V + c2 V**2``, without cancellation."""
+    w = polynomial.where
+    disc = c1 * c1 - 4 * c2 * c0
+    sq = ca.sqrt(ca.fmax(disc, 0))
+    q = -0.5 * (c1 + w(c1 >= 0, sq, -sq))
+    quadratic = c2 != 0
+    safe_q = w(q != 0, q, 1)
+    r1 = w(quadratic, w(q == 0, 0, q / w(quadratic, c2, 1)), -c0 / w(c1 != 0, c1, 1))
+    f1 = w(quadratic, disc >= 0, c1 != 0)
+    r2 = c0 / safe_q
+    f2 = ca.logic_and(ca.logic_and(quadratic, disc >= 0), q != 0)
+    return [(r1, f1), (r2, f2)]
+
+
+def _finite(x: Any) -> Any:
+    return ca.fabs(x) < ca.inf
+
+
+def _polish(c: tuple[Any, Any, Any], v: Any) -> Any:
+    """Newton steps on ``c0 + c1 V + c2 V**2 = 0`` in ``v``, ``V = v**2``."""
+    c0, c1, c2 = c
+    for _ in range(NEWTON_STEPS):
+        V = v * v
+        val = c0 + c1 * V + c2 * V * V
+        der = (c1 + 2 * c2 * V) * 2 * v
+        ok = ca.logic_and(der != 0, _finite(val))
+        v = v - polynomial.where(ok, val / polynomial.where(ok, der, 1), 0)
+    return v
+
+
+def _sorted_pair(a: Root, b: Root) -> list[Root]:
+    """Two roots in increasing order, found ones first, a repeated one once."""
+    (va, fa), (vb, fb) = a, b
+    swap = ca.logic_and(fb, ca.logic_or(ca.logic_not(fa), vb < va))
+    w = polynomial.where
+    first = (w(swap, vb, va), w(swap, fb, fa))
+    second = (w(swap, va, vb), w(swap, fa, fb))
+    repeated = ca.logic_and(first[1], second[0] == first[0])
+    return [first, (second[0], ca.logic_and(second[1], ca.logic_not(repeated)))]
+
+
+def _positive_speeds(c: tuple[Any, Any, Any]) -> list[Root]:
+    """Speeds ``0 < v <= MAX_SPEED`` with ``V = v**2`` a root of the quadratic ``c``."""
+    out = []
+    for V, found in _quadratic_roots(*c):
+        found = ca.logic_and(found, V > 0)
+        v = _polish(c, ca.sqrt(polynomial.where(found, V, 1)))
+        found = ca.logic_and(ca.logic_and(found, _finite(v)),
+                             ca.logic_and(v > 0, v <= MAX_SPEED))
+        out.append((polynomial.where(found, v, 0), found))
+    return _sorted_pair(*out)
+
+
+def _real_crossings(t: polynomial.Terms) -> list[tuple[Any, Any, Any]]:
+    """(speed, found, stabilizing) where a real eigenvalue passes through zero."""
+    out = []
+    for v, found in _positive_speeds((t[0, 0], t[0, 2], t[0, 4])):
+        da0 = (t[0, 2] + 2 * t[0, 4] * v * v) * 2 * v
+        a1 = t[1, 1] * v + t[1, 3] * v * v * v
+        out.append((v, found, da0 * a1 > 0))
+    return out
+
+
+def _hopf_crossings(t: polynomial.Terms) -> list[tuple[Any, Any, Any, Any]]:
+    """(speed, found, frequency, stabilizing) where a complex pair crosses."""
+    out = []
+    for v, found in _positive_speeds(polynomial.hurwitz_in_V(t)):
+        w2 = (t[1, 1] + t[1, 3] * v * v) / t[3, 1]
+        found = ca.logic_and(found, w2 > 0)  # otherwise a real pair +-sigma
+        omega = ca.sqrt(ca.fmax(w2, 0))
+        out.append((v, found, omega, polynomial.hopf_stabilizing(t, omega, v)))
+    # Keep the found one first where the first was a real pair and dropped.
+    swap = ca.logic_and(ca.logic_not(out[0][1]), out[1][1])
+    return [tuple(polynomial.where(swap, b, a) for a, b in zip(out[i], out[1 - i]))
+            for i in range(2)]
+
+
+def _sort(keys: list[Any]) -> list[Any]:
+    """Four values in increasing order (a sorting network)."""
+    k = list(keys)
+    for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
+        k[i], k[j] = ca.fmin(k[i], k[j]), ca.fmax(k[i], k[j])
+    return k
+
+
+def _intervals(crossings: list[Root]) -> list[tuple[Any, Any]]:
+    """The speed intervals between 0, the distinct crossings and infinity."""
+    keys = _sort([polynomial.where(f, v, _ABSENT) for v, f in crossings])
+    for i in range(3, 0, -1):
+        keys[i] = polynomial.where(keys[i] == keys[i - 1], _ABSENT, keys[i])
+    edges = [ca.SX(0.0)] + _sort(keys) + [ca.SX(_ABSENT)]
+    return [(edges[k], edges[k + 1]) for k in range(5)]
+
+
+def _slots(flags: list[Any], values: list[Any]) -> list[Any]:
+    """The first three ``values`` whose flag is set, in order (0 where fewer)."""
+    slots = [ca.SX(0.0)] * 3
+    count: Any = ca.SX(0.0)
+    for flag, value in zip(flags, values):
+        for j in range(3):
+            slots[j] = polynomial.where(ca.logic_and(flag, count == j), value, slots[j])
+        count = count + polynomial.where(flag, 1, 0)
+    return slots
+
+
+def _stable_ranges(t: polynomial.Terms, crossings: list[Root]) -> dict[str, list[Any]]:
+    """Speed ranges in which every eigenvalue has a negative real part.
+
+    Stability is constant between crossings: one speed in each interval is
+    tested (Routh-Hurwitz), and stable neighbours are merged.
+    """
+    stable = []
+    intervals = _intervals(crossings)
+    for lo, hi in intervals:
+        open_ended = hi >= _ABSENT
+        mid = polynomial.where(open_ended, 2.0 * lo + 1.0, 0.5 * (lo + hi))
+        stable.append(ca.logic_and(lo < _ABSENT, polynomial.is_stable(
+            polynomial.at_speed(t, mid))))
+    off = ca.SX(0.0)
+    starts = [ca.logic_and(s, ca.logic_not(b)) for s, b in zip(stable, [off] + stable[:-1])]
+    ends = [ca.logic_and(s, ca.logic_not(a)) for s, a in zip(stable, stable[1:] + [off])]
+    highs = [polynomial.where(hi >= _ABSENT, ca.inf, hi) for _, hi in intervals]
+    found = _slots(starts, [ca.SX(1.0)] * 5)
+    return {"range_low": _slots(starts, [lo for lo, _ in intervals]),
+            "range_high": _slots(ends, highs), "range_found": found}
+
+
+def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
+    """The critical-speed outputs (:data:`OUTPUTS`) of parameter vector ``p``."""
+    M, C1, K0, K2 = _generated.canonical_expressions(p)
+    t = polynomial.terms(M, C1, K0, K2, p[GRAVITY])
+    real = _real_crossings(t)
+    hopf = _hopf_crossings(t)
+    out = {
+        "real_speeds": [r[0] for r in real], "real_found": [r[1] for r in real],
+        "real_stabilizing": [r[2] for r in real],
+        "hopf_speeds": [h[0] for h in hopf], "hopf_found": [h[1] for h in hopf],
+        "hopf_frequencies": [h[2] for h in hopf], "hopf_stabilizing": [h[3] for h in hopf],
+        "terms": [t[k] for k in polynomial.TERMS],
+    }
+    out.update(_stable_ranges(t, [(r[0], r[1]) for r in real] + [(h[0], h[1]) for h in hopf]))
+    return out
+
+
+@functools.cache
+def function() -> ca.Function:
+    """CasADi Function ``p -> out``: every output of :data:`OUTPUTS`, stacked."""
+    p = ca.SX.sym("p", len(PARAMETERS))
+    out = expressions(p)
+    stacked = ca.vertcat(*(e for name, _ in OUTPUTS for e in out[name]))
+    return ca.Function("critical_speeds", [p], [stacked], ["p"], ["out"])
+
+
+def output_slices() -> dict[str, slice]:
+    """Where each output of :data:`OUTPUTS` lies in the stacked output."""
+    out, start = {}, 0
+    for name, size in OUTPUTS:
+        out[name] = slice(start, start + size)
+        start += size
+    return out
+
+
+#: Length of the stacked output.
+N_OUTPUTS = sum(size for _, size in OUTPUTS)
