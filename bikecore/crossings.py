@@ -18,8 +18,8 @@ derivation, the polynomial's nine coefficients, each quadratic's roots in
 closed form (without cancellation), :data:`NEWTON_STEPS` Newton steps on
 each root in ``v``, the existence tests, the directions, and the speed
 ranges in which the Routh-Hurwitz conditions hold (tested once between
-neighbouring crossings, and merged). Branches are ``if_else``; a value that
-does not exist comes with a zero in its ``found`` output. :func:`function`
+neighbouring crossings, and merged), and the weave and capsize speeds chosen
+from them. Branches are ``if_else``; a speed that does not exist is NaN. :func:`function`
 is that expression as a CasADi Function with the outputs of
 :data:`OUTPUTS`; :mod:`bikecore.compiled` compiles it to C with CasADi's code
 generator, and its virtual machine is the fallback. Both are read by
@@ -29,6 +29,7 @@ generator, and its virtual machine is the fallback. Both are read by
 from __future__ import annotations
 
 import functools
+import math
 from typing import Any
 
 import casadi as ca
@@ -43,12 +44,19 @@ MAX_SPEED = 1000.0
 #: Newton steps that polish each root after the closed form.
 NEWTON_STEPS = 5
 
+#: The speeds a user asks for first: the weave speed (the lowest at which a
+#: complex pair becomes stable) and its frequency, the capsize speed (the
+#: lowest above it, or above zero, at which a real eigenvalue becomes
+#: unstable), and the first stable range's ends.
+CHOSEN: tuple[str, ...] = ("weave", "weave_frequency", "capsize", "stable_low",
+                           "stable_high")
+
 #: Outputs of :func:`function`, in order, with their sizes.
 OUTPUTS: tuple[tuple[str, int], ...] = (
-    ("real_speeds", 2), ("real_found", 2), ("real_stabilizing", 2),
-    ("hopf_speeds", 2), ("hopf_found", 2), ("hopf_frequencies", 2),
-    ("hopf_stabilizing", 2),
-    ("range_low", 3), ("range_high", 3), ("range_found", 3),
+    ("real_speeds", 2), ("real_stabilizing", 2),
+    ("hopf_speeds", 2), ("hopf_frequencies", 2), ("hopf_stabilizing", 2),
+    ("range_low", 3), ("range_high", 3),
+    ("chosen", len(CHOSEN)),
     ("terms", len(polynomial.TERMS)),
 )
 
@@ -186,21 +194,47 @@ def _stable_ranges(t: polynomial.Terms, crossings: list[Root]) -> dict[str, list
             "range_high": _slots(ends, highs), "range_found": found}
 
 
+def _chosen(real: list[tuple[Any, Any, Any]], hopf: list[tuple[Any, Any, Any, Any]],
+            ranges: dict[str, list[Any]]) -> list[Any]:
+    """The values of :data:`CHOSEN`, each with whether it exists."""
+    w = polynomial.where
+    first = ca.logic_and(hopf[0][1], hopf[0][3])
+    second = ca.logic_and(hopf[1][1], hopf[1][3])
+    weave_found = ca.logic_or(first, second)
+    weave = w(first, hopf[0][0], hopf[1][0])
+    frequency = w(first, hopf[0][2], hopf[1][2])
+    floor = w(weave_found, weave, 0)
+    up = [ca.logic_and(ca.logic_and(f, ca.logic_not(s)), v > floor) for v, f, s in real]
+    capsize = w(up[0], real[0][0], real[1][0])
+    low_found = ranges["range_found"][0]
+    return [(weave, weave_found), (frequency, weave_found),
+            (capsize, ca.logic_or(up[0], up[1])),
+            (ranges["range_low"][0], low_found), (ranges["range_high"][0], low_found)]
+
+
+def _or_nan(value: Any, found: Any) -> Any:
+    return polynomial.where(found, value, math.nan)
+
+
 def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
     """The critical-speed outputs (:data:`OUTPUTS`) of parameter vector ``p``."""
     M, C1, K0, K2 = _generated.canonical_expressions(p)
     t = polynomial.terms(M, C1, K0, K2, p[GRAVITY])
     real = _real_crossings(t)
     hopf = _hopf_crossings(t)
-    out = {
-        "real_speeds": [r[0] for r in real], "real_found": [r[1] for r in real],
-        "real_stabilizing": [r[2] for r in real],
-        "hopf_speeds": [h[0] for h in hopf], "hopf_found": [h[1] for h in hopf],
-        "hopf_frequencies": [h[2] for h in hopf], "hopf_stabilizing": [h[3] for h in hopf],
+    ranges = _stable_ranges(t, [(r[0], r[1]) for r in real] + [(h[0], h[1]) for h in hopf])
+    return {
+        "real_speeds": [_or_nan(r[0], r[1]) for r in real],
+        "real_stabilizing": [ca.logic_and(r[1], r[2]) for r in real],
+        "hopf_speeds": [_or_nan(h[0], h[1]) for h in hopf],
+        "hopf_frequencies": [_or_nan(h[2], h[1]) for h in hopf],
+        "hopf_stabilizing": [ca.logic_and(h[1], h[3]) for h in hopf],
+        "range_low": [_or_nan(v, f) for v, f in zip(ranges["range_low"], ranges["range_found"])],
+        "range_high": [_or_nan(v, f) for v, f in zip(ranges["range_high"],
+                                                     ranges["range_found"])],
+        "chosen": [_or_nan(v, f) for v, f in _chosen(real, hopf, ranges)],
         "terms": [t[k] for k in polynomial.TERMS],
     }
-    out.update(_stable_ranges(t, [(r[0], r[1]) for r in real] + [(h[0], h[1]) for h in hopf]))
-    return out
 
 
 @functools.cache

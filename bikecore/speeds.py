@@ -119,6 +119,8 @@ class CriticalSpeeds:
     hopf_frequencies: NDArray[np.float64]  #: (..., 2), rad/s
     hopf_stabilizing: NDArray[np.bool_]  #: (..., 2)
     ranges: NDArray[np.float64]  #: (..., 3, 2), m/s: low and high ends
+    #: (..., 5): the values of :data:`bikecore.crossings.CHOSEN`, NaN where none.
+    chosen: NDArray[np.float64]
 
     @functools.cached_property
     def coefficients(self) -> NDArray[np.float64]:
@@ -144,23 +146,13 @@ class CriticalSpeeds:
             raise TypeError("critical speeds of one bicycle cannot be indexed")
         return CriticalSpeeds(*(getattr(self, f)[i] for f in self.__dataclass_fields__))
 
-    @functools.cached_property
+    @property
     def _chosen(self) -> dict[str, NDArray[np.float64]]:
         """Weave, its frequency, capsize and the first stable interval, as arrays."""
-        hopf = np.where(self.hopf_stabilizing, self.hopf_speeds, np.nan)
-        first = ~np.isnan(hopf[..., 0])
-        weave = np.where(first, hopf[..., 0], hopf[..., 1])
-        freq = np.where(first, self.hopf_frequencies[..., 0], self.hopf_frequencies[..., 1])
-        floor = np.where(np.isnan(weave), 0.0, weave)[..., None]
-        with np.errstate(invalid="ignore"):
-            up = ~self.real_stabilizing & (self.real_speeds > floor)
-        capsize = np.where(up, self.real_speeds, np.inf).min(axis=-1)
-        return {"weave": weave, "weave_frequency": np.where(np.isnan(weave), np.nan, freq),
-                "capsize": np.where(np.isfinite(capsize), capsize, np.nan),
-                "stable_low": self.ranges[..., 0, 0], "stable_high": self.ranges[..., 0, 1]}
+        return {name: self.chosen[..., i] for i, name in enumerate(crossings.CHOSEN)}
 
     def _get(self, name: str) -> Any:
-        value = self._chosen[name]
+        value = self.chosen[..., crossings.CHOSEN.index(name)]
         if self.shape:
             return value
         return None if math.isnan(value) else float(value)
@@ -295,20 +287,10 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto") -> NDArray[np.floa
 def from_outputs(out: NDArray[np.float64]) -> CriticalSpeeds:
     """:class:`CriticalSpeeds` from the stacked outputs of one bicycle, or of many (rows)."""
     part = {name: out[..., sl] for name, sl in crossings.output_slices().items()}
-
-    def found(name: str) -> NDArray[np.bool_]:
-        return part[name] != 0
-
-    def present(values: str, flag: str) -> NDArray[np.float64]:
-        return np.where(found(flag), part[values], np.nan)
-
-    hopf = found("hopf_found")
-    ranges = np.stack([present("range_low", "range_found"),
-                       present("range_high", "range_found")], axis=-1)
     return CriticalSpeeds(
-        part["terms"], present("real_speeds", "real_found"),
-        found("real_stabilizing") & found("real_found"), present("hopf_speeds", "hopf_found"),
-        present("hopf_frequencies", "hopf_found"), found("hopf_stabilizing") & hopf, ranges)
+        part["terms"], part["real_speeds"], part["real_stabilizing"] != 0,
+        part["hopf_speeds"], part["hopf_frequencies"], part["hopf_stabilizing"] != 0,
+        np.stack([part["range_low"], part["range_high"]], axis=-1), part["chosen"])
 
 
 def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:

@@ -37,8 +37,8 @@ def test_compiled_critical_speeds_match_casadi(bikes):
     vm = speeds.evaluate(bikes, backend="casadi")
     np.testing.assert_allclose(c, vm, rtol=1e-13, atol=1e-13)  # inf where unbounded
     # Every kind of answer is in the sample: found and missing crossings.
-    found = c[:, crossings.output_slices()["hopf_found"]]
-    assert found.min() == 0 and found.max() == 1
+    hopf = c[:, crossings.output_slices()["hopf_speeds"]]
+    assert np.isnan(hopf).any() and np.isfinite(hopf).any()
 
 
 def test_critical_speeds_without_compiler(bikes, monkeypatch):
