@@ -207,12 +207,15 @@ def test_square_system_meets_both_targets_from_the_start(study):
     assert r.iterations == r.evaluations[design.SQUARE_CALLS] - 1  # no step rejected
     assert r.constraint_violation < 1e-10
     assert 0 < r.solve_time < 1
-    # Only the square system was built, once: IPOPT was never needed.
+    # The square system is built once; run_study builds no IPOPT solver
+    # (the shape's solvers, shared with other tests' studies, stay as they were).
     prob = design.problem_of(s)
-    assert prob.solvers == {}
+    built = dict(prob.solvers)
     square = prob.square
     design.run_study(s)
+    design.run_study(design.load_study("midracer"))
     assert design.problem_of(s) is prob and prob.square is square
+    assert prob.solvers == built
 
 
 def test_square_system_gives_the_least_squares_optimum(study, solved):

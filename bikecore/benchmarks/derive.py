@@ -189,7 +189,23 @@ def _fmt_runs(times: list[float]) -> str:
     return ", ".join(f"{t:.2f}" for t in times)
 
 
+#: What each side computes: they are not the same work (printed with the times).
+WHAT_EACH_COMPUTES = {
+    "derive": "bikecore's derive/generate.py: Kane's equations of the Whipple bicycle, "
+              "linearized to the four 2x2 canonical matrices M, C1, K0, K2 symbolically, "
+              "checked (operating point, speed and gravity dependence), and the generated "
+              "code written (CasADi functions in Python, C source and header)",
+    "sympy": "SymPy's test_kane3.py: the full nonlinear Whipple model by Kane's method, "
+             "linearized numerically at the benchmark's parameters to the 4x4 state "
+             "matrix A at one speed, compared with the published values; no code generated",
+}
+
+
 def print_report(results: dict[str, list[float] | str]) -> None:
+    print()
+    print("What each side computes:")
+    for name, what in WHAT_EACH_COMPUTES.items():
+        print(f"  {name}: {what}")
     print()
     print(f"{'benchmark':<10} {'median [s]':>11}  runs [s]")
     print(f"{'-' * 10} {'-' * 11}  {'-' * 30}")
@@ -202,7 +218,8 @@ def print_report(results: dict[str, list[float] | str]) -> None:
     derive, sympy_ = results.get("derive"), results.get("sympy")
     if isinstance(derive, list) and isinstance(sympy_, list):
         ratio = statistics.median(sympy_) / statistics.median(derive)
-        print(f"\nratio sympy/derive (medians): {ratio:.2f}x")
+        print(f"\nratio sympy/derive (medians): {ratio:.2f}x"
+              + (" (under 1x: derive is the slower)" if ratio < 1 else ""))
     else:
         print("\nratio sympy/derive (medians): n/a (one side not measured)")
 

@@ -79,6 +79,7 @@ import casadi as ca
 import numpy as np
 
 from bikecore import design
+from bikecore.benchmarks.design_cold import print_cold_warm
 from bikecore.design import measure as design_measure
 from bikecore.design import problem as design_problem
 
@@ -114,12 +115,16 @@ def ipopt_design_points(study_name: str, method: str = "least_squares"
 
     study = design.load_study(study_name)
     log = io.StringIO()
+    # The shape's functions and solvers are shared: build them anew, monitored,
+    # and drop them after.
+    design_problem.functions_of.cache_clear()
     setattr(design_problem.ca, "nlpsol", monitored)  # noqa: B010  (.ca is casadi)
     try:
         with contextlib.redirect_stdout(log):
             result = design.run_study(study, method=method)
     finally:
         setattr(design_problem.ca, "nlpsol", original)  # noqa: B010
+        design_problem.functions_of.cache_clear()
     text = log.getvalue()
     calls = re.findall(r'(nlp_\w+) input nonzeros:\s*0 \(x\): \[([^\]]*)\]', text)
     f_values = re.findall(r'nlp_f output nonzeros:\s*0 \(f\): \[([^\]]*)\]', text)
@@ -397,9 +402,16 @@ def _print_notes(bench: Bench) -> None:
     study, rows, auto, ls = bench.study, bench.rows, bench.results["auto"], bench.results["ls"]
     n_cfg = len(study.configurations)
     (first_wall, first), (first_ls_wall, first_ls) = bench.first, bench.first_ls
-    print(f"First calls, which build the study's expressions and solvers: run_study "
-          f"{_ms(first_wall)} ({first.solver}, {first.status}); "
-          f"run_study(method='least_squares') {_ms(first_ls_wall)} ({first_ls.status}).")
+    print(f"First calls in this process: run_study {_ms(first_wall)} (builds the study "
+          f"shape's functions; {first.solver}, {first.status}); "
+          f"run_study(method='least_squares') on a new study of the same shape "
+          f"{_ms(first_ls_wall)} (builds IPOPT's solver; {first_ls.status}).")
+    print("Warm, Newton against Nelder-Mead: Newton's calls evaluate the square system "
+          "(CasADi: the residuals of every configuration and their exact Jacobian, one "
+          "call per point); each Nelder-Mead evaluation solves every configuration's "
+          "critical speeds with bikecore.speeds.critical_speeds, bikecore's fastest "
+          "single-bicycle path (no CasADi, no derivatives), and both start from the "
+          "study's start.")
     if auto.solver == design.METHOD_SQUARE:
         print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
               f"the residuals of all {n_cfg} configurations and their exact Jacobian, at "
@@ -516,6 +528,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="repetitions; medians are reported (default 7, at least 5)")
     parser.add_argument("--study", default="midracer",
                         help="study name or TOML file (default midracer)")
+    parser.add_argument("--processes", type=int, default=5,
+                        help="fresh interpreters for the cold times (default 5)")
     args = parser.parse_args(argv)
 
     import scipy.optimize  # noqa: F401  (imported before any timing)
@@ -526,6 +540,8 @@ def main(argv: list[str] | None = None) -> int:
     _print_notes(bench)
     _print_ratios(bench)
     _print_target(bench)
+    print()
+    print_cold_warm(args.study, max(1, args.processes))
     return 0
 
 

@@ -42,15 +42,29 @@ def design_vector(study: Study, variables: Mapping[str, float] | None) -> NDArra
 
 def assignments(study: Study, cfg: str, x: Sequence[Any] | NDArray) -> list[tuple[int, Any]]:
     """(parameter index, value) pairs a design ``x`` sets in configuration ``cfg``."""
-    index = {v.key: k for k, v in enumerate(study.variables)}
+    return assign([(v.configuration, v.name) for v in study.variables],
+                  [(c.configuration, c.name, c.source, c.offset) for c in study.couplings],
+                  cfg, x)
+
+
+def assign(variables: Sequence[tuple[str, str]],
+           couplings: Sequence[tuple[str, str, str, Any]], cfg: str,
+           x: Sequence[Any] | NDArray) -> list[tuple[int, Any]]:
+    """(parameter index, value) pairs a design ``x`` sets in configuration ``cfg``.
+
+    ``variables`` are the free variables' ``(configuration, name)``,
+    ``couplings`` the couplings' ``(configuration, name, source key,
+    offset)``; offsets and ``x`` may be numbers or CasADi expressions.
+    """
+    index = {f"{c}.{n}": k for k, (c, n) in enumerate(variables)}
     out = []
-    for k, v in enumerate(study.variables):
-        if v.configuration == cfg:
-            out.append((PARAMETERS.index(parameter_of(v.name)), to_parameter(v.name, x[k])))
-    for c in study.couplings:
-        if c.configuration == cfg:
-            value = x[index[c.source]] + c.offset
-            out.append((PARAMETERS.index(parameter_of(c.name)), to_parameter(c.name, value)))
+    for k, (c, name) in enumerate(variables):
+        if c == cfg:
+            out.append((PARAMETERS.index(parameter_of(name)), to_parameter(name, x[k])))
+    for c, name, source, offset in couplings:
+        if c == cfg:
+            value = x[index[source]] + offset
+            out.append((PARAMETERS.index(parameter_of(name)), to_parameter(name, value)))
     return out
 
 

@@ -117,7 +117,8 @@ def reduced(study: Study, x: NDArray, y: NDArray, ref: Mapping[Quantity, Any]
     """
     prob = problem_of(study)
     n = prob.n_x
-    out = prob.reduced(np.concatenate([x, y, reference_vector(study, ref)])).full().ravel()
+    numbers = prob.numbers(reference_vector(study, ref))
+    out = prob.reduced(np.concatenate([x, y, numbers])).full().ravel()
     if not np.all(np.isfinite(out)):
         raise np.linalg.LinAlgError("the equations defining y(x) are singular")
     return float(out[0]), out[1:n + 1], out[n + 1:].reshape(n, n, order="F")

@@ -120,7 +120,8 @@ def _weave_and_slope(study: Study, cfg: str, x: NDArray) -> tuple[float | None, 
     v = critical_speeds(config_vector(study, cfg, x)).weave
     if v is None:
         return None, np.full(len(x), np.nan)
-    _, hx, hv = (np.asarray(a) for a in problem_of(study).weave_jac[cfg](x, v))
+    prob = problem_of(study)  # (H does not use the reference's values: 0 for them)
+    _, hx, hv = (np.asarray(a) for a in prob.weave_jac[cfg](x, v, prob.numbers()))
     return v, -hx.ravel() / hv.item()
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from numpy.typing import NDArray
 
@@ -20,6 +20,9 @@ from bikecore.design.cache import per_study
 from bikecore.design.designs import config_vector
 from bikecore.design.study import Quantity, Study
 from bikecore.model import PARAMETERS, parameter_vector
+
+if TYPE_CHECKING:
+    from bikecore.design.terms.base import Term
 
 
 @dataclass(frozen=True)
@@ -41,17 +44,22 @@ def used_quantities(study: Study) -> list[Quantity]:
 @per_study
 def needs(study: Study) -> Needs:
     """The quantities a study uses (cached per study)."""
+    return needs_of(study.objective, [c.quantity for c in study.constraints])
+
+
+def needs_of(objective: Sequence[Term], constrained: Sequence[Quantity]) -> Needs:
+    """The quantities objective terms and constraints (their quantities) use."""
     weave: dict[Any, None] = {}
     capsize: dict[Any, None] = {}
     eigen: dict[Any, None] = {}
-    for q in used_quantities(study):
+    for q in [q for t in objective for q in t.quantities()] + list(constrained):
         if q.kind in ("weave_speed", "weave_frequency", "stable_range_width"):
             weave[q.configuration] = None
         if q.kind in ("capsize_speed", "stable_range_width"):
             capsize[q.configuration] = None
         if q.kind.startswith("eigenvalue"):
             eigen[(q.configuration, q.speed, q.mode)] = None
-    ref = tuple(dict.fromkeys(q for t in study.objective for q in t.reference_quantities()))
+    ref = tuple(dict.fromkeys(q for t in objective for q in t.reference_quantities()))
     return Needs(tuple(weave), tuple(capsize), tuple(eigen), ref)
 
 

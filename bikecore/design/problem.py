@@ -8,17 +8,23 @@ parts, that the study uses), tied by one defining equation each,
 (kept on a Hopf crossing by ``a1 / a3 >= OMEGA2_MIN``), ``a0(p(x), v)`` for
 a capsize speed, ``Re P(s, v), Im P(s, v)`` for an eigenvalue, with ``a_k``
 the coefficients of ``P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)``
-(:func:`bikecore.polynomial.characteristic_expressions`). The reference
-bicycle's values enter as parameters, so the expressions are built once per
-study (:func:`problem_of`, cached apart from the study); the solvers of
-:mod:`bikecore.design.solvers` use the functions built here.
+(:func:`bikecore.polynomial.characteristic_expressions`). The numbers of
+the study that enter them (the reference bicycle's quantities, the
+couplings' offsets, the terms' weights and targets, the equality
+constraints' values; :mod:`bikecore.design.shape`) are inputs of the
+functions, so they are built once per study shape
+(:func:`functions_of`, about 35 ms) and shared by every study of that shape;
+:func:`problem_of` adds a study's numbers and bounds (cached apart from the
+study). The solvers of :mod:`bikecore.design.solvers` use the functions
+built here and pass the study's numbers at call time.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import casadi as ca
@@ -27,10 +33,16 @@ from numpy.typing import NDArray
 
 from bikecore import polynomial
 from bikecore.design.cache import per_study
-from bikecore.design.designs import assignments, config_vector
-from bikecore.design.measure import Needs, State, needs
+from bikecore.design.designs import assign
+from bikecore.design.measure import Needs, State
+from bikecore.design.shape import Shape, number_labels, shape_of, study_numbers
 from bikecore.design.study import Quantity, Study
+from bikecore.model import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
+
+#: Studies of this many different shapes keep their built functions (least
+#: recently used first out).
+SHAPES_KEPT = 32
 
 #: Lower bound on ``a1 / a3`` (the squared weave frequency, (rad/s)**2) that
 #: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
@@ -54,18 +66,23 @@ class _Unknowns:
 
 
 @dataclass
-class Problem:
-    """CasADi functions of a study: design x, auxiliary y, equations G.
+class Functions:
+    """CasADi functions of a study shape: design x, auxiliary y, equations G.
 
     Everything is in the variables' own units; the NLP scales x and G by
-    parameters. ``square`` is the square system's function, or None if the
-    study is not one; ``solvers`` keeps the IPOPT solvers built, by options.
+    parameters. Every function takes the study's numbers (``numbers``:
+    ``n_ref`` values of the reference's quantities, then those
+    ``number_labels`` names, :mod:`bikecore.design.shape`). ``square`` is the
+    square system's function, or None if the study is not one; ``solvers``
+    keeps the IPOPT solvers built, by options.
     """
 
     n_x: int
     n_y: int
     n_branch: int
     n_equalities: int
+    n_ref: int
+    number_labels: list[str]
     y_labels: list[str]
     y_keys: list[tuple]
     weave_jac: dict[str, ca.Function]
@@ -75,13 +92,6 @@ class Problem:
     reduced: ca.Function
     jac_G_y: ca.Function
     nlp: dict[str, Any]
-    x_scale: NDArray
-    w_lower: NDArray
-    w_upper: NDArray
-    lbx: NDArray
-    ubx: NDArray
-    lbg: NDArray
-    ubg: NDArray
     square: Callable[[Any], Any] | None = None
     n_residuals: int = 0
     solvers: dict[tuple, ca.Function] = field(default_factory=dict)
@@ -96,19 +106,71 @@ class Problem:
         return self.solvers[key]
 
 
-def _parameter_vectors(study: Study, x: ca.SX) -> dict[str, ca.SX]:
-    n = x.shape[0]
-    xs = [x[k] for k in range(n)]
+@dataclass(kw_only=True)
+class Problem(Functions):
+    """A study's problem: its shape's functions (shared), its numbers and bounds.
+
+    ``fixed`` are the study's numbers after the reference's
+    (:meth:`numbers` puts them together); the bounds are in the variables'
+    own units (``w_lower``, ``w_upper``) and scaled for the NLP.
+    """
+
+    fixed: NDArray
+    x_scale: NDArray
+    w_lower: NDArray
+    w_upper: NDArray
+    lbx: NDArray
+    ubx: NDArray
+    lbg: NDArray
+    ubg: NDArray
+
+    def numbers(self, ref: Sequence[float] | None = None) -> NDArray:
+        """The functions' ``numbers`` input: the reference's values (0 if None), then ``fixed``."""
+        r = np.zeros(self.n_ref) if ref is None else np.asarray(ref, dtype=float)
+        return np.concatenate([r, self.fixed])
+
+
+@dataclass
+class _Numbers:
+    """Symbols for a study's numbers: the reference's, the rest, and all in order."""
+
+    ref: dict[Quantity, Any]
+    parameters: dict[str, ca.SX]  #: configuration -> its 26 benchmark parameters (constants)
+    offsets: list[ca.SX]
+    objective: list[Any]  #: the terms, their numbers symbols
+    equalities: list[ca.SX]
+    vector: ca.SX
+
+
+def _numbers(shape: Shape, need: Needs) -> _Numbers:
+    r_syms, r = _reference_symbols(need)
+    n_inputs = sum(kind == "input" for kind, _ in dict.fromkeys(shape.pattern))
+    inputs = [ca.SX.sym(f"number_{k}") for k in range(n_inputs)]
+    slots = iter([inputs[int(v)] if kind == "input" else ca.SX(v)
+                  for kind, v in shape.pattern])
+    params = {cfg: ca.vertcat(*(ca.SX(v) for v in values))
+              for cfg, values in zip(shape.configurations, shape.parameters)}
+    offsets = [next(slots) for _ in shape.couplings]
+    terms = [t.with_numbers([next(slots) for _ in t.numbers()]) for t in shape.objective]
+    eqs = [next(slots) for _ in shape.equalities]
+    return _Numbers(r_syms, params, offsets, terms, eqs, ca.vertcat(r, *inputs))
+
+
+def _parameter_vectors(shape: Shape, x: ca.SX, nums: _Numbers) -> dict[str, ca.SX]:
+    xs = [x[k] for k in range(x.shape[0])]
+    couplings = [(c, n, source, offset)
+                 for (c, n, source), offset in zip(shape.couplings, nums.offsets)]
     out = {}
-    for cfg in study.configurations:
-        entries: list[Any] = [ca.SX(v) for v in config_vector(study, cfg, np.zeros(n))]
-        for i, value in assignments(study, cfg, xs):
+    for cfg in shape.configurations:
+        p = nums.parameters[cfg]
+        entries: list[Any] = [p[i] for i in range(len(PARAMETERS))]
+        for i, value in assign(shape.variables, couplings, cfg, xs):
             entries[i] = value
         out[cfg] = ca.vertcat(*entries)
     return out
 
 
-def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX) -> None:
+def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX, numbers: ca.SX) -> None:
     v = ca.SX.sym(f"weave_{cfg}")
     a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
     h = polynomial.hurwitz_determinant([a0, a1, a2, a3, a4]) / v ** 2
@@ -120,9 +182,9 @@ def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX) -> None:
     u.sx[(cfg, "weave_speed")] = v
     u.sx[(cfg, "weave_frequency")] = ca.sqrt(a1 / a3)
     u.weave_jac[cfg] = ca.Function(
-        "hurwitz_condition_jac_design", [x, v],
+        "hurwitz_condition_jac_design", [x, v, numbers],
         [h, ca.jacobian(h, x), ca.jacobian(h, v)],
-        ["x", "v"], ["H", "dH_dx", "dH_dv"])
+        ["x", "v", "numbers"], ["H", "dH_dx", "dH_dv"])
 
 
 def _add_capsize(u: _Unknowns, cfg: str, p: ca.SX) -> None:
@@ -155,11 +217,11 @@ def _add_eigenvalue(u: _Unknowns, cfg: str, speed: float, mode: str, p: ca.SX) -
     u.sx[(cfg, "eigenvalue", speed, mode)] = (re, im)
 
 
-def _unknowns(study: Study, need: Needs, x: ca.SX) -> _Unknowns:
-    pvec = _parameter_vectors(study, x)
+def _unknowns(shape: Shape, need: Needs, x: ca.SX, nums: _Numbers) -> _Unknowns:
+    pvec = _parameter_vectors(shape, x, nums)
     u = _Unknowns()
     for cfg in need.weave:
-        _add_weave(u, cfg, pvec[cfg], x)
+        _add_weave(u, cfg, pvec[cfg], x, nums.vector)
     for cfg in need.capsize:
         _add_capsize(u, cfg, pvec[cfg])
     for cfg in need.capsize:
@@ -205,7 +267,7 @@ class _Symbols:
 
     x: ca.SX
     y: ca.SX
-    r: ca.SX
+    r: ca.SX  #: the study's numbers (the reference's values first)
     f: ca.SX
     G: ca.SX
     C: ca.SX
@@ -223,9 +285,9 @@ def _functions(s: _Symbols) -> dict[str, ca.Function]:
     out = {"derivatives": ca.Function(
         "design_objective_derivatives", [x, y, r, lam],
         [f, ca.jacobian(f, w).T, G, ca.jacobian(G, w), hess],
-        ["x", "y", "ref", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])}
+        ["x", "y", "numbers", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])}
     out["objective_fn"] = ca.Function("design_objective", [x, y, r], [f],
-                                      ["x", "y", "ref"], ["f"])
+                                      ["x", "y", "numbers"], ["f"])
     # lam and Z from the symbolic solution of the (small, block-diagonal) G_y.
     jac_G = ca.jacobian(G, w)
     grad_f = ca.jacobian(f, w).T
@@ -239,16 +301,16 @@ def _functions(s: _Symbols) -> dict[str, ca.Function]:
         g_red, h_red = grad_f, hess
     out["reduced"] = ca.Function(
         "design_reduced_derivatives", [ca.vertcat(x, y, r)],
-        [ca.vertcat(f, g_red, ca.vec(h_red))], ["x_y_ref"], ["f_grad_hess"])
-    out["jac_G_y"] = ca.Function("defining_equations_jac_y", [x, y], [ca.jacobian(G, y)],
-                                 ["x", "y"], ["jac_G_y"])
+        [ca.vertcat(f, g_red, ca.vec(h_red))], ["x_y_numbers"], ["f_grad_hess"])
+    out["jac_G_y"] = ca.Function("defining_equations_jac_y", [x, y, r],
+                                 [ca.jacobian(G, y)], ["x", "y", "numbers"], ["jac_G_y"])
     return out
 
 
 def _nlp(s: _Symbols) -> dict[str, Any]:
     """The NLP: variables, parameters, objective and constraints.
 
-    Variables ``z = [x / x_scale; y]``, parameters ``[x_scale; G_scale; ref]``,
+    Variables ``z = [x / x_scale; y]``, parameters ``[x_scale; G_scale; numbers]``,
     constraints ``[G * G_scale; a1/a3; C]``.
     """
     n, n_y = s.x.shape[0], s.y.shape[0]
@@ -274,14 +336,14 @@ def _y_upper(key: tuple) -> float:
     return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
 
 
-def _bounds(study: Study, u: _Unknowns) -> dict[str, NDArray]:
+def _bounds(study: Study, fns: Functions) -> dict[str, NDArray]:
     """Bounds, in the variables' own units (w) and scaled for the NLP (x, g)."""
-    n, n_y, n_branch = len(study.variables), len(u.ys), len(u.branch)
+    n, n_y, n_branch = len(study.variables), fns.n_y, fns.n_branch
     x_scale = np.array([v.scale for v in study.variables])
     w_lower = np.concatenate([[v.lower for v in study.variables],
-                              [_y_lower(key) for _, key in u.keys]])
+                              [_y_lower(key) for _, key in fns.y_keys]])
     w_upper = np.concatenate([[v.upper for v in study.variables],
-                              [_y_upper(key) for _, key in u.keys]])
+                              [_y_upper(key) for _, key in fns.y_keys]])
     lbx, ubx = w_lower.copy(), w_upper.copy()
     lbx[:n] /= x_scale
     ubx[:n] /= x_scale
@@ -293,22 +355,22 @@ def _bounds(study: Study, u: _Unknowns) -> dict[str, NDArray]:
             "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
 
 
-def _square_system(study: Study, s: _Symbols, q_sx: Callable[[Quantity], Any],
-                   r_syms: Mapping[Quantity, Any]) -> tuple[Any, int]:
+def _square_system(shape: Shape, s: _Symbols, q_sx: Callable[[Quantity], Any],
+                   nums: _Numbers) -> tuple[Any, int]:
     """The square system's function and its number of residuals, or (None, 0).
 
     When the objective is a sum of squared residuals (targets) and these,
     with any equality constraints, are as many as the free variables, an
     exact match solves ``[G; residuals; equalities] = 0``, square in
-    ``w = [x; y]``. One input and one output, ``[w; ref] -> [R; vec(dR/dw)
-    (by columns); a1/a3]``: the call from Python is the solver's overhead.
+    ``w = [x; y]``. One input and one output, ``[w; numbers] -> [R;
+    vec(dR/dw) (by columns); a1/a3]``: the call from Python is the solver's
+    overhead.
     """
-    per_term = [t.residuals(q_sx, r_syms) for t in study.objective]
-    if any(t is None for t in per_term) \
-            or not all(c.lower == c.upper for c in study.constraints):
+    per_term = [t.residuals(q_sx, nums.ref) for t in nums.objective]
+    if any(t is None for t in per_term) or len(shape.equalities) != len(shape.constraints):
         return None, 0
     residuals = [e for t in per_term if t is not None for e in t]
-    residuals += [q_sx(c.quantity) - c.lower for c in study.constraints]
+    residuals += [q_sx(q) - value for q, value in zip(shape.equalities, nums.equalities)]
     n = s.x.shape[0]
     if not n or len(residuals) != n:
         return None, 0
@@ -316,33 +378,46 @@ def _square_system(study: Study, s: _Symbols, q_sx: Callable[[Quantity], Any],
     R = ca.vertcat(s.G, *residuals)
     fn = ca.Function("design_square_system", [ca.vertcat(w, s.r)],
                      [ca.vertcat(R, ca.vec(ca.jacobian(R, w)), s.B)],
-                     ["w_ref"], ["R_jac_branch"])
+                     ["w_numbers"], ["R_jac_branch"])
     return fn, len(residuals)
 
 
-def build_problem(study: Study) -> Problem:
-    """Build a study's CasADi problem (use :func:`problem_of`, which caches it)."""
-    need = needs(study)
-    n = len(study.variables)
+@functools.lru_cache(maxsize=SHAPES_KEPT)
+def functions_of(shape: Shape) -> Functions:
+    """Build the CasADi functions of a study shape (once per shape, then kept)."""
+    need = shape.needs
+    n = len(shape.variables)
     x = ca.SX.sym("x", n)
-    u = _unknowns(study, need, x)
+    nums = _numbers(shape, need)
+    u = _unknowns(shape, need, x, nums)
     q_sx = _quantity_sx(u.sx)
-    r_syms, r = _reference_symbols(need)
-    f = sum((t.objective(q_sx, r_syms) for t in study.objective), ca.SX(0))
-    s = _Symbols(x, _column(u.ys), r, f, _column(u.eqs),
-                 _column([q_sx(c.quantity) for c in study.constraints]), _column(u.branch))
-    square, n_residuals = _square_system(study, s, q_sx, r_syms)
-    fn, b = _functions(s), _bounds(study, u)
-    return Problem(n_x=n, n_y=s.y.shape[0], n_branch=len(u.branch),
-                   n_equalities=len(study.constraints), y_labels=u.labels, y_keys=u.keys,
-                   weave_jac=u.weave_jac, q_sx=q_sx, derivatives=fn["derivatives"],
-                   objective_fn=fn["objective_fn"], reduced=fn["reduced"],
-                   jac_G_y=fn["jac_G_y"], nlp=_nlp(s), x_scale=b["x_scale"],
-                   w_lower=b["w_lower"], w_upper=b["w_upper"], lbx=b["lbx"], ubx=b["ubx"],
-                   lbg=b["lbg"], ubg=b["ubg"], square=square, n_residuals=n_residuals)
+    f = sum((t.objective(q_sx, nums.ref) for t in nums.objective), ca.SX(0))
+    s = _Symbols(x, _column(u.ys), nums.vector, f, _column(u.eqs),
+                 _column([q_sx(q) for q, _ in shape.constraints]), _column(u.branch))
+    square, n_residuals = _square_system(shape, s, q_sx, nums)
+    fn = _functions(s)
+    return Functions(n_x=n, n_y=s.y.shape[0], n_branch=len(u.branch),
+                     n_equalities=len(shape.equalities),
+                     n_ref=nums.vector.shape[0] - len(number_labels(shape)),
+                     number_labels=number_labels(shape), y_labels=u.labels, y_keys=u.keys,
+                     weave_jac=u.weave_jac, q_sx=q_sx, derivatives=fn["derivatives"],
+                     objective_fn=fn["objective_fn"], reduced=fn["reduced"],
+                     jac_G_y=fn["jac_G_y"], nlp=_nlp(s), square=square,
+                     n_residuals=n_residuals)
 
 
-#: The study's problem, built once per study object and kept apart from it.
+def build_problem(study: Study) -> Problem:
+    """A study's problem: its shape's functions with its numbers and bounds.
+
+    Use :func:`problem_of`, which caches it per study; the functions are
+    built once per shape (:func:`functions_of`).
+    """
+    fns = functions_of(shape_of(study))
+    shared = {f.name: getattr(fns, f.name) for f in fields(Functions)}
+    return Problem(**shared, fixed=study_numbers(study), **_bounds(study, fns))
+
+
+#: The study's problem, made once per study object and kept apart from it.
 problem_of = per_study(build_problem)
 
 

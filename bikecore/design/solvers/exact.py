@@ -49,7 +49,7 @@ class Start:
     prob: Problem
     y0: NDArray
     ref: dict[Quantity, Any]
-    r: list[float]  #: the reference's values as the NLP's parameters
+    r: NDArray  #: the study's numbers, the problem's functions' input (reference's first)
     options: dict[str, Any]  #: IPOPT's, with the defaults and the study's
 
 
@@ -78,4 +78,4 @@ def prepare(call: Call, options: Mapping[str, Any], solver: str) -> Start | Desi
         return failed(call, Status.UNDEFINED_AT_START,
                       f"missing at the start design: {', '.join(missing)}", solver)
     assert y0 is not None
-    return Start(call, prob, y0, ref, reference_vector(study, ref), opts)
+    return Start(call, prob, y0, ref, prob.numbers(reference_vector(study, ref)), opts)

@@ -34,7 +34,7 @@ _COUNTS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_
 def _g_scale(start: Start) -> NDArray | None:
     """1 / the largest derivative of each defining equation at the start; None if 0."""
     prob = start.prob
-    Gy = np.asarray(prob.jac_G_y(start.call.x0, start.y0))
+    Gy = np.asarray(prob.jac_G_y(start.call.x0, start.y0, start.r))
     row = np.abs(Gy).max(axis=1) if prob.n_y else np.zeros(0)
     if np.any(~np.isfinite(row)) or np.any(row == 0):
         return None

@@ -64,17 +64,17 @@ class _Point:
 class _System:
     """The square system's function, counting its calls."""
 
-    def __init__(self, prob: Problem, r: Sequence[float]):
+    def __init__(self, prob: Problem, numbers: Sequence[float]):
         assert prob.square is not None
         self.fn = prob.square
-        self.ref = np.asarray(r, dtype=float)
+        self.numbers = np.asarray(numbers, dtype=float)
         self.m = prob.n_x + prob.n_y
         self.calls = 0
         self.scale = np.ones(self.m)
 
     def point(self, w: NDArray) -> _Point:
         m = self.m
-        out = self.fn(np.concatenate([w, self.ref])).full().ravel()
+        out = self.fn(np.concatenate([w, self.numbers])).full().ravel()
         self.calls += 1
         R, J, B = out[:m], out[m:m + m * m].reshape(m, m, order="F"), out[m + m * m:]
         sR = R * self.scale

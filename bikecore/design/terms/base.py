@@ -9,11 +9,16 @@ value (:meth:`Term.objective`), its residuals (for Newton's method and least
 squares) and the targets it misses. The same methods work on numbers and on CasADi expressions:
 ``q`` maps a :class:`~bikecore.design.study.Quantity` to its value (a float,
 a complex number, an SX or an ``(re, im)`` pair of SX), and ``ref`` maps the
-reference's quantities to theirs.
+reference's quantities to theirs. A term's own numbers (its weight and a
+given target value, :meth:`Term.numbers`) can be CasADi symbols too
+(:meth:`Term.with_numbers`), so that the problem builder builds a term's
+expressions once per study shape (:meth:`Term.shape`) and takes the numbers
+as parameters.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -148,6 +153,33 @@ class Term:
         """Configuration -> weave-speed target the term sets (for the weave curves)."""
         return {}
 
+    def numbers(self) -> list[float]:
+        """The numbers that enter the term's value: its weight, then its given target value.
+
+        A target value is one number, or two (``re, im``) for an eigenvalue;
+        none when the target is the reference's (those are the reference's
+        quantities, :meth:`reference_quantities`).
+        """
+        value = getattr(self, "value", None)
+        if value is None:
+            return [self.weight]
+        return [self.weight, *(value if isinstance(value, tuple) else (value,))]
+
+    def with_numbers(self, numbers: Sequence[Any]) -> Term:
+        """The same term with :meth:`numbers` replaced, in order (e.g. by CasADi symbols).
+
+        The tolerance, which does not enter the value, is dropped.
+        """
+        changes: dict[str, Any] = {"weight": numbers[0], "tolerance": None}
+        value = getattr(self, "value", None)
+        if value is not None:
+            changes["value"] = tuple(numbers[1:]) if isinstance(value, tuple) else numbers[1]
+        return dataclasses.replace(self, **changes)
+
+    def shape(self) -> Term:
+        """The term without its numbers (all 0): what its expressions' structure depends on."""
+        return self.with_numbers([0.0] * len(self.numbers()))
+
     def value_unit(self) -> str:
         """The unit of the term's value, as a report writes it (``(m/s)²``)."""
         raise NotImplementedError
@@ -155,7 +187,7 @@ class Term:
 
 def weighted_residuals(weight: float, pairs: Sequence[tuple[Any, Any]]) -> list[Any]:
     """``sqrt(weight) * (a - b)``, real and imaginary parts apart, for each pair."""
-    w = math.sqrt(weight)
+    w = math.sqrt(weight) if isinstance(weight, (int, float)) else weight.sqrt()
     return [w * d for a, b in pairs for d in differences(a, b)]
 
 
