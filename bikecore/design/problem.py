@@ -336,7 +336,7 @@ def _y_upper(key: tuple) -> float:
     return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
 
 
-def _bounds(study: Study, fns: Functions) -> dict[str, NDArray]:
+def _bounds(study: Study, fns: Functions) -> dict[str, Any]:
     """Bounds, in the variables' own units (w) and scaled for the NLP (x, g)."""
     n, n_y, n_branch = len(study.variables), fns.n_y, fns.n_branch
     x_scale = np.array([v.scale for v in study.variables])
@@ -413,7 +413,7 @@ def build_problem(study: Study) -> Problem:
     built once per shape (:func:`functions_of`).
     """
     fns = functions_of(shape_of(study))
-    shared = {f.name: getattr(fns, f.name) for f in fields(Functions)}
+    shared: dict[str, Any] = {f.name: getattr(fns, f.name) for f in fields(Functions)}
     return Problem(**shared, fixed=study_numbers(study), **_bounds(study, fns))
 
 

@@ -64,7 +64,7 @@ class _Point:
 class _System:
     """The square system's function, counting its calls."""
 
-    def __init__(self, prob: Problem, numbers: Sequence[float]):
+    def __init__(self, prob: Problem, numbers: Sequence[float] | NDArray):
         assert prob.square is not None
         self.fn = prob.square
         self.numbers = np.asarray(numbers, dtype=float)
@@ -111,7 +111,7 @@ def _violation(p: _Point, n_y: int, n_eq: int) -> float:
                      np.max(np.abs(p.sR[m - n_eq:]), initial=0.0) if n_eq else 0.0))
 
 
-def newton_square(prob: Problem, w0: NDArray, r: Sequence[float], tol: float,
+def newton_square(prob: Problem, w0: NDArray, r: Sequence[float] | NDArray, tol: float,
                   max_iter: int) -> NewtonRun:
     """Newton's method with backtracking on ``R(w) = [G; residuals; equalities] = 0``.
 
