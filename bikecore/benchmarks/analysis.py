@@ -5,11 +5,14 @@ Measures, for the benchmark bicycle of Meijaard et al. (2007):
 1. eigenvalues labelled by mode over 1000 speeds: ``bikecore.eig.modes``
    against BicycleParameters' ``Bicycle.eig`` followed by ``sort_modes``;
 2. critical speeds (weave and capsize): ``bikecore.speeds.critical_speeds``
-   against the best a BicycleParameters user can do, a ``brentq`` on the
-   largest real part of the weave pair and on the capsize eigenvalue, each
-   with a bracket given by hand;
-3. canonical matrices of one bicycle: bikecore against
-   ``benchmark_par_to_canonical``.
+   against a plain scan-then-``brentq`` with no hand-picked brackets: the
+   speeds 0 to 20 m/s in 0.5 m/s steps, the sign changes of the weave pair's
+   largest real part and of the capsize eigenvalue, then ``brentq`` in each
+   bracket; once on BicycleParameters' ``Bicycle.eig``, once with
+   ``np.linalg.eigvals`` on bikecore's own state matrices;
+3. canonical matrices of one bicycle: bikecore from a dict (the input the
+   peer gets) and from a parameter vector, against
+   ``benchmark_par_to_canonical`` (given a dict).
 
 The labelled eigenvalues are also measured against the simplest thing a
 NumPy user writes, ``np.linalg.eigvals`` of the stacked state matrices
@@ -93,31 +96,58 @@ def _modes_rows(bike: Any, vec: np.ndarray, repeat: int) -> list[Row]:
              "np.linalg.eigvals, no labels")]
 
 
+def _weave_re(ev: np.ndarray) -> float:
+    """Largest real part of the complex eigenvalues (the weave pair); -inf if none."""
+    pair = ev[np.abs(ev.imag) > 1e-12]
+    return float(pair.real.max()) if pair.size else -np.inf
+
+
+def _capsize_re(ev: np.ndarray) -> float:
+    """The real eigenvalue nearest 0 (the capsize eigenvalue); nan if none."""
+    real = ev[np.abs(ev.imag) <= 1e-12].real
+    return float(real[np.argmin(np.abs(real))]) if real.size else np.nan
+
+
+def scan_brentq(eig_at: Callable[[float], np.ndarray]) -> tuple[list[float], list[float]]:
+    """Every sign change of the weave pair's and the capsize eigenvalue's real part.
+
+    Scans 0 to 20 m/s in 0.5 m/s steps, then ``brentq`` in each bracket: the
+    simplest thing a user writes, no brackets picked by hand.
+    """
+    grid = np.arange(0.0, 20.0 + 1e-9, 0.5)
+    found: tuple[list[float], list[float]] = ([], [])
+    for out, part in zip(found, (_weave_re, _capsize_re)):
+        def f(v: float, part: Callable[[np.ndarray], float] = part) -> float:
+            return part(eig_at(v))
+        values = [f(v) for v in grid]
+        for k in range(grid.size - 1):
+            a, b = values[k], values[k + 1]
+            if np.isfinite(a) and np.isfinite(b) and a * b < 0:
+                out.append(brentq(f, grid[k], grid[k + 1], xtol=1e-12))
+    return found
+
+
 def _speeds_rows(bike: Any, vec: np.ndarray, repeat: int) -> tuple[list[Row], str]:
-    """Critical speeds against bracketed ``brentq`` on BicycleParameters' eig."""
+    """Critical speeds against a plain scan-then-brentq, on BicycleParameters and NumPy."""
 
-    def weave_re(v: float) -> float:
-        ev, _ = bike.eig(np.array([v]))
-        ev = ev[0]
-        return float(ev[np.abs(ev.imag) > 0].real.max())
+    def bp_eig(v: float) -> np.ndarray:
+        return bike.eig(np.array([v]))[0][0]
 
-    def capsize_re(v: float) -> float:
-        ev, _ = bike.eig(np.array([v]))
-        ev = ev[0]
-        real = ev[np.abs(ev.imag) == 0].real
-        return float(real[np.argmin(np.abs(real))])
+    def np_eig(v: float) -> np.ndarray:
+        return np.linalg.eigvals(bikecore.state_matrices(vec, np.array([v]))[0])
 
-    def bp_speeds() -> tuple[float, float]:
-        # Brackets chosen by hand from a plot, as a user would.
-        return brentq(weave_re, 1.0, 5.0, xtol=1e-12), brentq(capsize_re, 5.0, 8.0, xtol=1e-12)
-
-    w_bp, c_bp = bp_speeds()
     s = critical_speeds(vec)
+    (w_bp, c_bp), (w_np, c_np) = scan_brentq(bp_eig), scan_brentq(np_eig)
     ours, _ = _median_time(lambda: critical_speeds(vec), repeat, 20)
-    theirs, _ = _median_time(bp_speeds, repeat, 3)
-    agreement = (f"agreement: weave {abs(w_bp - s.weave):.1e} m/s, "
-                 f"capsize {abs(c_bp - s.capsize):.1e} m/s")
-    return [("critical speeds (weave, capsize)", ours, theirs, "brentq on Bicycle.eig")], agreement
+    bp_t, _ = _median_time(lambda: scan_brentq(bp_eig), repeat, 1)
+    np_t, _ = _median_time(lambda: scan_brentq(np_eig), repeat, 1)
+    agreement = (f"critical speeds: bikecore weave {s.weave:.6f}, capsize {s.capsize:.6f} m/s; "
+                 f"scan + brentq found weave {w_bp}, capsize {c_bp} (BicycleParameters), "
+                 f"weave {w_np}, capsize {c_np} (NumPy)")
+    return [("critical speeds (weave, capsize)", ours, bp_t,
+             "scan 0..20 m/s + brentq, Bicycle.eig"),
+            ("critical speeds (weave, capsize)", ours, np_t,
+             "scan 0..20 m/s + brentq, np.linalg.eigvals")], agreement
 
 
 def _canonical_rows(p: dict[str, float], batch: np.ndarray,
@@ -127,10 +157,14 @@ def _canonical_rows(p: dict[str, float], batch: np.ndarray,
 
     vec = bikecore.parameter_vector(p)
     par = {k: float(v) for k, v in p.items()}
-    ours, _ = _median_time(lambda: bikecore.canonical_matrices(vec), repeat, 200)
+    # Both sides get a dict (a copy for the peer, which changes the one it is given).
+    from_dict, _ = _median_time(lambda: bikecore.canonical_matrices(par), repeat, 200)
+    from_vector, _ = _median_time(lambda: bikecore.canonical_matrices(vec), repeat, 200)
     theirs, _ = _median_time(lambda: benchmark_par_to_canonical(dict(par)), repeat, 200)
-    peer = "benchmark_par_to_canonical"
-    rows: list[Row] = [("canonical matrices, one bicycle", ours, theirs, peer)]
+    peer = "benchmark_par_to_canonical (dict)"
+    rows: list[Row] = [("canonical matrices, one bicycle, from a dict", from_dict, theirs, peer),
+                       ("canonical matrices, one bicycle, from a vector", from_vector, theirs,
+                        peer)]
     # Batched: n bicycles per call, as time per bicycle, against the
     # per-bicycle loop a BicycleParameters user writes.
     n = batch.shape[0]
@@ -169,13 +203,19 @@ def main(argv: list[str] | None = None) -> int:
           f"bicycleparameters {bp.__version__}")
     print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  peer")
     for name, a, b, peer in rows:
-        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {peer}")
+        note = "" if b / a >= 1 else "  (under 1x: bikecore is the slower)"
+        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {peer}{note}")
     t, _ = _median_time(lambda: critical_speeds(batch), args.repeat, 1)
     print(f"critical speeds of {args.batch} bicycles in one call: {t:.3f} s")
     per = [a for name, a, _, _ in rows if "(c)" in name]
     if per:
         print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")
     print(agreement)
+    print("What each side gets: the canonical matrices' peer and bikecore's first row a "
+          "dict of the 26 parameters; the critical-speed peers scan 0 to 20 m/s in 0.5 m/s "
+          "steps and run brentq in every bracket found (none picked by hand); the eigenvalue "
+          "peers are BicycleParameters (with labels) and plain np.linalg.eigvals on matrices "
+          "computed once (no labels).")
     return 0
 
 
