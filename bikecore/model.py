@@ -175,10 +175,10 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
         Benchmark parameters (see :func:`parameter_vector`); an (n, 26)
         array evaluates n bicycles at once.
     backend : {"auto", "casadi", "c"}
-        For n bicycles: ``"c"`` runs the generated C compiled on first use
+        ``"c"`` runs the generated C compiled on first use
         (:mod:`bikecore.compiled`), ``"casadi"`` the CasADi virtual machine,
-        ``"auto"`` the C where it is available. One bicycle always uses
-        CasADi. The two agree to 1e-14.
+        ``"auto"`` the C where it is available. The two give the same
+        numbers (the tests check 1e-14).
 
     Returns
     -------
@@ -200,12 +200,12 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
         return p.matrices
     vec = parameter_vector(p)
     f = _canonical_function()
-    if vec.ndim == 2 and backend != "casadi":
+    if backend != "casadi":
         from bikecore import compiled
 
-        out = compiled.canonical_batch(vec)
+        out = compiled.canonical_batch(vec if vec.ndim == 2 else vec[None, :])
         if out is not None:
-            return Canonical(*np.moveaxis(out, 1, 0))
+            return Canonical(*(np.moveaxis(out, 1, 0) if vec.ndim == 2 else out[0]))
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
