@@ -50,28 +50,6 @@ int bikecore_canonical_batch(const double* p, double* out, long long n) {
     return 0;
 }
 
-/* Critical speeds of n bicycles (speeds.c, from bikecore.crossings): p is
-   n x WHIPPLE_N_PARAMETERS (row-major), out is n x n_out, n_out the length
-   of the function's one output. */
-int critical_speeds(const double** arg, double** res, long long* iw, double* w, int mem);
-int critical_speeds_work(long long* sz_arg, long long* sz_res, long long* sz_iw,
-                         long long* sz_w);
-
-int bikecore_critical_batch(const double* p, double* out, long long n, long long n_out) {
-    long long sz_arg, sz_res, sz_iw, sz_w;
-    if (critical_speeds_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
-    double* w = malloc((size_t)(sz_w > 0 ? sz_w : 1) * sizeof(double));
-    long long* iw = malloc((size_t)(sz_iw > 0 ? sz_iw : 1) * sizeof(long long));
-    int failed = w == 0 || iw == 0;
-    for (long long k = 0; k < n && !failed; ++k) {
-        const double* arg[1] = {p + WHIPPLE_N_PARAMETERS * k};
-        double* res[1] = {out + n_out * k};
-        failed = critical_speeds(arg, res, iw, w, 0) != 0;
-    }
-    free(w);
-    free(iw);
-    return failed;
-}
 """
 
 
@@ -82,9 +60,39 @@ def _output_sizes() -> tuple[int, ...]:
     return tuple(f.nnz_out(i) for i in range(f.n_out()))
 
 
+#: Functions of :mod:`bikecore.crossings` compiled into ``speeds.c``, each
+#: with a batch loop ``bikecore_<name>_batch``.
+SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial")
+
+_FUNCTION_BATCH = r"""
+/* NAME of n bicycles (speeds.c, from bikecore.crossings): p is
+   n x WHIPPLE_N_PARAMETERS (row-major), out is n x n_out, n_out the length
+   of the function's one output. */
+int NAME(const double** arg, double** res, long long* iw, double* w, int mem);
+int NAME_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w);
+
+int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_out) {
+    long long sz_arg, sz_res, sz_iw, sz_w;
+    if (NAME_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
+    double* w = malloc((size_t)(sz_w > 0 ? sz_w : 1) * sizeof(double));
+    long long* iw = malloc((size_t)(sz_iw > 0 ? sz_iw : 1) * sizeof(long long));
+    int failed = w == 0 || iw == 0;
+    for (long long k = 0; k < n && !failed; ++k) {
+        const double* arg[1] = {p + WHIPPLE_N_PARAMETERS * k};
+        double* res[1] = {out + n_out * k};
+        failed = NAME(arg, res, iw, w, 0) != 0;
+    }
+    free(w);
+    free(iw);
+    return failed;
+}
+"""
+
+
 def _batch_source() -> str:
     offsets = np.concatenate([[0], np.cumsum(_output_sizes())[:-1]])
-    return _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
+    canonical = _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
+    return canonical + "".join(_FUNCTION_BATCH.replace("NAME", n) for n in SPEEDS_FUNCTIONS)
 
 
 def _cache_dir() -> Path:
@@ -104,7 +112,8 @@ def _speeds_source() -> str:
     from bikecore import crossings
 
     gen = ca.CodeGenerator("speeds.c", {"casadi_int": "long long"})
-    gen.add(crossings.function())
+    for name in SPEEDS_FUNCTIONS:
+        gen.add(crossings.functions()[name])
     return gen.dump()
 
 
@@ -154,7 +163,9 @@ def _library() -> ctypes.CDLL | None:
         lib = ctypes.CDLL(str(target))
     except (OSError, subprocess.SubprocessError):
         return None
-    for name, args in (("bikecore_canonical_batch", 3), ("bikecore_critical_batch", 4)):
+    batches = [("bikecore_canonical_batch", 3)] + [
+        (f"bikecore_{name}_batch", 4) for name in SPEEDS_FUNCTIONS]
+    for name, args in batches:
         fn = getattr(lib, name)
         fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * (args - 2)
         fn.restype = ctypes.c_int
@@ -185,18 +196,18 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
     return out.reshape(n, len(sizes), 2, 2).swapaxes(-1, -2)
 
 
-def critical_batch(vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
-    """Critical speeds of the rows of ``vec`` (n x 26) via the compiled C.
+def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
+    """Function ``name`` of :mod:`bikecore.crossings` on the rows of ``vec`` (n x 26).
 
-    Returns an (n, n_out) array of the stacked outputs of
-    :func:`bikecore.crossings.function`, or ``None`` when the compiled path is
-    not available.
+    Returns an (n, n_out) array of its stacked outputs, or ``None`` when the
+    compiled path is not available.
     """
     lib = _library()
     if lib is None:
         return None
     p = np.ascontiguousarray(vec, dtype=np.float64)
     out = np.empty((p.shape[0], n_out))
-    if lib.bikecore_critical_batch(p.ctypes.data, out.ctypes.data, p.shape[0], n_out) != 0:
+    call = getattr(lib, f"bikecore_{name}_batch")
+    if call(p.ctypes.data, out.ctypes.data, p.shape[0], n_out) != 0:
         return None
     return out

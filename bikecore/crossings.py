@@ -246,6 +246,26 @@ def function() -> ca.Function:
     return ca.Function("critical_speeds", [p], [stacked], ["p"], ["out"])
 
 
+@functools.cache
+def double_root_polynomial() -> ca.Function:
+    """CasADi Function ``p -> d``: the discriminant's 7 coefficients in ``V = v**2``.
+
+    Two real eigenvalues meet at its positive roots
+    (:func:`bikecore.polynomial.discriminant_in_V`; the double roots
+    themselves are polished by :mod:`bikecore.double_roots`).
+    """
+    p = ca.SX.sym("p", len(PARAMETERS))
+    M, C1, K0, K2 = _generated.canonical_expressions(p)
+    t = polynomial.terms(M, C1, K0, K2, p[GRAVITY])
+    d = ca.vertcat(*(ca.SX(x) for x in polynomial.discriminant_in_V(t)))
+    return ca.Function("double_root_polynomial", [p], [d], ["p"], ["d"])
+
+
+def functions() -> dict[str, ca.Function]:
+    """The functions of this module by name, as compiled into C."""
+    return {"critical_speeds": function(), "double_root_polynomial": double_root_polynomial()}
+
+
 def output_slices() -> dict[str, slice]:
     """Where each output of :data:`OUTPUTS` lies in the stacked output."""
     out, start = {}, 0

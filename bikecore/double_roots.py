@@ -21,13 +21,16 @@ from bikecore import polynomial
 from bikecore.speeds import MAX_SPEED, DoubleRoot
 
 
-def double_roots(P: NDArray[np.float64]) -> tuple[DoubleRoot, ...]:
+def double_roots(P: NDArray[np.float64],
+                 discriminant: NDArray[np.float64]) -> tuple[DoubleRoot, ...]:
     """Real double roots of P(s, v) at positive speeds, in increasing speed.
 
     ``P`` holds the (5, 5) coefficients of ``s**k v**j`` of one bicycle
-    (:func:`bikecore.polynomial.coefficients`).
+    (:func:`bikecore.polynomial.coefficients`) and ``discriminant`` the 7
+    coefficients in ``V = v**2`` of its discriminant in ``s``
+    (:func:`bikecore.polynomial.discriminant_in_V`).
     """
-    found = (_double_root(P, v) for v in _positive_square_roots(_discriminant_in_V(P)))
+    found = (_double_root(P, v) for v in _positive_square_roots(discriminant))
     return tuple(d for d in found if d is not None)
 
 
@@ -45,52 +48,18 @@ def _positive_square_roots(coeffs_low_to_high: NDArray) -> list[float]:
     return sorted({v for v in out if 0 < v <= MAX_SPEED})
 
 
-def _discriminant_in_V(P: NDArray) -> NDArray:
-    """Discriminant in s of P(s, v), as coefficients in V = v**2.
-
-    The discriminant of ``a4 s^4 + a3 s^3 + a2 s^2 + a1 s + a0`` is the
-    classical 16-term polynomial in the coefficients; each ``a_k`` is here
-    a polynomial in v, so the products are convolutions.
-    """
-    conv = np.convolve
-    a0, a1, a2, a3, a4 = (P[k] for k in range(5))
-    a00, a11, a22, a33, a44 = (conv(a, a) for a in (a0, a1, a2, a3, a4))
-    a20, a21, a31, a32 = conv(a2, a0), conv(a2, a1), conv(a3, a1), conv(a3, a2)
-
-    def prod(*polys: NDArray) -> NDArray:
-        out = polys[0]
-        for q in polys[1:]:
-            out = conv(out, q)
-        return out
-
-    terms = [
-        (256, (a44, a4, a00, a0)), (-192, (a44, a31, a00)),
-        (-128, (a44, a22, a00)), (144, (a44, a20, a11)),
-        (-27, (a44, a11, a11)), (144, (a4, a33, a20, a0)),
-        (-6, (a4, a33, a11, a0)), (-80, (a4, a32, a21, a0)),
-        (18, (a4, a32, a11, a1)), (16, (a4, a22, a22, a0)),
-        (-4, (a4, a22, a21, a1)), (-27, (a33, a33, a00)),
-        (18, (a33, a3, a21, a0)), (-4, (a33, a3, a11, a1)),
-        (-4, (a33, a22, a20)), (1, (a33, a22, a11)),
-    ]
-    disc = np.zeros(25)
-    for coef, polys in terms:
-        term = prod(*polys)
-        disc[:term.size] += coef * term
-    return disc[::2]  # the discriminant is even in v
-
-
 def _newton_2d(t: polynomial.Terms, s: float, v: float) -> tuple[float, float]:
     """Newton's method on ``P = dP/ds = 0`` in (s, v) from (s, v)."""
     for _ in range(50):
         d = polynomial.derivatives(t, s, v)
-        J = np.array([[d["Ps"], d["Pv"]], [d["Pss"], d["Psv"]]])
-        try:
-            step = np.linalg.solve(J, [d["P"], d["Ps"]])
-        except np.linalg.LinAlgError:
+        # The 2x2 Newton system [[Ps, Pv], [Pss, Psv]] step = [P, Ps], by Cramer's rule.
+        det = d["Ps"] * d["Psv"] - d["Pv"] * d["Pss"]
+        if det == 0 or not math.isfinite(det):
             break
-        s, v = s - step[0], v - step[1]
-        if abs(step[0]) <= 1e-15 * max(1, abs(s)) and abs(step[1]) <= 1e-15 * max(1, abs(v)):
+        ds = (d["P"] * d["Psv"] - d["Pv"] * d["Ps"]) / det
+        dv = (d["Ps"] * d["Ps"] - d["P"] * d["Pss"]) / det
+        s, v = s - ds, v - dv
+        if abs(ds) <= 1e-15 * max(1, abs(s)) and abs(dv) <= 1e-15 * max(1, abs(v)):
             break
     return s, v
 

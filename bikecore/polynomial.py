@@ -151,6 +151,49 @@ def hopf_stabilizing(t: Terms, omega: Any, v: Any) -> Any:
     return pv_re * ps_re + pv_im * ps_im > 0
 
 
+def _times(*polys: list[Any]) -> list[Any]:
+    """Product of polynomials given as coefficient lists, lowest power first."""
+    out = polys[0]
+    for q in polys[1:]:
+        prod: list[Any] = [0] * (len(out) + len(q) - 1)
+        for i, x in enumerate(out):
+            for j, y in enumerate(q):
+                if not (isinstance(x, int) and x == 0) and not (isinstance(y, int) and y == 0):
+                    prod[i + j] = prod[i + j] + x * y
+        out = prod
+    return out
+
+
+def discriminant_in_V(t: Terms) -> list[Any]:
+    """The discriminant in ``s`` of P(s, v) as 7 coefficients in ``V = v**2``.
+
+    Two real eigenvalues meet (a complex pair is born or dies) at its
+    positive roots. The discriminant of ``a4 s^4 + a3 s^3 + a2 s^2 + a1 s +
+    a0`` is the classical 16-term polynomial in the coefficients; here each
+    ``a_k`` is a polynomial in ``v``, so the products are of polynomials.
+    For numbers or CasADi expressions.
+    """
+    a = [[t[0, 0], 0, t[0, 2], 0, t[0, 4]], [0, t[1, 1], 0, t[1, 3]], [t[2, 0], 0, t[2, 2]],
+         [0, t[3, 1]], [t[4, 0]]]
+    a0, a1, a2, a3, a4 = a
+    terms = [
+        (256, (a4, a4, a4, a0, a0, a0)), (-192, (a4, a4, a3, a1, a0, a0)),
+        (-128, (a4, a4, a2, a2, a0, a0)), (144, (a4, a4, a2, a0, a1, a1)),
+        (-27, (a4, a4, a1, a1, a1, a1)), (144, (a4, a3, a3, a2, a0, a0)),
+        (-6, (a4, a3, a3, a1, a1, a0)), (-80, (a4, a3, a2, a2, a1, a0)),
+        (18, (a4, a3, a2, a1, a1, a1)), (16, (a4, a2, a2, a2, a2, a0)),
+        (-4, (a4, a2, a2, a2, a1, a1)), (-27, (a3, a3, a3, a3, a0, a0)),
+        (18, (a3, a3, a3, a2, a1, a0)), (-4, (a3, a3, a3, a1, a1, a1)),
+        (-4, (a3, a3, a2, a2, a2, a0)), (1, (a3, a3, a2, a2, a1, a1)),
+    ]
+    disc: list[Any] = [0] * 13
+    for coef, polys in terms:
+        for k, x in enumerate(_times(*polys)):
+            if not (isinstance(x, int) and x == 0):
+                disc[k] = disc[k] + coef * x
+    return disc[::2]  # the discriminant is even in v: degree 6 in V
+
+
 def hurwitz_determinant(a: list[Any]) -> Any:
     """The Hurwitz determinant ``a3 a2 a1 - a4 a1**2 - a0 a3**2`` of P(s).
 
@@ -223,5 +266,5 @@ def is_stable(a: list[Any]) -> Any:
 
 
 __all__ = ["TERMS", "at_speed", "both", "characteristic_expressions", "coefficients",
-           "derivatives", "hopf_stabilizing", "hurwitz_determinant", "hurwitz_in_V",
-           "is_stable", "terms", "terms_of", "value", "where"]
+           "derivatives", "discriminant_in_V", "hopf_stabilizing", "hurwitz_determinant",
+           "hurwitz_in_V", "is_stable", "terms", "terms_of", "value", "where"]

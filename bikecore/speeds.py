@@ -121,6 +121,8 @@ class CriticalSpeeds:
     ranges: NDArray[np.float64]  #: (..., 3, 2), m/s: low and high ends
     #: (..., 5): the values of :data:`bikecore.crossings.CHOSEN`, NaN where none.
     chosen: NDArray[np.float64]
+    #: (..., 26): the parameters these are the critical speeds of.
+    parameters: NDArray[np.float64]
 
     @functools.cached_property
     def coefficients(self) -> NDArray[np.float64]:
@@ -203,7 +205,8 @@ class CriticalSpeeds:
         self._one("double_roots")
         from bikecore.double_roots import double_roots
 
-        return double_roots(self.coefficients)
+        disc = evaluate(self.parameters[None, :], function="double_root_polynomial")[0]
+        return double_roots(self.coefficients, disc)
 
     @functools.cached_property
     def _bifurcation(self) -> DoubleRoot | None:
@@ -263,34 +266,40 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     """
     vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
     out = evaluate(vec if vec.ndim == 2 else vec[None, :])
-    return from_outputs(out if vec.ndim == 2 else out[0])
+    return from_outputs(out if vec.ndim == 2 else out[0], vec)
 
 
-def evaluate(vec: NDArray[np.float64], backend: str = "auto") -> NDArray[np.float64]:
-    """The stacked outputs of :func:`bikecore.crossings.function` for each row of ``vec``.
+def evaluate(vec: NDArray[np.float64], backend: str = "auto",
+             function: str = "critical_speeds") -> NDArray[np.float64]:
+    """The stacked outputs of a function of :mod:`bikecore.crossings` for each row of ``vec``.
 
-    ``backend`` ``"c"`` runs the compiled C, ``"casadi"`` CasADi's virtual
-    machine, ``"auto"`` the C where it is available; they agree to 1e-13.
+    ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings.function`)
+    or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
+    ``"casadi"`` CasADi's virtual machine, ``"auto"`` the C where it is
+    available; they agree to 1e-13.
     """
+    f = crossings.functions()[function]
     if backend != "casadi":
-        out = compiled.critical_batch(vec, crossings.N_OUTPUTS)
+        out = compiled.batch(function, vec, f.nnz_out(0))
         if out is not None:
             return out
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
-    f = crossings.function()
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 
-def from_outputs(out: NDArray[np.float64]) -> CriticalSpeeds:
-    """:class:`CriticalSpeeds` from the stacked outputs of one bicycle, or of many (rows)."""
+def from_outputs(out: NDArray[np.float64], vec: NDArray[np.float64]) -> CriticalSpeeds:
+    """:class:`CriticalSpeeds` of the parameters ``vec`` from their stacked outputs.
+
+    One bicycle (``out`` of shape (n_out,), ``vec`` (26,)) or many (rows).
+    """
     part = {name: out[..., sl] for name, sl in crossings.output_slices().items()}
     return CriticalSpeeds(
         part["terms"], part["real_speeds"], part["real_stabilizing"] != 0,
         part["hopf_speeds"], part["hopf_frequencies"], part["hopf_stabilizing"] != 0,
-        np.stack([part["range_low"], part["range_high"]], axis=-1), part["chosen"])
+        np.stack([part["range_low"], part["range_high"]], axis=-1), part["chosen"], vec)
 
 
 def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:

@@ -15,8 +15,9 @@ Record again (only when an output is meant to change) with
 ``python tests/golden.py record``. When a change of numerics moves only the
 last digits of full-precision numbers, ``python tests/golden.py roundoff``
 records again exactly the cases whose words and layout are unchanged and
-whose numbers agree with the recording to 1e-11 relative (round-off noise
-below 1e-20 counts as zero), prints the largest difference of each, and
+whose numbers agree with the recording to 1e-11 relative (numbers below
+1e-11 on both sides, such as the printed differences from published values
+and zero objectives, are round-off noise and count as equal), prints the largest difference of each, and
 refuses the rest.
 """
 
@@ -141,8 +142,8 @@ def roundoff_difference(old: str, new: str) -> float | None:
     worst = 0.0
     for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new)):
         x, y = float(a), float(b)
-        if abs(x) < 1e-20 and abs(y) < 1e-20:
-            continue
+        if abs(x) < 1e-11 and abs(y) < 1e-11:
+            continue  # round-off noise: a difference from a published value, a zero J
         worst = max(worst, abs(x - y) / max(abs(x), abs(y)))
     return worst
 
