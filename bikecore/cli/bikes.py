@@ -16,6 +16,7 @@ import argparse
 import functools
 from typing import Any
 
+from bikecore.cli.batch import linearized_each, run_batched
 from bikecore.cli.options import (
     add_command,
     add_force,
@@ -47,15 +48,24 @@ def _matrices_table(bike: str, mats: Any) -> str:
     return "\n".join(lines)
 
 
+def _matrices_report(args: argparse.Namespace, bike: str, pset: Any, mats: Any) -> None:
+    obj: dict[str, Any] = {"bike": bike}
+    obj.update({n: [[num(x) for x in row] for row in m]
+                for n, m in zip(_MATRICES, mats)})
+    emit(args, obj, functools.partial(_matrices_table, bike, mats))
+
+
+def _matrices_each(vectors: Any) -> list[tuple[Any, ...]]:
+    from bikecore.model import canonical_matrices
+
+    return list(zip(*canonical_matrices(vectors)))
+
+
 def _cmd_matrices(args: argparse.Namespace) -> int:
     from bikecore.model import canonical_matrices
 
-    for bike in args.bikes:
-        mats = canonical_matrices(load_bike(bike).vector())
-        obj = {"bike": bike}
-        obj.update({n: [[num(x) for x in row] for row in m]
-                    for n, m in zip(_MATRICES, mats)})
-        emit(args, obj, functools.partial(_matrices_table, bike, mats))
+    run_batched(args.bikes, _matrices_each, canonical_matrices,
+                functools.partial(_matrices_report, args))
     return 0
 
 
@@ -69,17 +79,24 @@ def _eig_table(bike: str, m: Any) -> str:
     return "\n".join(lines)
 
 
-def _cmd_eig(args: argparse.Namespace) -> int:
+def _eig_report(args: argparse.Namespace, speeds: Any, bike: str, pset: Any,
+                lin: Any) -> None:
     from bikecore.eig import modes
 
+    m = modes(lin, speeds)
+    obj = {"bike": bike, "speeds": [float(v) for v in m.speeds],
+           "eigenvalues": [[[float(z.real), float(z.imag)] for z in row]
+                           for row in m.eigenvalues],
+           "modes": [[str(x) for x in row] for row in m.labels]}
+    emit(args, obj, functools.partial(_eig_table, bike, m))
+
+
+def _cmd_eig(args: argparse.Namespace) -> int:
+    from bikecore.model import linearize
+
     speeds = parse_speeds(args.speeds)
-    for bike in args.bikes:
-        m = modes(load_bike(bike).vector(), speeds)
-        obj = {"bike": bike, "speeds": [float(v) for v in m.speeds],
-               "eigenvalues": [[[float(z.real), float(z.imag)] for z in row]
-                               for row in m.eigenvalues],
-               "modes": [[str(x) for x in row] for row in m.labels]}
-        emit(args, obj, functools.partial(_eig_table, bike, m))
+    run_batched(args.bikes, linearized_each, linearize,
+                functools.partial(_eig_report, args, speeds))
     return 0
 
 
@@ -114,22 +131,24 @@ def _speeds_table(bike: str, s: Any, sd: dict[str, float | None]) -> str:
     ])
 
 
+def _speeds_report(args: argparse.Namespace, bike: str, pset: Any, s: Any) -> None:
+    sd: dict[str, float | None] = {}
+    if pset.uncertainties:
+        from bikecore.sensitivity import speed_sensitivities
+
+        sd = speed_sensitivities(pset.vector()).standard_deviations(pset.uncertainties)
+    # The bifurcation is printed in both forms; it is found here, one bicycle at a time.
+    obj = _speeds_obj(bike, s)
+    if sd:
+        obj["standard_deviations"] = {k: num(v) for k, v in sd.items()}
+    emit(args, obj, functools.partial(_speeds_table, bike, s, sd))
+
+
 def _cmd_speeds(args: argparse.Namespace) -> int:
     from bikecore.speeds import critical_speeds
 
-    for bike in args.bikes:
-        pset = load_bike(bike)
-        s = critical_speeds(pset.vector())
-        sd: dict[str, float | None] = {}
-        if pset.uncertainties:
-            from bikecore.sensitivity import speed_sensitivities
-
-            sd = speed_sensitivities(pset.vector()).standard_deviations(
-                pset.uncertainties)
-        obj = _speeds_obj(bike, s)
-        if sd:
-            obj["standard_deviations"] = {k: num(v) for k, v in sd.items()}
-        emit(args, obj, functools.partial(_speeds_table, bike, s, sd))
+    run_batched(args.bikes, critical_speeds, critical_speeds,
+                functools.partial(_speeds_report, args))
     return 0
 
 
