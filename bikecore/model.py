@@ -16,6 +16,7 @@ and the state-space form ``x' = A x + B f`` with
 from __future__ import annotations
 
 import functools
+import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import NamedTuple, Union
@@ -93,18 +94,32 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     if isinstance(p, Linearized):
         return p.vector.copy()
     vec = _from_mapping(p) if isinstance(p, Mapping) else _from_array(p)
-    bad = ~np.isfinite(vec)
-    if bad.any():
-        index = np.argwhere(bad)[0]
-        name = PARAMETERS[index[-1]]
-        where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
-        raise ParameterError(
-            f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
-            f"finite number", parameter=name)
-    return vec
+    if np.isfinite(vec).all():
+        return vec
+    index = np.argwhere(~np.isfinite(vec))[0]
+    name = PARAMETERS[index[-1]]
+    where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
+    raise ParameterError(
+        f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
+        f"finite number", parameter=name)
+
+
+#: The parameter names as a set, and a getter of their values in vector order.
+_NAMES = frozenset(PARAMETERS)
+_VALUES = operator.itemgetter(*PARAMETERS)
 
 
 def _from_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
+    # The common case, exactly the 26 names with Python floats, without a
+    # Python step per value; anything else is checked name by name below.
+    if p.keys() == _NAMES:
+        values = _VALUES(p)
+        if set(map(type, values)) == {float}:
+            return np.array(values)
+    return _checked_mapping(p)
+
+
+def _checked_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
     missing = [n for n in PARAMETERS if n not in p]
     unknown = sorted(str(k) for k in p if k not in PARAMETERS)
     if missing:

@@ -72,6 +72,9 @@ class ParameterSet:
     name: str = ""
     source: str = ""
     extras: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    #: The checked values as a read-only array, made once with the set.
+    _vector: NDArray[np.float64] = dataclasses.field(
+        init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for field in ("name", "source"):
@@ -81,8 +84,11 @@ class ParameterSet:
                     f"parameter set {field} {show(text)} is a "
                     f"{type(text).__name__}: it must be a string",
                     section=field)
-        object.__setattr__(self, "values",
-                           types.MappingProxyType(validate(self.values)))
+        values = validate(self.values)  # a new dict in PARAMETERS order
+        vector = np.fromiter(values.values(), dtype=float, count=len(PARAMETERS))
+        vector.flags.writeable = False
+        object.__setattr__(self, "values", types.MappingProxyType(values))
+        object.__setattr__(self, "_vector", vector)
         object.__setattr__(
             self, "uncertainties",
             types.MappingProxyType(validate_uncertainties(self.uncertainties)))
@@ -101,9 +107,11 @@ class ParameterSet:
         -------
         numpy.ndarray
             Shape (26,), in :data:`bikecore.PARAMETERS` order, SI units and
-            radians, as taken by :func:`bikecore.canonical_matrices`.
+            radians, as taken by :func:`bikecore.canonical_matrices`;
+            made from the checked values once, when the set was made, and
+            copied here, so changing it does not change the set.
         """
-        return np.array([self.values[n] for n in PARAMETERS], dtype=float)
+        return self._vector.copy()
 
     def uncertainty_vector(self) -> NDArray[np.float64]:
         """Return the standard deviations as a new array, NaN where unknown.
