@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo test test-fast lint derive bench-derive bench-analysis bench-design bench-sweep bench clean
+.PHONY: demo test test-fast lint derive bench-derive bench-analysis bench-design bench-sweep bench-cli bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +45,9 @@ bench-design: $(STAMP)
 
 bench-sweep: $(STAMP)
 	$(PY) -m bikecore.benchmarks.sweep
+
+bench-cli: $(STAMP)
+	$(PY) -m bikecore.benchmarks.cli
 
 # `make bench DERIVE=1` also times `make derive` beside SymPy's own test (a minute or two).
 bench: bench-analysis bench-design bench-sweep $(if $(DERIVE),bench-derive)
