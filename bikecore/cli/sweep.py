@@ -20,6 +20,7 @@ from typing import Any
 
 from bikecore.cli.options import add_force
 from bikecore.errors import OutputExistsError, ParameterError
+from bikecore.sweep.local import POOL_THRESHOLD
 from bikecore.sweep.plan import DEFAULT_CHUNK_SIZE
 
 
@@ -109,7 +110,8 @@ def _add_sweep(sub: Any) -> None:
     p.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE, metavar="N",
                    help=f"points per chunk (default {DEFAULT_CHUNK_SIZE})")
     p.add_argument("--workers", type=int, metavar="N",
-                   help="local processes (default: one per core)")
+                   help=f"local processes (default: one below {POOL_THRESHOLD:,} "
+                   "points, else one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the chunks on this Dask distributed scheduler, "
                    "e.g. tcp://host:8786")

@@ -1,10 +1,13 @@
 """Running a sweep's chunks on the local cores.
 
-:func:`run_local` computes the pending chunks in this process (one worker)
-or in a pool of worker processes started with ``spawn``, at most two chunks
-in flight per worker, and hands each finished chunk to ``store`` as it
-comes. On an interruption or an error the chunks already finished are
-stored before it is raised, so a rerun resumes from them.
+:func:`local_workers` chooses how many processes: as many as asked, or by
+default one for a sweep of fewer than :data:`POOL_THRESHOLD` points and one
+per core for a larger one. :func:`run_local` computes the pending chunks in
+this process (one worker) or in a pool of worker processes started with
+``spawn``, at most two chunks in flight per worker, and hands each finished
+chunk to ``store`` as it comes. On an interruption or an error the chunks
+already finished are stored before it is raised, so a rerun resumes from
+them.
 """
 
 from __future__ import annotations
@@ -35,13 +38,27 @@ _BROKEN_POOL = (
     "with workers=1 (--workers 1)")
 
 
+#: Points below which the default (``workers=None``) computes in this process:
+#: there, starting worker processes (each imports NumPy, CasADi and bikecore)
+#: costs more than a second core saves. Measured on 2 cores with
+#: ``python -m bikecore.benchmarks.sweep --scaling`` (see docs/sweeps.md).
+POOL_THRESHOLD = 3_000_000
+
+
 def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def local_workers(workers: int | None, pending: int) -> int:
-    """The number of local processes: ``workers`` or one per core, at most ``pending``."""
+def local_workers(workers: int | None, pending: int, points: int | None = None) -> int:
+    """The number of local processes to compute ``pending`` chunks on.
+
+    ``workers`` as given, at most ``pending``. None chooses by work size:
+    one process if the pending chunks hold fewer than :data:`POOL_THRESHOLD`
+    ``points`` (when given), otherwise one per core, at most ``pending``.
+    """
     if workers is None:
+        if points is not None and points < POOL_THRESHOLD:
+            return 1
         try:
             cores = len(os.sched_getaffinity(0))
         except AttributeError:  # not on Linux
@@ -113,4 +130,4 @@ def run_local(plan: SweepPlan, pending: list[int], workers: int, store: Store,
     _run_pool(plan, pending, workers, store, hook)
 
 
-__all__ = ["Store", "Hook", "local_workers", "run_local"]
+__all__ = ["POOL_THRESHOLD", "Store", "Hook", "local_workers", "run_local"]

@@ -54,8 +54,10 @@ class SweepOptions:
         The address of a Dask distributed scheduler (or a client) to compute
         the chunks on. The cluster's workers need bikecore installed.
     workers : int or None
-        Local processes (default: one per core, at most one per chunk; 1
-        computes in this process). Not used with ``scheduler``.
+        Local processes (1 computes in this process), at most one per chunk.
+        By default one process for fewer than
+        :data:`bikecore.sweep.local.POOL_THRESHOLD` pending points, otherwise
+        one per core. Not used with ``scheduler``.
     progress : bool
         Show a progress bar on standard error when it is a terminal.
     force : bool
@@ -163,7 +165,8 @@ def _compute(plan: SweepPlan, pending: list[int], options: SweepOptions,
         if pending and options.scheduler is not None:
             run_distributed(plan, pending, options.scheduler, parts.store, hook)
         elif pending:
-            workers = local_workers(options.workers, len(pending))
+            points = sum(plan.bounds(k)[1] - plan.bounds(k)[0] for k in pending)
+            workers = local_workers(options.workers, len(pending), points)
             run_local(plan, pending, workers, parts.store, hook)
     finally:
         parts.bar.close()
