@@ -17,8 +17,8 @@ last digits of full-precision numbers, ``python tests/golden.py roundoff``
 records again exactly the cases whose words and layout are unchanged and
 whose numbers agree with the recording to 1e-11 relative (numbers below
 1e-11 on both sides, such as the printed differences from published values
-and zero objectives, are round-off noise and count as equal), prints the largest difference of each, and
-refuses the rest.
+and zero objectives, are round-off noise and count as equal), prints the
+largest difference of each, and refuses the rest.
 """
 
 from __future__ import annotations
