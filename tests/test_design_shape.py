@@ -10,6 +10,7 @@ import pytest
 
 from bikecore import design
 from bikecore.design import problem, shape
+from bikecore.model import PARAMETERS
 from bikecore.speeds import critical_speeds
 
 
@@ -65,18 +66,57 @@ def test_shared_functions_give_what_functions_built_for_the_study_give(midracer_
     assert shared.objective == alone.objective
 
 
-def test_configuration_parameters_belong_to_the_shape(midracer_data):
-    a = _with(midracer_data)
-    b = _with(midracer_data, configurations={
-        "short": {"bicycle": "midracer-short", "set": {"w": 1.2}}, "long": "midracer-long"})
-    assert shape.shape_of(a) != shape.shape_of(b)
-    assert design.problem_of(a).square is not design.problem_of(b).square
+def _fresh_alone(data: dict) -> design.DesignResult:
+    """The study solved with functions built for it alone (the shape's cache emptied)."""
+    problem.functions_of.cache_clear()
+    try:
+        return design.run_study(design.study_from_dict(copy.deepcopy(data)))
+    finally:
+        problem.functions_of.cache_clear()
+
+
+def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch):
+    other = {**midracer_data, "configurations": {
+        "short": {"bicycle": "midracer-short", "set": {"w": 1.2, "xH": 0.95}},
+        "long": {"bicycle": "midracer-long", "set": {"mB": 80.0}}}}
+    a, b = _with(midracer_data), design.study_from_dict(copy.deepcopy(other))
+    assert shape.shape_of(a) == shape.shape_of(b)
+    problem.functions_of.cache_clear()
+    builds = []
+    build = problem.build_functions
+    monkeypatch.setattr(problem, "build_functions",
+                        lambda s: builds.append(s) or build(s))
+    shared = {"a": design.run_study(a), "b": design.run_study(b)}
+    assert len(builds) == 1
+    assert design.problem_of(a).square is design.problem_of(b).square
+    assert list(design.problem_of(a).fixed) != list(design.problem_of(b).fixed)
+    assert shared["a"].variables != shared["b"].variables
+    monkeypatch.undo()
+    for key, data in (("a", midracer_data), ("b", other)):
+        alone = _fresh_alone(data)
+        assert shared[key].status == alone.status == "success", alone.message
+        assert shared[key].variables == alone.variables, key
+        assert shared[key].objective == alone.objective, key
+
+
+def test_the_optimum_is_that_of_the_functions_built_per_study(midracer_data):
+    # Recorded with the functions built per study, the configurations'
+    # parameters constants (before they were inputs): the optimum moved by
+    # round-off only.
+    before = {"midracer": (75.82994514354051, 0.059307606299691555),
+              "midracer-text-sensitivities": (81.17933041321501, 0.08582422311119227)}
+    for name, (head_angle, trail) in before.items():
+        r = design.run_study(design.load_study(name))
+        assert r.variables["short.head_angle"] == pytest.approx(head_angle, rel=1e-9)
+        assert r.variables["short.trail"] == pytest.approx(trail, rel=1e-9)
 
 
 def test_number_labels_name_every_input(midracer_data):
     s = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.6, "weight": 2.0}])
     prob = design.problem_of(s)
-    assert prob.number_labels == ["long.head_angle offset", "long.trail offset",
-                                  "objective[0].weight", "objective[0].value"]
-    assert list(prob.fixed) == [2.6, -0.015, 2.0, 4.6]
-    assert prob.n_ref == 0 and prob.numbers().size == 4
+    params = [f"{cfg}.{n}" for cfg in ("short", "long") for n in PARAMETERS]
+    assert prob.number_labels == params + ["long.head_angle offset", "long.trail offset",
+                                           "objective[0].weight", "objective[0].value"]
+    assert list(prob.fixed[52:]) == [2.6, -0.015, 2.0, 4.6]
+    assert list(prob.fixed[:26]) == [s.configurations["short"][n] for n in PARAMETERS]
+    assert prob.n_ref == 0 and prob.numbers().size == 56

@@ -1,8 +1,9 @@
 """What is built from a study, cached apart from it, keyed by the study object.
 
 A :class:`~bikecore.design.study.Study` is a frozen description without a
-cache inside. Its CasADi problem (built once, about 35 ms), the quantities
-it uses and the reference bicycle's values are kept here, in one
+cache inside. Its problem (its numbers and bounds, added to the functions
+its shape shares with other studies), the quantities it uses and the
+reference bicycle's values are kept here, in one
 :class:`weakref.WeakKeyDictionary` per kind of thing, so that they live as
 long as the study does. Values must not refer to their study.
 """

@@ -8,12 +8,13 @@ parts, that the study uses), tied by one defining equation each,
 (kept on a Hopf crossing by ``a1 / a3 >= OMEGA2_MIN``), ``a0(p(x), v)`` for
 a capsize speed, ``Re P(s, v), Im P(s, v)`` for an eigenvalue, with ``a_k``
 the coefficients of ``P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)``
-(:func:`bikecore.polynomial.characteristic_expressions`). The numbers of
-the study that enter them (the reference bicycle's quantities, the
-couplings' offsets, the terms' weights and targets, the equality
-constraints' values; :mod:`bikecore.design.shape`) are inputs of the
-functions, so they are built once per study shape
-(:func:`functions_of`, about 35 ms) and shared by every study of that shape;
+(:func:`bikecore.polynomial.characteristic_expressions`). Every number of
+the study that enters them (the reference bicycle's quantities, the
+configurations' benchmark parameters, the couplings' offsets, the terms'
+weights and targets, the equality constraints' values;
+:mod:`bikecore.design.shape`) is an input of the functions, so they are
+built once per study shape (:func:`functions_of`, about 45 ms) and shared
+by every study of that shape, whatever its bicycles;
 :func:`problem_of` adds a study's numbers and bounds (cached apart from the
 study). The solvers of :mod:`bikecore.design.solvers` use the functions
 built here and pass the study's numbers at call time.
@@ -135,7 +136,7 @@ class _Numbers:
     """Symbols for a study's numbers: the reference's, the rest, and all in order."""
 
     ref: dict[Quantity, Any]
-    parameters: dict[str, ca.SX]  #: configuration -> its 26 benchmark parameters (constants)
+    parameters: dict[str, ca.SX]  #: configuration -> its 26 benchmark parameters
     offsets: list[ca.SX]
     objective: list[Any]  #: the terms, their numbers symbols
     equalities: list[ca.SX]
@@ -143,17 +144,17 @@ class _Numbers:
 
 
 def _numbers(shape: Shape, need: Needs) -> _Numbers:
+    """One symbol per number of the study, in the order of ``number_labels``."""
     r_syms, r = _reference_symbols(need)
-    n_inputs = sum(kind == "input" for kind, _ in dict.fromkeys(shape.pattern))
-    inputs = [ca.SX.sym(f"number_{k}") for k in range(n_inputs)]
-    slots = iter([inputs[int(v)] if kind == "input" else ca.SX(v)
-                  for kind, v in shape.pattern])
-    params = {cfg: ca.vertcat(*(ca.SX(v) for v in values))
-              for cfg, values in zip(shape.configurations, shape.parameters)}
-    offsets = [next(slots) for _ in shape.couplings]
-    terms = [t.with_numbers([next(slots) for _ in t.numbers()]) for t in shape.objective]
-    eqs = [next(slots) for _ in shape.equalities]
-    return _Numbers(r_syms, params, offsets, terms, eqs, ca.vertcat(r, *inputs))
+    params = {cfg: ca.SX.sym(f"p_{cfg}", len(PARAMETERS)) for cfg in shape.configurations}
+    offsets = [ca.SX.sym(f"offset_{c}_{n}") for c, n, _ in shape.couplings]
+    term_syms = [[ca.SX.sym(f"objective_{k}_{i}") for i in range(len(t.numbers()))]
+                 for k, t in enumerate(shape.objective)]
+    terms = [t.with_numbers(syms) for t, syms in zip(shape.objective, term_syms)]
+    eqs = [ca.SX.sym(f"equality_{k}") for k in range(len(shape.equalities))]
+    vector = ca.vertcat(r, *params.values(), *offsets,
+                        *(a for syms in term_syms for a in syms), *eqs)
+    return _Numbers(r_syms, params, offsets, terms, eqs, vector)
 
 
 def _parameter_vectors(shape: Shape, x: ca.SX, nums: _Numbers) -> dict[str, ca.SX]:
@@ -384,7 +385,12 @@ def _square_system(shape: Shape, s: _Symbols, q_sx: Callable[[Quantity], Any],
 
 @functools.lru_cache(maxsize=SHAPES_KEPT)
 def functions_of(shape: Shape) -> Functions:
-    """Build the CasADi functions of a study shape (once per shape, then kept)."""
+    """The CasADi functions of a study shape, built once (:func:`build_functions`) and kept."""
+    return build_functions(shape)
+
+
+def build_functions(shape: Shape) -> Functions:
+    """Build the CasADi functions of a study shape (use :func:`functions_of`, which keeps them)."""
     need = shape.needs
     n = len(shape.variables)
     x = ca.SX.sym("x", n)
