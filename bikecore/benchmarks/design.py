@@ -32,8 +32,9 @@ Model evaluations are counted three ways.
   Jacobian at one point); IPOPT's calls of the NLP's functions (objective,
   constraints, objective gradient, constraint Jacobian, Lagrangian Hessian,
   from its statistics); Nelder-Mead's objective evaluations (each computes
-  the critical speeds of both configurations with
-  :func:`bikecore.speeds.critical_speeds`).
+  the critical speeds of both configurations in one call of bikecore's
+  compiled critical-speed path, :func:`bikecore.speeds.evaluate`, what
+  :func:`bikecore.speeds.critical_speeds` runs for an (n, 26) array).
 * Distinct design points the solver evaluated: for the square system, the
   points of its calls, recorded in one extra, untimed solve; for IPOPT, read
   from one extra, untimed solve with CasADi's ``monitor`` option; for
@@ -79,8 +80,8 @@ import casadi as ca
 import numpy as np
 
 from bikecore import design
+from bikecore import speeds as bikecore_speeds
 from bikecore.benchmarks.design_cold import print_cold_warm
-from bikecore.design import measure as design_measure
 from bikecore.design import problem as design_problem
 
 #: The target the comparison checks.
@@ -188,18 +189,19 @@ def whole_call_evaluations(study: design.Study,
                            func: Callable[[], design.DesignResult]) -> WholeCall:
     """Count every evaluation of the model in one call of ``func`` (untimed).
 
-    Wraps (for this call only) :mod:`bikecore.design`'s direct evaluation of
-    one configuration and the CasADi functions of the study's problem that
-    are called outside a solver, all internals of :mod:`bikecore.design`.
+    Wraps (for this call only) the compiled critical speeds
+    (:func:`bikecore.speeds.evaluate`, counting the bicycles of each call)
+    and the CasADi functions of the study's problem that are called outside
+    a solver, internals of :mod:`bikecore.design`.
     """
     prob = design.problem_of(study)
     n_cfg = len(study.configurations)
-    counts = {"measure": 0, "casadi": 0, "square": 0}
-    measure = design_measure.measure
+    counts = {"bicycles": 0, "casadi": 0, "square": 0}
+    evaluate = bikecore_speeds.evaluate
 
-    def counted_measure(*args: Any, **kwargs: Any) -> Any:
-        counts["measure"] += 1
-        return measure(*args, **kwargs)
+    def counted_evaluate(vec: Any, *args: Any, **kwargs: Any) -> Any:
+        counts["bicycles"] += len(vec)
+        return evaluate(vec, *args, **kwargs)
 
     def counter(fn: Any, key: str) -> Callable[..., Any]:
         def wrapped(*args: Any, **kwargs: Any) -> Any:
@@ -209,7 +211,7 @@ def whole_call_evaluations(study: design.Study,
 
     saved = {name: getattr(prob, name) for name in ("derivatives", "reduced", "jac_G_y",
                                                     "square")}
-    setattr(design_measure, "measure", counted_measure)  # noqa: B010
+    setattr(bikecore_speeds, "evaluate", counted_evaluate)  # noqa: B010
     for name in ("derivatives", "reduced", "jac_G_y"):
         setattr(prob, name, counter(saved[name], "casadi"))
     if saved["square"] is not None:
@@ -217,13 +219,13 @@ def whole_call_evaluations(study: design.Study,
     try:
         result = func()
     finally:
-        setattr(design_measure, "measure", measure)  # noqa: B010
+        setattr(bikecore_speeds, "evaluate", evaluate)  # noqa: B010
         for name, fn in saved.items():
             setattr(prob, name, fn)
     reported = _calls(result)
     # The square system's calls are the solver's, reported in its counts.
     assert counts["square"] == result.evaluations.get(design.SQUARE_CALLS, 0)
-    direct, rest = divmod(counts["measure"], n_cfg)
+    direct, rest = divmod(counts["bicycles"], n_cfg)
     assert rest == 0
     if result.solver == design.METHOD_NELDER_MEAD:
         direct -= reported  # its evaluations are direct evaluations, counted once
@@ -408,10 +410,10 @@ def _print_notes(bench: Bench) -> None:
           f"{_ms(first_ls_wall)} (builds IPOPT's solver; {first_ls.status}).")
     print("Warm, Newton against Nelder-Mead: Newton's calls evaluate the square system "
           "(CasADi: the residuals of every configuration and their exact Jacobian, one "
-          "call per point); each Nelder-Mead evaluation solves every configuration's "
-          "critical speeds with bikecore.speeds.critical_speeds, bikecore's fastest "
-          "single-bicycle path (no CasADi, no derivatives), and both start from the "
-          "study's start.")
+          "call per point); each Nelder-Mead evaluation computes every configuration's "
+          "critical speeds in one call of bikecore's fastest path, the compiled C of "
+          "bikecore.speeds.evaluate (what critical_speeds runs for an (n, 26) array; no "
+          "CasADi, no derivatives), and both start from the study's start.")
     if auto.solver == design.METHOD_SQUARE:
         print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
               f"the residuals of all {n_cfg} configurations and their exact Jacobian, at "

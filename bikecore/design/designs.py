@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore.design.cache import per_study
 from bikecore.design.study import Study
 from bikecore.design.variables import parameter_of, to_parameter
 from bikecore.errors import ParameterError
@@ -68,9 +69,27 @@ def assign(variables: Sequence[tuple[str, str]],
     return out
 
 
+@per_study
+def own_vectors(study: Study) -> NDArray:
+    """The configurations' own benchmark parameters, one row each (cached per study)."""
+    out = np.array([[p[n] for n in PARAMETERS] for p in study.configurations.values()],
+                   dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def config_vectors(study: Study, x: Sequence[float] | NDArray) -> NDArray:
+    """The benchmark parameters of every configuration at design ``x``, one row each."""
+    vecs = own_vectors(study).copy()
+    for row, cfg in enumerate(study.configurations):
+        for i, value in assignments(study, cfg, x):
+            vecs[row, i] = value
+    return vecs
+
+
 def config_vector(study: Study, cfg: str, x: Sequence[float] | NDArray) -> NDArray:
     """The benchmark parameter vector of configuration ``cfg`` at design ``x``."""
-    vec = np.array([study.configurations[cfg][n] for n in PARAMETERS])
+    vec = own_vectors(study)[list(study.configurations).index(cfg)].copy()
     for i, value in assignments(study, cfg, x):
         vec[i] = value
     return vec

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from bikecore.design.designs import design_vector
 from bikecore.design.measure import (
     State,
+    critical_values,
     missing_reference,
     reference_values,
     reference_vector,
@@ -31,6 +32,7 @@ from bikecore.design.measure import (
 )
 from bikecore.design.problem import problem_of, y_vector
 from bikecore.design.study import Quantity, Study
+from bikecore.model import PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -87,17 +89,18 @@ def numeric_objective(study: Study, at: State, ref: Mapping[Quantity, Any]
 
 
 def speeds_of(at: State) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Each configuration's weave and capsize speeds at a design."""
-    from bikecore.speeds import critical_speeds
+    """Each configuration's weave and capsize speeds at a design.
 
-    weave, capsize = {}, {}
-    for cfg, p in at.parameters.items():
-        values = at.values[cfg]
-        if ("weave_speed",) not in values:
-            crit = critical_speeds(p)
-            values = {("weave_speed",): crit.weave, ("capsize_speed",): crit.capsize}
-        weave[cfg], capsize[cfg] = values[("weave_speed",)], values[("capsize_speed",)]
-    return weave, capsize
+    Those the design's state does not hold are computed, for all those
+    configurations in one call.
+    """
+    values = dict(at.values)
+    missing = [cfg for cfg in at.parameters if ("weave_speed",) not in values[cfg]]
+    if missing:
+        vecs = np.array([[at.parameters[cfg][n] for n in PARAMETERS] for cfg in missing])
+        values.update(zip(missing, critical_values(vecs)))
+    return ({cfg: values[cfg][("weave_speed",)] for cfg in at.parameters},
+            {cfg: values[cfg][("capsize_speed",)] for cfg in at.parameters})
 
 
 def quantity_table(study: Study, at: State, ref: Mapping[Quantity, Any]) -> dict[str, Any]:

@@ -1,23 +1,26 @@
 """Quantities of a design computed directly: critical speeds and eigenvalues.
 
 The numbers a study's objective and constraints use, from
-:func:`bikecore.speeds.critical_speeds` and :func:`bikecore.eig.modes`, for
-each configuration at a design (:class:`State`) and for the reference
-bicycle (:func:`reference_values`), with :func:`needs`, which quantities a
-study uses.
+:func:`bikecore.speeds.critical_speeds` (the compiled path, all
+configurations in one call) and :func:`bikecore.eig.modes`, for each
+configuration at a design (:class:`State`) and for the reference bicycle
+(:func:`reference_values`), with :func:`needs`, which quantities a study
+uses.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
+import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.design.cache import per_study
-from bikecore.design.designs import config_vector
+from bikecore.design.designs import config_vectors
 from bikecore.design.study import Quantity, Study
 from bikecore.model import PARAMETERS, parameter_vector
 
@@ -71,31 +74,68 @@ def pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | No
     return complex(max(chosen, key=lambda s: (round(s.imag, 12), s.real)))
 
 
-def measure(vec: NDArray, weave: bool, capsize: bool,
-            eigen: Sequence[tuple[Any, Any]]) -> dict[tuple, Any]:
-    """Quantities of one bicycle from critical_speeds and modes.
+@functools.cache
+def _chosen_columns() -> list[int]:
+    """Where the weave speed, its frequency and the capsize speed are in the outputs."""
+    from bikecore import crossings
 
-    Keys ``("weave_speed",)``, ``("capsize_speed",)``,
-    ``("weave_frequency",)``, ``("stable_range_width",)`` and
-    ``("eigenvalue", speed, mode)``; ``None`` where a quantity does not exist.
+    start = crossings.output_slices()["chosen"].start
+    return [start + crossings.CHOSEN.index(name)
+            for name in ("weave", "weave_frequency", "capsize")]
+
+
+def critical_values(vecs: NDArray) -> list[dict[tuple, Any]]:
+    """Critical speeds of the rows of ``vecs`` (n x 26), all in one call.
+
+    For each bicycle the keys ``("weave_speed",)``, ``("weave_frequency",)``,
+    ``("capsize_speed",)`` and ``("stable_range_width",)``, ``None`` where a
+    quantity does not exist: the values :func:`bikecore.speeds.critical_speeds`
+    gives, read from the compiled evaluation of every row at once
+    (:func:`bikecore.speeds.evaluate`, the chosen speeds only).
+    """
+    from bikecore import speeds
+
+    outputs = speeds.evaluate(np.asarray(vecs, dtype=float).reshape(-1, len(PARAMETERS)))
+    out = []
+    for row in outputs[:, _chosen_columns()].tolist():
+        weave, frequency, capsize = (None if math.isnan(a) else a for a in row)
+        out.append({("weave_speed",): weave, ("weave_frequency",): frequency,
+                    ("capsize_speed",): capsize,
+                    ("stable_range_width",): (None if weave is None or capsize is None
+                                              else capsize - weave)})
+    return out
+
+
+def eigenvalues_of(vec: NDArray, eigen: Sequence[tuple[Any, Any]]) -> dict[tuple, Any]:
+    """One bicycle's eigenvalues ``("eigenvalue", speed, mode)`` from :func:`bikecore.eig.modes`.
+
+    ``None`` where the mode has no eigenvalue at that speed.
     """
     from bikecore.eig import modes
-    from bikecore.speeds import critical_speeds
 
-    out: dict[tuple, Any] = {}
-    if weave or capsize:
-        crit = critical_speeds(vec)
-        out[("weave_speed",)] = crit.weave
-        out[("weave_frequency",)] = crit.weave_frequency
-        out[("capsize_speed",)] = crit.capsize
-        out[("stable_range_width",)] = (None if crit.weave is None or crit.capsize is None
-                                        else crit.capsize - crit.weave)
-    if eigen:
-        speeds = sorted({s for s, _ in eigen})
-        m = modes(vec, speeds)
-        for s, mode in eigen:
-            k = speeds.index(s)
-            out[("eigenvalue", s, mode)] = pick_eigenvalue(m.eigenvalues[k], m.labels[k], mode)
+    speeds = sorted({s for s, _ in eigen})
+    m = modes(vec, speeds)
+    return {("eigenvalue", s, mode): pick_eigenvalue(m.eigenvalues[speeds.index(s)],
+                                                     m.labels[speeds.index(s)], mode)
+            for s, mode in eigen}
+
+
+def measure(vecs: NDArray, speeds: Sequence[bool],
+            eigen: Sequence[Sequence[tuple[Any, Any]]]) -> list[dict[tuple, Any]]:
+    """Quantities of the bicycles ``vecs`` (n x 26) from critical_speeds and modes.
+
+    Bicycle ``i``'s critical speeds (:func:`critical_values`) if
+    ``speeds[i]``, computed for all of them in one call, and its eigenvalues
+    ``eigen[i]`` (``(speed, mode)`` pairs, :func:`eigenvalues_of`).
+    """
+    out: list[dict[tuple, Any]] = [{} for _ in speeds]
+    rows = [i for i, wanted in enumerate(speeds) if wanted]
+    if rows:
+        for i, values in zip(rows, critical_values(vecs[rows])):
+            out[i].update(values)
+    for i, pairs in enumerate(eigen):
+        if pairs:
+            out[i].update(eigenvalues_of(vecs[i], pairs))
     return out
 
 
@@ -118,7 +158,7 @@ def reference_values(study: Study) -> dict[Quantity, Any]:
     assert study.reference is not None
     vec = parameter_vector(study.reference)
     eig = [(q.speed, q.mode) for q in need.reference if q.kind == "eigenvalue"]
-    values = measure(vec, True, False, eig)
+    values = measure(vec[None, :], [True], [eig])[0]
     return {q: lookup(values, q) for q in need.reference}
 
 
@@ -160,12 +200,15 @@ class State:
 
 
 def state(study: Study, x: NDArray) -> State:
-    """Every quantity the study uses, at design ``x``."""
+    """Every quantity the study uses, at design ``x``.
+
+    The critical speeds of every configuration that uses them are computed in
+    one call (:func:`critical_values`).
+    """
     need = needs(study)
-    params, values = {}, {}
-    for cfg in study.configurations:
-        vec = config_vector(study, cfg, x)
-        params[cfg] = dict(zip(PARAMETERS, (float(a) for a in vec)))
-        eig = [(s, m) for c, s, m in need.eigen if c == cfg]
-        values[cfg] = measure(vec, cfg in need.weave, cfg in need.capsize, eig)
-    return State(x, params, values)
+    cfgs = list(study.configurations)
+    vecs = config_vectors(study, x)
+    values = measure(vecs, [cfg in need.weave or cfg in need.capsize for cfg in cfgs],
+                     [[(s, m) for c, s, m in need.eigen if c == cfg] for cfg in cfgs])
+    params = {cfg: dict(zip(PARAMETERS, row)) for cfg, row in zip(cfgs, vecs.tolist())}
+    return State(x, params, dict(zip(cfgs, values)))
