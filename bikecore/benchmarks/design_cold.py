@@ -8,6 +8,10 @@ Measured in fresh interpreters (``python -c``, one per repeat), each:
 * new study, same shape: ``load_study`` again (a new study object) and
   ``run_study`` on it; the functions built for the first are reused, only
   the study's numbers and bounds are new;
+* other bicycles, same shape: the study with every configuration's rear
+  frame 5 % heavier (``mB``; ``dataclasses.replace``, no file read) and
+  ``run_study`` on it: the bicycles are inputs of the shape's functions,
+  so nothing is built either;
 * warm: ``run_study`` on the same study again (median of the repeats in the
   process).
 
@@ -23,7 +27,7 @@ import sys
 
 #: What one fresh interpreter runs; it prints one JSON object of seconds.
 _SCRIPT = r"""
-import json, sys, time
+import dataclasses, json, sys, time
 t0 = time.perf_counter()
 from bikecore import design
 t1 = time.perf_counter()
@@ -35,6 +39,10 @@ again = design.load_study(sys.argv[1])
 t4 = time.perf_counter()
 r2 = design.run_study(again)
 t5 = time.perf_counter()
+other = dataclasses.replace(again, configurations={
+    c: {**p, "mB": 1.05 * p["mB"]} for c, p in again.configurations.items()})
+r3 = design.run_study(other)
+t6 = time.perf_counter()
 warm = []
 for _ in range(int(sys.argv[2])):
     t = time.perf_counter()
@@ -42,7 +50,8 @@ for _ in range(int(sys.argv[2])):
     warm.append(time.perf_counter() - t)
 warm.sort()
 print(json.dumps({"import": t1 - t0, "load": t2 - t1, "solve": t3 - t2,
-                  "same_load": t4 - t3, "same_solve": t5 - t4,
+                  "same_load": t4 - t3, "same_solve": t5 - t4, "other_solve": t6 - t5,
+                  "other_status": str(r3.status),
                   "warm": warm[len(warm) // 2], "status": str(r.status),
                   "same_status": str(r2.status), "solver": r.solver,
                   "identical": r.variables == r2.variables}))
@@ -79,6 +88,8 @@ def print_cold_warm(study: str, processes: int = 5) -> None:
           f"{_ms(med('same_load') + med('same_solve')):>10}  (load "
           f"{_ms(med('same_load'))}, solve {_ms(med('same_solve'))}; functions reused; "
           f"same result: {all(r['identical'] for r in runs)})")
+    print(f"  other bicycles, same shape (mB 5 % up): run_study      "
+          f"{_ms(med('other_solve')):>10}  (functions reused; {runs[0]['other_status']})")
     print(f"  warm: run_study again on the same study               {_ms(med('warm')):>10}")
     target = 10e-3
     same = med("same_load") + med("same_solve")
