@@ -6,6 +6,7 @@ import copy
 import tomllib
 from importlib import resources
 
+import numpy as np
 import pytest
 
 from bikecore import design
@@ -120,3 +121,26 @@ def test_number_labels_name_every_input(midracer_data):
     assert list(prob.fixed[52:]) == [2.6, -0.015, 2.0, 4.6]
     assert list(prob.fixed[:26]) == [s.configurations["short"][n] for n in PARAMETERS]
     assert prob.n_ref == 0 and prob.numbers().size == 56
+
+
+def test_direct_evaluations_compute_all_configurations_in_one_call(midracer_data,
+                                                                   monkeypatch):
+    from bikecore import speeds
+    from bikecore.design import measure
+
+    s = _with(midracer_data)
+    measure.reference_values(s)  # the reference's, once per study
+    calls = []
+    evaluate = speeds.evaluate
+    monkeypatch.setattr(speeds, "evaluate", lambda vec, *a: calls.append(len(vec))
+                        or evaluate(vec, *a))
+    at = measure.state(s, np.array([74.0, 0.06]))
+    assert calls == [2]
+    design.nelder_mead(s, maxfev=20)
+    assert set(calls) == {2}
+    monkeypatch.undo()
+    for cfg, p in at.parameters.items():
+        crit = critical_speeds(p)
+        assert at.values[cfg][("weave_speed",)] == crit.weave
+        assert at.values[cfg][("capsize_speed",)] == crit.capsize
+        assert at.values[cfg][("weave_frequency",)] == crit.weave_frequency
