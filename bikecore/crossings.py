@@ -266,6 +266,7 @@ def functions() -> dict[str, ca.Function]:
     return {"critical_speeds": function(), "double_root_polynomial": double_root_polynomial()}
 
 
+@functools.cache
 def output_slices() -> dict[str, slice]:
     """Where each output of :data:`OUTPUTS` lies in the stacked output."""
     out, start = {}, 0
