@@ -60,25 +60,25 @@ def _output_sizes() -> tuple[int, ...]:
     return tuple(f.nnz_out(i) for i in range(f.n_out()))
 
 
-#: Functions of :mod:`bikecore.crossings` compiled into ``speeds.c``, each
-#: with a batch loop ``bikecore_<name>_batch``.
-SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial")
+#: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings` and
+#: :mod:`bikecore.quartic_expr`), each with a batch loop ``bikecore_<name>_batch``.
+SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots")
 
 _FUNCTION_BATCH = r"""
-/* NAME of n bicycles (speeds.c, from bikecore.crossings): p is
-   n x WHIPPLE_N_PARAMETERS (row-major), out is n x n_out, n_out the length
-   of the function's one output. */
+/* NAME of n rows (speeds.c): p is n x n_in (row-major), out is n x n_out,
+   n_in and n_out the lengths of the function's one input and one output. */
 int NAME(const double** arg, double** res, long long* iw, double* w, int mem);
 int NAME_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w);
 
-int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_out) {
+int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_in,
+                        long long n_out) {
     long long sz_arg, sz_res, sz_iw, sz_w;
     if (NAME_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
     double* w = malloc((size_t)(sz_w > 0 ? sz_w : 1) * sizeof(double));
     long long* iw = malloc((size_t)(sz_iw > 0 ? sz_iw : 1) * sizeof(long long));
     int failed = w == 0 || iw == 0;
     for (long long k = 0; k < n && !failed; ++k) {
-        const double* arg[1] = {p + WHIPPLE_N_PARAMETERS * k};
+        const double* arg[1] = {p + n_in * k};
         double* res[1] = {out + n_out * k};
         failed = NAME(arg, res, iw, w, 0) != 0;
     }
@@ -109,12 +109,17 @@ def _compiler() -> str | None:
 
 def _speeds_source() -> str:
     """C of :func:`bikecore.crossings.function`, from CasADi's code generator."""
-    from bikecore import crossings
-
     gen = ca.CodeGenerator("speeds.c", {"casadi_int": "long long"})
     for name in SPEEDS_FUNCTIONS:
-        gen.add(crossings.functions()[name])
+        gen.add(functions()[name])
     return gen.dump()
+
+
+def functions() -> dict[str, ca.Function]:
+    """The CasADi functions compiled into ``speeds.c``, by name."""
+    from bikecore import crossings, quartic_expr
+
+    return dict(crossings.functions(), quartic_roots=quartic_expr.function())
 
 
 def _key(sources: dict[str, str], cc: str) -> str:
@@ -124,7 +129,8 @@ def _key(sources: dict[str, str], cc: str) -> str:
     CasADi version.
     """
     here = Path(__file__).parent
-    writers = "".join((here / name).read_text() for name in ("crossings.py", "polynomial.py"))
+    writers = "".join((here / name).read_text()
+                      for name in ("crossings.py", "polynomial.py", "quartic_expr.py"))
     text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -164,7 +170,7 @@ def _library() -> ctypes.CDLL | None:
     except (OSError, subprocess.SubprocessError):
         return None
     batches = [("bikecore_canonical_batch", 3)] + [
-        (f"bikecore_{name}_batch", 4) for name in SPEEDS_FUNCTIONS]
+        (f"bikecore_{name}_batch", 5) for name in SPEEDS_FUNCTIONS]
     for name, args in batches:
         fn = getattr(lib, name)
         fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * (args - 2)
@@ -197,7 +203,7 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
 
 
 def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
-    """Function ``name`` of :mod:`bikecore.crossings` on the rows of ``vec`` (n x 26).
+    """Function ``name`` of :func:`functions` on the rows of ``vec`` (n x its input length).
 
     Returns an (n, n_out) array of its stacked outputs, or ``None`` when the
     compiled path is not available.
@@ -208,6 +214,6 @@ def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64
     p = np.ascontiguousarray(vec, dtype=np.float64)
     out = np.empty((p.shape[0], n_out))
     call = getattr(lib, f"bikecore_{name}_batch")
-    if call(p.ctypes.data, out.ctypes.data, p.shape[0], n_out) != 0:
+    if call(p.ctypes.data, out.ctypes.data, p.shape[0], p.shape[1], n_out) != 0:
         return None
     return out

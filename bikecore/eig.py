@@ -19,8 +19,9 @@ eigenvectors, and carried through each double root to every other speed.
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -57,9 +58,22 @@ class Modes:
 
     speeds: NDArray[np.float64]
     eigenvalues: NDArray[np.complex128]
-    eigenvectors: NDArray[np.complex128]
     labels: NDArray[np.str_]
     critical: CriticalSpeeds
+    #: The bicycle, for the eigenvectors (computed on first use).
+    linearized: Linearized = field(repr=False, compare=False)
+
+    @functools.cached_property
+    def eigenvectors(self) -> NDArray[np.complex128]:
+        """Complex, (n, 4, 4); column ``j`` of ``[k]`` belongs to ``eigenvalues[k, j]``."""
+        vecs = _normalize(quartic.vectors(self.linearized, self.speeds, self.eigenvalues))
+        # Complex pairs of a real matrix: exact conjugates.
+        second = np.zeros(self.eigenvalues.shape, dtype=bool)
+        second[:, 1:] = (self.eigenvalues[:, 1:].imag < 0) & (
+            self.eigenvalues[:, 1:] == np.conj(self.eigenvalues[:, :-1]))
+        rows, cols = np.nonzero(second)
+        vecs[rows, :, cols] = np.conj(vecs[rows, :, cols - 1])
+        return vecs
 
     def branches(self) -> tuple[list[str], NDArray[np.complex128]]:
         """The eigenvalues as continuous branches over the speeds, by mode.
@@ -121,7 +135,7 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     lin = one_bicycle(p)
     v = speed_vector(speeds)
     crit = critical_speeds(lin)
-    vals, vecs = quartic.eigen(lin, v)
+    vals = quartic.roots(lin, v)
     events = sorted(d.speed for d in crit.double_roots)
     edges = np.array([-math.inf] + events + [math.inf])
 
@@ -132,25 +146,21 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     interval_labels = _interval_labels(lin, crit, events, reps, n_pairs)
 
     out_vals = np.empty_like(vals)
-    out_vecs = np.empty_like(vecs)
     out_labels = np.empty(vals.shape, dtype="<U11")
     which = np.searchsorted(edges, v, side="right") - 1
     for i in np.unique(which):
         rows = np.flatnonzero(which == i)
         order = _canonical_orders(vals[rows], n_pairs[i])
         out_vals[rows] = np.take_along_axis(vals[rows], order, axis=1)
-        out_vecs[rows] = _normalize(np.take_along_axis(vecs[rows], order[:, None, :], axis=2))
         out_labels[rows] = interval_labels[i]
         # Real eigenvalues: drop the round-off imaginary parts.
         n_real = 4 - 2 * n_pairs[i]
         out_vals[rows, :n_real] = out_vals[rows, :n_real].real
         # Complex pairs of a real matrix are exact conjugates.
         for j in range(n_real, 4, 2):
-            z = out_vals[rows, j]
-            z = 0.5 * (z + np.conj(out_vals[rows, j + 1]))
+            z = 0.5 * (out_vals[rows, j] + np.conj(out_vals[rows, j + 1]))
             out_vals[rows, j], out_vals[rows, j + 1] = z, np.conj(z)
-            out_vecs[rows, :, j + 1] = np.conj(out_vecs[rows, :, j])
-    return Modes(v, out_vals, out_vecs, out_labels, crit)
+    return Modes(v, out_vals, out_labels, crit, lin)
 
 
 def _representative(lo: float, hi: float) -> float:

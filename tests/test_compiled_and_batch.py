@@ -9,7 +9,9 @@ import pytest
 from strategies import random_bicycle
 
 import bikecore
-from bikecore import compiled, crossings, speeds
+from bikecore import compiled, crossings, quartic, quartic_expr, speeds
+from bikecore.eig import modes
+from bikecore.model import linearize
 from bikecore.speeds import critical_speeds, critical_speeds_batch
 
 
@@ -39,6 +41,33 @@ def test_compiled_critical_speeds_match_casadi(bikes):
     # Every kind of answer is in the sample: found and missing crossings.
     hopf = c[:, crossings.output_slices()["hopf_speeds"]]
     assert np.isnan(hopf).any() and np.isfinite(hopf).any()
+
+
+def test_compiled_quartic_matches_casadi(bikes):
+    if not compiled.available():
+        pytest.skip("no C compiler on this machine")
+    v = np.linspace(0.0, 20.0, 50)
+    a = np.concatenate([quartic.characteristic_at(linearize(b).coefficients, v)
+                        for b in bikes[:40]])
+    c = compiled.batch("quartic_roots", a, quartic_expr.N_OUTPUTS)
+    vm = np.asarray(quartic_expr.function().map(a.shape[0])(a.T)).T
+    np.testing.assert_allclose(c, vm, rtol=1e-13, atol=1e-13)
+    assert c[:, 8].mean() > 0.99  # the closed form passes its check almost everywhere
+
+
+def test_modes_without_compiler(bikes, monkeypatch):
+    v = np.linspace(0.0, 10.0, 101)
+    compiled_modes = modes(bikes[7], v)
+    monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    compiled._library.cache_clear()
+    try:
+        fallback = modes(bikes[7], v)
+    finally:
+        monkeypatch.delenv("BIKECORE_COMPILED")
+        compiled._library.cache_clear()
+    np.testing.assert_allclose(fallback.eigenvalues, compiled_modes.eigenvalues,
+                               rtol=1e-13, atol=1e-13)
+    assert (fallback.labels == compiled_modes.labels).all()
 
 
 def test_critical_speeds_without_compiler(bikes, monkeypatch):
