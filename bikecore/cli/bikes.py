@@ -61,12 +61,16 @@ def _matrices_each(vectors: Any) -> list[tuple[Any, ...]]:
     return list(zip(*canonical_matrices(vectors)))
 
 
+def _batch(args: argparse.Namespace, many: Any, one: Any, report: Any) -> int:
+    """Run ``report(args, ...)`` over ``args.bikes`` evaluated in one batch."""
+    run_batched(args.bikes, many, one, functools.partial(report, args))
+    return 0
+
+
 def _cmd_matrices(args: argparse.Namespace) -> int:
     from bikecore.model import canonical_matrices
 
-    run_batched(args.bikes, _matrices_each, canonical_matrices,
-                functools.partial(_matrices_report, args))
-    return 0
+    return _batch(args, _matrices_each, canonical_matrices, _matrices_report)
 
 
 def _eig_table(bike: str, m: Any) -> str:
@@ -147,9 +151,7 @@ def _speeds_report(args: argparse.Namespace, bike: str, pset: Any, s: Any) -> No
 def _cmd_speeds(args: argparse.Namespace) -> int:
     from bikecore.speeds import critical_speeds
 
-    run_batched(args.bikes, critical_speeds, critical_speeds,
-                functools.partial(_speeds_report, args))
-    return 0
+    return _batch(args, critical_speeds, critical_speeds, _speeds_report)
 
 
 def _sensitivity_table(bike: str, sens: Any) -> str:
