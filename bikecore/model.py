@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from bikecore import compiled
 from bikecore.errors import ParameterError, ParameterTypeError, SpeedError
 from bikecore.generated import whipple as _generated
 
@@ -214,10 +215,7 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
     if isinstance(p, Linearized) and backend == "auto":
         return p.matrices
     vec = parameter_vector(p)
-    f = _canonical_function()
     if backend != "casadi":
-        from bikecore import compiled
-
         out = compiled.canonical_batch(vec if vec.ndim == 2 else vec[None, :])
         if out is not None:
             return Canonical(*(np.moveaxis(out, 1, 0) if vec.ndim == 2 else out[0]))
@@ -225,6 +223,7 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
+    f = _canonical_function()
     flat: NDArray[np.float64]
     if vec.ndim == 1:
         flat = np.asarray(f(vec)).reshape(4, 2, 2)
