@@ -192,9 +192,10 @@ def physical_mask(p: Any) -> NDArray[np.bool_]:
     P = np.asarray(p, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != len(PARAMETERS):
         raise ParameterTypeError(f"parameters have shape {P.shape}: give (n, 26)")
-    col = {n: P[:, i] for i, n in enumerate(PARAMETERS)}
+    columns = np.ascontiguousarray(P.T)  # each parameter's values contiguous
+    col = {n: columns[i] for i, n in enumerate(PARAMETERS)}
     with np.errstate(all="ignore"):
-        ok = np.isfinite(P).all(axis=1)
+        ok = np.isfinite(columns).all(axis=0)
         for rule in RULES:
             ok &= rule.holds(col)
     return np.asarray(ok, dtype=np.bool_)

@@ -4,8 +4,9 @@
 flat indices (grid values or random draws, see :mod:`bikecore.sweep.plan`),
 marks the points that are not physical, and evaluates the critical speeds of
 the linearized Whipple bicycle (Meijaard et al. 2007,
-doi:10.1098/rspa.2007.1857) at the others with
-:func:`bikecore.speeds.critical_speeds_batch`. Each point's result depends
+doi:10.1098/rspa.2007.1857) at the others in one call of the critical
+speeds' compiled path (:func:`bikecore.speeds.evaluate`; the points were
+checked by the mask already). Each point's result depends
 on that point alone, so where a chunk runs does not change it.
 """
 
@@ -14,13 +15,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore.crossings import CHOSEN, output_slices
 from bikecore.model import PARAMETERS
 from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
-#: The result variables of a sweep, each float64 with one value per point.
-RESULTS: tuple[str, ...] = ("weave", "weave_frequency", "capsize",
-                            "stable_low", "stable_high")
+#: The result variables of a sweep, each float64 with one value per point:
+#: the chosen speeds of the critical speeds' expression.
+RESULTS: tuple[str, ...] = CHOSEN
 
 
 def _chunk_parameters(plan: SweepPlan, flat: NDArray[np.int64],
@@ -46,7 +48,7 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     sampled sweep, the drawn value of each sampled parameter, one entry per
     point of the chunk.
     """
-    from bikecore.speeds import critical_speeds_batch
+    from bikecore.speeds import evaluate
 
     first, last = plan.bounds(index)
     flat = np.arange(first, last, dtype=np.int64)
@@ -56,9 +58,9 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     for key in RESULTS:
         out[key] = np.full(len(flat), np.nan)
     if valid.any():
-        speeds = critical_speeds_batch(P[valid])
-        for key in RESULTS:
-            out[key][valid] = speeds[key]
+        chosen = evaluate(P[valid])[:, output_slices()["chosen"]]
+        for i, key in enumerate(RESULTS):
+            out[key][valid] = chosen[:, i]
     out["valid"] = valid
     return out
 
