@@ -278,3 +278,7 @@ def output_slices() -> dict[str, slice]:
 
 #: Length of the stacked output.
 N_OUTPUTS = sum(size for _, size in OUTPUTS)
+
+#: The output length of each function of :func:`functions` (the discriminant
+#: has degree 6 in ``V``).
+OUTPUT_LENGTHS: dict[str, int] = {"critical_speeds": N_OUTPUTS, "double_root_polynomial": 7}

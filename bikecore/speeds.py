@@ -278,15 +278,16 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
     ``"casadi"`` CasADi's virtual machine, ``"auto"`` the C where it is
     available; they agree to 1e-13.
     """
-    f = crossings.functions()[function]
     if backend != "casadi":
-        out = compiled.batch(function, vec, f.nnz_out(0))
+        # The C needs only the output's length: the expression is not built.
+        out = compiled.batch(function, vec, crossings.OUTPUT_LENGTHS[function])
         if out is not None:
             return out
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
+    f = crossings.functions()[function]
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 

@@ -121,3 +121,9 @@ def test_batched_speeds_of_the_benchmark(reference, benchmark):
     out = critical_speeds_batch(bikecore.parameter_vector(benchmark))
     assert out["weave"][0] == pytest.approx(reference["speeds"]["weave"], abs=1e-10)
     assert out["capsize"][0] == pytest.approx(reference["speeds"]["capsize"], abs=1e-10)
+
+
+def test_output_lengths_are_the_functions():
+    for name, f in crossings.functions().items():
+        assert f.nnz_out(0) == crossings.OUTPUT_LENGTHS[name], name
+    assert quartic_expr.function().nnz_out(0) == quartic_expr.N_OUTPUTS
