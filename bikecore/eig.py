@@ -119,7 +119,9 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     p : mapping or array_like
         Benchmark parameters of one bicycle.
     speeds : float or array_like
-        Forward speeds, m/s, in any order; at least one.
+        Forward speeds, m/s, in any order; at least one. At a negative speed
+        (riding backwards) the eigenvalues are those at ``|v|`` negated, since
+        ``P(s, -v) = P(-s, v)``, and each keeps its mode's label.
 
     Returns
     -------
@@ -133,7 +135,10 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     ['caster', 'capsize', 'weave', 'weave']
     """
     lin = one_bicycle(p)
-    v = speed_vector(speeds)
+    v_given = speed_vector(speeds)
+    # P(s, -v) = P(-s, v): at a negative speed the eigenvalues are those at
+    # |v|, negated, and the modes are those at |v|.
+    v = np.abs(v_given)
     crit = critical_speeds(lin)
     vals = quartic.roots(lin, v)
     events = sorted(d.speed for d in crit.double_roots)
@@ -160,7 +165,22 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
         for j in range(n_real, 4, 2):
             z = 0.5 * (out_vals[rows, j] + np.conj(out_vals[rows, j + 1]))
             out_vals[rows, j], out_vals[rows, j + 1] = z, np.conj(z)
-    return Modes(v, out_vals, out_labels, crit, lin)
+    _mirror(out_vals, out_labels, v_given < 0)
+    return Modes(v_given, out_vals, out_labels, crit, lin)
+
+
+def _mirror(vals: NDArray[np.complex128], labels: NDArray[np.str_],
+            rows: NDArray[np.bool_]) -> None:
+    """Negate the eigenvalues of ``rows`` (negative speeds), keeping each row's order.
+
+    Reals stay ascending and each pair keeps its positive imaginary part first,
+    the labels travelling with their eigenvalues.
+    """
+    for k in np.flatnonzero(rows):
+        row = -vals[k]
+        row = np.where(row.imag == 0, row.real + 0j, row)  # no -0 imaginary parts
+        order = _canonical_order(row, _count_pairs(row))
+        vals[k], labels[k] = row[order], labels[k][order]
 
 
 def _representative(lo: float, hi: float) -> float:

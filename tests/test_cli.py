@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 
+import bikecore
 from bikecore.cli import main
 
 
@@ -135,3 +136,17 @@ def test_cli_package_entry_point():
     run = subprocess.run([sys.executable, "-m", "bikecore.cli", "list"],
                          capture_output=True, text=True, check=True)
     assert "benchmark" in run.stdout.split()
+
+
+def test_negative_speeds_as_separate_argument(capsys, benchmark):
+    """``--speeds -5:5:3`` reads as ``--speeds=-5:5:3``; the eigenvalues are right."""
+    code, out, err = run(capsys, "eig", "benchmark", "--speeds", "-5:5:3", "--json")
+    assert code == 0, err
+    (obj,) = objects(out)
+    assert obj["speeds"] == [-5.0, 0.0, 5.0]
+    want = np.linalg.eigvals(bikecore.state_matrices(benchmark, obj["speeds"]))
+    for row, expected in zip(obj["eigenvalues"], want):
+        got = np.sort_complex([complex(*z) for z in row])
+        np.testing.assert_allclose(got, np.sort_complex(expected), atol=1e-9)
+    code, out, _ = run(capsys, "eig", "benchmark", "--speeds", "-5,-1", "--json")
+    assert code == 0 and objects(out)[0]["speeds"] == [-5.0, -1.0]

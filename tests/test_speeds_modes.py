@@ -73,3 +73,19 @@ def test_capsize_eigenvector_is_lean_dominated(benchmark):
     cas = m.eigenvectors[0][:, m.labels[0] == "caster"][:, 0]
     assert abs(cap[0]) > abs(cap[1])
     assert abs(cas[1]) > abs(cas[0])
+
+
+def test_negative_speeds_match_the_state_matrix(benchmark):
+    """Riding backwards: the labelled eigenvalues are the state matrix's."""
+    v = np.array([-10.0, -5.0, -1.0, -0.3, 0.0, 0.3, 1.0, 5.0])
+    m = modes(benchmark, v)
+    expected = np.linalg.eigvals(bikecore.state_matrices(benchmark, v))
+    for got, want in zip(m.eigenvalues, expected):
+        np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), atol=1e-10)
+    # At -5 m/s the weave pair is the mirror of the one at 5 m/s: unstable.
+    weave = m.of("weave")
+    np.testing.assert_allclose(weave[1], -np.conj(weave[-1]), atol=1e-12)
+    assert weave[1, 0].imag > 0 and weave[1, 0].real > 0
+    A = bikecore.state_matrices(benchmark, v)
+    residual = A @ m.eigenvectors - m.eigenvectors * m.eigenvalues[:, None, :]
+    assert np.abs(residual).max() < 1e-10

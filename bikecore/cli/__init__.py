@@ -15,6 +15,7 @@ The commands come in groups, one module each: :mod:`bikecore.cli.bikes`
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -50,10 +51,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Options whose value may start with a minus sign (a negative speed).
+_SIGNED_VALUES = ("--speeds",)
+_NEGATIVE = re.compile(r"^-[\d.]")
+
+
+def _attach_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--speeds -5:5:3`` as ``--speeds=-5:5:3``: argparse would take the value for an option."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] in _SIGNED_VALUES and _NEGATIVE.match(arg):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         return int(args.func(args))
     except BikecoreError as err:
