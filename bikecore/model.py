@@ -177,7 +177,46 @@ def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
         raise SpeedError(
             f"speed {arr[~np.isfinite(arr)][0]} is not finite: speeds must "
             f"be finite numbers in m/s")
+    too_fast = np.abs(arr) > SPEED_LIMIT
+    if too_fast.any():
+        raise SpeedError(
+            f"speed {arr[too_fast][0]:g} m/s is beyond what bikecore evaluates: "
+            f"forward speeds must lie within +-{SPEED_LIMIT:g} m/s")
     return arr
+
+
+#: The largest forward speed (m/s) the analyses evaluate, far beyond any
+#: bicycle; beyond it ``v**2 K2`` would be lost to round-off and, much
+#: further, overflow.
+SPEED_LIMIT = 1e4
+
+
+def overflow_error(vec: NDArray[np.float64], index: int | None = None) -> ParameterError:
+    """The error for parameters whose matrices are not finite in double precision.
+
+    Names the largest and the smallest nonzero values, the usual cause
+    (a unit slip, a value like 1e308 or 1e-300).
+    """
+    where = f" of bicycle {index}" if index is not None else ""
+    sizes = [(abs(float(x)), n, float(x)) for n, x in zip(PARAMETERS, vec) if x != 0]
+    _, big, big_value = max(sizes)
+    _, small, small_value = min(sizes)
+    return ParameterError(
+        f"parameters{where} overflow the model in double precision (its matrices are "
+        f"not finite): the largest value is {big} = {big_value!r}, the smallest "
+        f"nonzero one {small} = {small_value!r}; give SI units (m, kg, kg m**2) and "
+        f"physical magnitudes", parameter=big)
+
+
+def _check_finite(mats: Canonical, vec: NDArray[np.float64]) -> Canonical:
+    """``mats``, or the overflow error of the first bicycle whose matrices are not finite."""
+    finite = np.all([np.isfinite(m).all(axis=(-2, -1)) for m in mats], axis=0)
+    if not np.all(finite):
+        if vec.ndim == 1:
+            raise overflow_error(vec)
+        i = int(np.flatnonzero(~finite)[0])
+        raise overflow_error(vec[i], i)
+    return mats
 
 
 def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
@@ -218,7 +257,8 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
     if backend != "casadi":
         out = compiled.canonical_batch(vec if vec.ndim == 2 else vec[None, :])
         if out is not None:
-            return Canonical(*(np.moveaxis(out, 1, 0) if vec.ndim == 2 else out[0]))
+            return _check_finite(
+                Canonical(*(np.moveaxis(out, 1, 0) if vec.ndim == 2 else out[0])), vec)
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
@@ -232,7 +272,7 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
         stacked = np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(-1, 4, 2, 2)
         flat = np.moveaxis(stacked, 1, 0)
     # Each matrix was stacked column by column.
-    return Canonical(*np.swapaxes(flat, -1, -2).copy())
+    return _check_finite(Canonical(*np.swapaxes(flat, -1, -2).copy()), vec)
 
 
 def state_space(p: ParameterInput, speeds: ArrayLike

@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 from bikecore import compiled, crossings, polynomial
 from bikecore.crossings import MAX_SPEED
 from bikecore.errors import ParameterTypeError
-from bikecore.model import Linearized, ParameterInput, parameter_vector
+from bikecore.model import Linearized, ParameterInput, overflow_error, parameter_vector
 
 
 @dataclass(frozen=True)
@@ -266,6 +266,10 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     """
     vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
     out = evaluate(vec if vec.ndim == 2 else vec[None, :])
+    finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
+    if not finite.all():
+        i = int(np.flatnonzero(~finite)[0])
+        raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
     return from_outputs(out if vec.ndim == 2 else out[0], vec)
 
 

@@ -49,6 +49,17 @@ FILE_CASES = [
     ("duplicated name", ("c = 0.08", "c = 0.08\nc = 0.09"),
      "invalid TOML: key c is defined twice in table [parameters], on lines 9 and 10"),
     ("syntax", ("c = 0.08", "c = = 0.08"), "invalid TOML: Invalid value (at line 9, column 5)"),
+    # Values that overflow the model in double precision.
+    ("huge trail", ("c = 0.08", "c = 1e308"),
+     "parameters overflow the model in double precision (its matrices are not finite): the "
+     "largest value is c = 1e+308, the smallest nonzero one IHzz = 0.00708; give SI units "
+     "(m, kg, kg m**2) and physical magnitudes"),
+    ("huge mass", ("mB = 85.0", "mB = 1e308"),
+     "parameters overflow the model in double precision (its matrices are not finite): the "
+     "largest value is mB = 1e+308, the smallest nonzero one IHzz = 0.00708"),
+    ("tiny wheelbase", ("w = 1.02", "w = 1e-300"),
+     "parameters overflow the model in double precision (its matrices are not finite): the "
+     "largest value is mB = 85.0, the smallest nonzero one w = 1e-300"),
 ]
 
 
@@ -108,6 +119,8 @@ def test_unreadable_files(tmp_path, capsys, content, suffix, message):
     (["eig", "benchmark", "--speeds", ""], "--speeds '' is empty"),
     (["eig", "benchmark", "--speeds", "1,nan"], "--speeds '1,nan' has a value that is not finite"),
     (["eig", "benchmark", "--speeds", "0:1:0"], "COUNT 0 must be >= 1"),
+    (["eig", "benchmark", "--speeds", "1e308"], "speed 1e+308 m/s is beyond what bikecore "
+     "evaluates: forward speeds must lie within +-10000 m/s"),
     (["convert", "benchmark", "--out", "/nonexistent-folder/x.toml"],
      "output file /nonexistent-folder/x.toml cannot be written"),
     (["plot", "benchmark", "--out", "/nonexistent-folder/x.png"],

@@ -49,6 +49,15 @@ def _results(many: Evaluate, vectors: NDArray[np.float64]) -> Any:
         return None
 
 
+def _one(one: Evaluate, bike: str, vector: NDArray[np.float64]) -> Any:
+    """``one(vector)``; an error names the bicycle it is about."""
+    try:
+        return one(vector)
+    except BikecoreError as err:
+        raise type(err)(f"{bike}: {err}", parameter=err.parameter,
+                        section=err.section) from err
+
+
 def run_batched(bikes: Sequence[str], many: Evaluate, one: Evaluate, report: Report
                 ) -> None:
     """Load ``bikes``, evaluate them in one batch, and ``report`` each in order.
@@ -78,7 +87,7 @@ def run_batched(bikes: Sequence[str], many: Evaluate, one: Evaluate, report: Rep
         vectors = np.stack([s.vector() for s in sets])
         batch = _results(many, vectors)
         for i, (bike, pset) in enumerate(zip(bikes, sets)):
-            result = batch[i] if batch is not None else one(vectors[i])
+            result = batch[i] if batch is not None else _one(one, bike, vectors[i])
             report(bike, pset, result)
     if error is not None:
         raise error

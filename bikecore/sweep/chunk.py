@@ -58,7 +58,11 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     for key in RESULTS:
         out[key] = np.full(len(flat), np.nan)
     if valid.any():
-        chosen = evaluate(P[valid])[:, output_slices()["chosen"]]
+        evaluated = evaluate(P[valid])
+        # Points whose model overflows in double precision are not physical either.
+        finite = np.isfinite(evaluated[:, output_slices()["terms"]]).all(axis=1)
+        chosen = evaluated[finite][:, output_slices()["chosen"]]
+        valid[valid] = finite
         for i, key in enumerate(RESULTS):
             out[key][valid] = chosen[:, i]
     out["valid"] = valid
