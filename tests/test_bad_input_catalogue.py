@@ -119,6 +119,8 @@ def test_unreadable_files(tmp_path, capsys, content, suffix, message):
     (["eig", "benchmark", "--speeds", ""], "--speeds '' is empty"),
     (["eig", "benchmark", "--speeds", "1,nan"], "--speeds '1,nan' has a value that is not finite"),
     (["eig", "benchmark", "--speeds", "0:1:0"], "COUNT 0 must be >= 1"),
+    (["eig", "benchmark", "--speeds", "0:10:100000000"], "--speeds '0:10:100000000': COUNT "
+     "100000000 is more than 100000 speeds, the most a command evaluates at once"),
     (["eig", "benchmark", "--speeds", "1e308"], "speed 1e+308 m/s is beyond what bikecore "
      "evaluates: forward speeds must lie within +-10000 m/s"),
     (["convert", "benchmark", "--out", "/nonexistent-folder/x.toml"],
