@@ -512,3 +512,13 @@ def test_add_parsers_uses_the_subparsers_parser_class(capsys):
     assert exit_.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out" in err
+
+
+def test_points_that_overflow_are_not_physical(tmp_path):
+    """A trail of 1e308 m passes the rules but overflows the model: marked not physical."""
+    out = tmp_path / "huge.nc"
+    S.sweep("benchmark", vary={"c": (0.0, 1e308, 3)}, out=out, workers=1)
+    with xr.open_dataset(out) as ds:
+        assert ds["valid"].values.tolist() == [1, 0, 0]
+        assert np.isfinite(ds["weave"].values[0])
+        assert np.isnan(ds["weave"].values[1:]).all()
