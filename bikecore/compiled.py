@@ -131,6 +131,8 @@ def _key(sources: dict[str, str], cc: str) -> str:
     here = Path(__file__).parent
     writers = "".join((here / name).read_text()
                       for name in ("crossings.py", "polynomial.py", "quartic_expr.py"))
+    # The expressions start from the generated canonical matrices.
+    writers += resources.files("bikecore.generated").joinpath("whipple.py").read_text()
     text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from typing import Any
 
 import casadi as ca
@@ -261,9 +262,14 @@ def double_root_polynomial() -> ca.Function:
     return ca.Function("double_root_polynomial", [p], [d], ["p"], ["d"])
 
 
+#: The functions of this module by name (as compiled into C), each built on first call.
+BUILDERS: dict[str, Callable[[], ca.Function]] = {
+    "critical_speeds": function, "double_root_polynomial": double_root_polynomial}
+
+
 def functions() -> dict[str, ca.Function]:
     """The functions of this module by name, as compiled into C."""
-    return {"critical_speeds": function(), "double_root_polynomial": double_root_polynomial()}
+    return {name: build() for name, build in BUILDERS.items()}
 
 
 @functools.cache

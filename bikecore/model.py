@@ -241,6 +241,13 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
         ``M`` (kg m^2), ``C1`` (kg m s), ``K0`` (kg m) and ``K2`` (kg), each
         2x2, or each (n, 2, 2) for n bicycles.
 
+    Raises
+    ------
+    ParameterError
+        If a parameter is missing, unknown or not finite, or the matrices of a
+        bicycle are not finite in double precision (values such as 1e308 or
+        1e-300 that overflow the model).
+
     Examples
     --------
     >>> import bikecore

@@ -257,6 +257,12 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
         Weave and capsize speeds, the weave frequency, the speed where the
         weave pair is born, the self-stable speed range and every crossing.
 
+    Raises
+    ------
+    ParameterError
+        If a parameter is missing, unknown or not finite, or a bicycle's
+        characteristic polynomial is not finite in double precision.
+
     Examples
     --------
     >>> import bikecore
@@ -291,7 +297,7 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
-    f = crossings.functions()[function]
+    f = crossings.BUILDERS[function]()
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 
