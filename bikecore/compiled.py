@@ -28,6 +28,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import csource
 from bikecore.generated import whipple as _generated
 
 #: Length of the parameter vector, from the generated code.
@@ -64,35 +65,9 @@ def _output_sizes() -> tuple[int, ...]:
 #: :mod:`bikecore.quartic_expr`), each with a batch loop ``bikecore_<name>_batch``.
 SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots")
 
-_FUNCTION_BATCH = r"""
-/* NAME of n rows (speeds.c): p is n x n_in (row-major), out is n x n_out,
-   n_in and n_out the lengths of the function's one input and one output. */
-int NAME(const double** arg, double** res, long long* iw, double* w, int mem);
-int NAME_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w);
-
-int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_in,
-                        long long n_out) {
-    long long sz_arg, sz_res, sz_iw, sz_w;
-    if (NAME_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
-    double* w = malloc((size_t)(sz_w > 0 ? sz_w : 1) * sizeof(double));
-    long long* iw = malloc((size_t)(sz_iw > 0 ? sz_iw : 1) * sizeof(long long));
-    int failed = w == 0 || iw == 0;
-    for (long long k = 0; k < n && !failed; ++k) {
-        const double* arg[1] = {p + n_in * k};
-        double* res[1] = {out + n_out * k};
-        failed = NAME(arg, res, iw, w, 0) != 0;
-    }
-    free(w);
-    free(iw);
-    return failed;
-}
-"""
-
-
 def _batch_source() -> str:
     offsets = np.concatenate([[0], np.cumsum(_output_sizes())[:-1]])
-    canonical = _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
-    return canonical + "".join(_FUNCTION_BATCH.replace("NAME", n) for n in SPEEDS_FUNCTIONS)
+    return _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
 
 
 def _cache_dir() -> Path:
@@ -108,11 +83,8 @@ def _compiler() -> str | None:
 
 
 def _speeds_source() -> str:
-    """C of :func:`bikecore.crossings.function`, from CasADi's code generator."""
-    gen = ca.CodeGenerator("speeds.c", {"casadi_int": "long long"})
-    for name in SPEEDS_FUNCTIONS:
-        gen.add(functions()[name])
-    return gen.dump()
+    """Straight-line C of :func:`functions` (:mod:`bikecore.csource`)."""
+    return csource.source(functions())
 
 
 def functions() -> dict[str, ca.Function]:
@@ -129,8 +101,8 @@ def _key(sources: dict[str, str], cc: str) -> str:
     CasADi version.
     """
     here = Path(__file__).parent
-    writers = "".join((here / name).read_text()
-                      for name in ("crossings.py", "polynomial.py", "quartic_expr.py"))
+    writers = "".join((here / name).read_text() for name in (
+        "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py"))
     # The expressions start from the generated canonical matrices.
     writers += resources.files("bikecore.generated").joinpath("whipple.py").read_text()
     text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()
@@ -147,7 +119,7 @@ def _build(target: Path, sources: dict[str, str], cc: str) -> None:
             (folder / name).write_text(text)
         built = folder / "lib.so"
         subprocess.run(
-            [cc, "-O2", "-fPIC", "-shared", "-std=c99", "-o", str(built)]
+            [cc, *csource.CFLAGS, "-fPIC", "-shared", "-std=c99", "-o", str(built)]
             + [str(folder / n) for n in ("whipple.c", "speeds.c", "batch.c")] + ["-lm"],
             check=True, capture_output=True, timeout=300)
         partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
