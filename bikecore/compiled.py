@@ -61,9 +61,12 @@ def _output_sizes() -> tuple[int, ...]:
     return tuple(f.nnz_out(i) for i in range(f.n_out()))
 
 
-#: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings` and
-#: :mod:`bikecore.quartic_expr`), each with a batch loop ``bikecore_<name>_batch``.
-SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots")
+#: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings`,
+#: :mod:`bikecore.quartic_expr`, :mod:`bikecore.model` and
+#: :mod:`bikecore.parameters.rules`), each with a batch loop
+#: ``bikecore_<name>_batch``.
+SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots",
+                    "canonical_checked", "physical")
 
 def _batch_source() -> str:
     offsets = np.concatenate([[0], np.cumsum(_output_sizes())[:-1]])
@@ -89,9 +92,12 @@ def _speeds_source() -> str:
 
 def functions() -> dict[str, ca.Function]:
     """The CasADi functions compiled into ``speeds.c``, by name."""
-    from bikecore import crossings, quartic_expr
+    from bikecore import crossings, model, quartic_expr
+    from bikecore.parameters import rules
 
-    return dict(crossings.functions(), quartic_roots=quartic_expr.function())
+    return dict(crossings.functions(), quartic_roots=quartic_expr.function(),
+                canonical_checked=model.checked_canonical_function(),
+                physical=rules.function())
 
 
 def _key(sources: dict[str, str], cc: str) -> str:
@@ -102,7 +108,8 @@ def _key(sources: dict[str, str], cc: str) -> str:
     """
     here = Path(__file__).parent
     writers = "".join((here / name).read_text() for name in (
-        "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py"))
+        "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py", "model.py",
+        "parameters/rules.py", "parameters/inertia.py"))
     # The expressions start from the generated canonical matrices.
     writers += resources.files("bikecore.generated").joinpath("whipple.py").read_text()
     text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()

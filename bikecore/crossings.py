@@ -18,8 +18,10 @@ derivation, the polynomial's nine coefficients, each quadratic's roots in
 closed form (without cancellation), :data:`NEWTON_STEPS` Newton steps on
 each root in ``v``, the existence tests, the directions, and the speed
 ranges in which the Routh-Hurwitz conditions hold (tested once between
-neighbouring crossings, and merged), and the weave and capsize speeds chosen
-from them. Branches are ``if_else``; a speed that does not exist is NaN. :func:`function`
+neighbouring crossings, and merged), the weave and capsize speeds chosen
+from them, and whether there is nothing left to check: the parameters break
+no physical-sense rule (:func:`bikecore.parameters.rules.expression`) and
+the polynomial is finite. Branches are ``if_else``; a speed that does not exist is NaN. :func:`function`
 is that expression as a CasADi Function with the outputs of
 :data:`OUTPUTS`; :mod:`bikecore.compiled` compiles it to C with CasADi's code
 generator, and its virtual machine is the fallback. Both are read by
@@ -59,6 +61,7 @@ OUTPUTS: tuple[tuple[str, int], ...] = (
     ("range_low", 3), ("range_high", 3),
     ("chosen", len(CHOSEN)),
     ("terms", len(polynomial.TERMS)),
+    ("checked", 2),
 )
 
 # Where no crossing is, sorting puts this finite stand-in.
@@ -235,7 +238,22 @@ def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
                                                      ranges["range_found"])],
         "chosen": [_or_nan(v, f) for v, f in _chosen(real, hopf, ranges)],
         "terms": [t[k] for k in polynomial.TERMS],
+        "checked": _checked(p, [t[k] for k in polynomial.TERMS]),
     }
+
+
+def _checked(p: ca.SX, terms: list[Any]) -> list[Any]:
+    """Where ``p`` passes the physical-sense rules and the polynomial is finite.
+
+    Two flags: strictly (nothing to warn of), and with the tolerances of
+    :func:`bikecore.parameters.rules.physical_mask`.
+    """
+    from bikecore.parameters import rules
+
+    finite: Any = ca.SX(1)
+    for term in terms:
+        finite = ca.logic_and(finite, _finite(term))
+    return [ca.logic_and(finite, rules.expression(p, strict)) for strict in (True, False)]
 
 
 @functools.cache

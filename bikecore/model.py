@@ -148,15 +148,46 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     ...
     bikecore.errors.ParameterError: parameter mB = 0.0: the rear frame's mass must be positive (kg)
     """
+    vec, checked = converted(p)
+    if not checked:
+        check(vec)
+    return vec
+
+
+def converted(p: ParameterInput) -> tuple[NDArray[np.float64], bool]:
+    """The parameter vector (or array) of ``p``, and whether it was checked already.
+
+    :func:`parameter_vector` without the checks of finiteness and of the
+    rules (names, types and shapes are checked): a
+    :class:`~bikecore.parameters.ParameterSet` or a :class:`Linearized`
+    was checked when it was made. The array is new.
+    """
     if isinstance(p, Linearized):
-        return p.vector.copy()
+        return p.vector.copy(), True
     vector = None if isinstance(p, (np.ndarray, Mapping)) else getattr(p, "vector", None)
     if callable(vector):  # a ParameterSet, checked when it was made
-        return np.asarray(vector(), dtype=np.float64).copy()
+        return np.asarray(vector(), dtype=np.float64).copy(), True
     vec = _from_mapping(p) if isinstance(p, Mapping) else _from_array(cast(ArrayLike, p))
+    return vec, False
+
+
+def check(vec: NDArray[np.float64], passed: NDArray[np.bool_] | None = None) -> None:
+    """Check a vector or the rows of an array as :func:`parameter_vector` does.
+
+    ``passed`` marks the rows known to pass (shape (n,), or (1,) for a
+    vector that breaks no rule at all, so that there is nothing to warn
+    of), as the compiled outputs of :func:`checked_canonical_function` and
+    of the critical speeds say; without it the compiled rules
+    (:func:`bikecore.parameters.rules.compiled_mask`) find them. The others
+    go through the rules themselves, for their errors and warnings.
+    """
+    if passed is None:
+        passed = _rules().compiled_mask(vec.reshape(-1, len(PARAMETERS)), vec.ndim == 1)
+    if passed is not None and passed.all():
+        return
     if np.isfinite(vec).all():
-        _rules().check_vectors(vec)
-        return vec
+        _rules().check_vectors(vec, passed)
+        return
     index = np.argwhere(~np.isfinite(vec))[0]
     name = PARAMETERS[index[-1]]
     where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
@@ -317,9 +348,58 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
             f"backend {backend!r} is unknown: use 'auto', 'casadi' or 'c'")
     if isinstance(p, Linearized) and backend == "auto":
         return p.matrices
+    if backend != "casadi":
+        fast = _compiled_canonical(p)
+        if fast is not None:
+            return fast
+        if backend == "c":
+            raise ParameterTypeError(
+                "backend 'c' is not available: no working C compiler was found "
+                "(set CC, or use backend='casadi')")
     vec = parameter_vector(p)
-    out = evaluate_canonical(vec if vec.ndim == 2 else vec[None, :], backend)
+    out = evaluate_canonical(vec if vec.ndim == 2 else vec[None, :], "casadi")
     return _check_finite(out, vec)
+
+
+@functools.cache
+def checked_canonical_function() -> ca.Function:
+    """CasADi Function ``p -> [ok, M, C1, K0, K2]``, each matrix row by row.
+
+
+    ``ok`` is two flags, 1 where the parameters are finite, give finite
+    matrices and pass the physical-sense rules
+    (:func:`bikecore.parameters.rules.expression`): strictly (so that one
+    bicycle has nothing to warn of), and with the tolerances of
+    :func:`~bikecore.parameters.rules.physical_mask` (for an array, whose
+    rows are not warned about one by one). Compiled to C as
+    ``canonical_checked``.
+    """
+    p = ca.SX.sym("p", len(PARAMETERS))
+    entries = [m[i, j] for m in _generated.canonical_expressions(p)
+               for i in range(2) for j in range(2)]
+    finite = ca.SX(1)
+    for e in entries:
+        finite = ca.logic_and(finite, ca.fabs(e) < ca.inf)
+    ok = [ca.logic_and(finite, _rules().expression(p, strict)) for strict in (True, False)]
+    return ca.Function("canonical_checked", [p], [ca.vertcat(*ok, *entries)], ["p"], ["out"])
+
+
+def _compiled_canonical(p: ParameterInput) -> Canonical | None:
+    """:func:`canonical_matrices` in one call of the compiled C, or None without it."""
+    vec, checked = converted(p)
+    rows = vec if vec.ndim == 2 else vec[None, :]
+    out = compiled.batch("canonical_checked", rows, 18)
+    if out is None:
+        return None
+    mats = out[:, 2:].reshape(-1, 4, 2, 2)
+    ok = out[:, 0 if vec.ndim == 1 else 1] != 0
+    if not ok.all():  # a rule broken (an error, or a warning) or an overflow
+        if not checked:
+            check(vec, ok)
+        return _check_finite(mats, vec)
+    if vec.ndim == 2:
+        return Canonical(*np.moveaxis(mats, 1, 0))
+    return Canonical(mats[0, 0], mats[0, 1], mats[0, 2], mats[0, 3])
 
 
 def evaluate_canonical(rows: NDArray[np.float64], backend: str = "auto") -> NDArray[np.float64]:
@@ -466,8 +546,21 @@ def linearize(p: ParameterInput) -> Linearized:
     """
     if isinstance(p, Linearized):
         return p
-    vec = parameter_vector(p)
+    vec, checked = converted(p)
+    if checked:  # a ParameterSet: its matrices are not checked again
+        return Linearized(vec, canonical_matrices(_Checked(vec)))
     return Linearized(vec, canonical_matrices(vec))
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """A vector checked already (:class:`Checked`)."""
+
+    values: NDArray[np.float64]
+
+    def vector(self) -> NDArray[np.float64]:
+        """The 26 parameters."""
+        return self.values
 
 
 def one_bicycle(p: ParameterInput) -> Linearized:

@@ -248,6 +248,11 @@ def both(a: Any, b: Any) -> Any:
     return ca.logic_and(a, b) if _symbolic(a) or _symbolic(b) else a & b
 
 
+def either(a: Any, b: Any) -> Any:
+    """Logical or, elementwise (NumPy) or symbolic (CasADi)."""
+    return ca.logic_or(a, b) if _symbolic(a) or _symbolic(b) else a | b
+
+
 def is_stable(a: list[Any]) -> Any:
     """Routh-Hurwitz: whether every root of P(s) has a negative real part.
 

@@ -43,7 +43,14 @@ from numpy.typing import NDArray
 from bikecore import compiled, crossings, polynomial
 from bikecore.crossings import MAX_SPEED
 from bikecore.errors import ParameterTypeError
-from bikecore.model import Linearized, ParameterInput, overflow_error, parameter_vector
+from bikecore.model import (
+    Linearized,
+    ParameterInput,
+    check,
+    converted,
+    overflow_error,
+    parameter_vector,
+)
 
 
 @dataclass(frozen=True)
@@ -270,8 +277,13 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     >>> print(f"{s.weave:.12f} {s.capsize:.12f}")
     4.292382536341 6.024262015388
     """
-    vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
+    vec, checked = converted(p)
     out = evaluate(vec if vec.ndim == 2 else vec[None, :])
+    ok = out[:, crossings.output_slices()["checked"]][:, 0 if vec.ndim == 1 else 1] != 0
+    if ok.all():
+        return from_outputs(out if vec.ndim == 2 else out[0], vec)
+    if not checked:  # a rule broken (an error, or a warning) or an overflow
+        check(vec, ok)
     finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
     if not finite.all():
         i = int(np.flatnonzero(~finite)[0])

@@ -11,9 +11,13 @@ inequality of the wheels' principal moments and the rear frame's and front
 assembly's positive semi-definite tensors with their triangle inequality
 (to the relative tolerance :data:`TRIANGLE_RTOL`); last, the whole
 bicycle's positive definite mass matrix (:data:`MASS_MATRIX_RTOL`). The
-conditions are written so that they hold for floats and for arrays alike:
-:func:`check_physical` applies them to one bicycle and raises the first
-failure, :func:`physical_mask` to the rows of an (n, 26) array at once.
+conditions are written so that they hold for floats, arrays and CasADi
+expressions alike: :func:`check_physical` applies them to one bicycle and
+raises the first failure, :func:`physical_mask` to the rows of an (n, 26)
+array at once, and :func:`expression` writes them as one CasADi expression,
+which :mod:`bikecore.compiled` compiles to C: the library checks its inputs
+there first and goes through the rules here only for a bicycle that breaks
+one (for its tolerance and its message).
 The rules on moments of inertia carry a tolerance
 (:mod:`bikecore.parameters.tolerance`): measured data that breaks them by
 measurement noise, or only through a moment that does not enter the
@@ -23,20 +27,24 @@ linearized equations, passes with a warning unless ``strict``.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
+from bikecore.generated import whipple as _generated
 from bikecore.model import PARAMETERS, evaluate_canonical
 from bikecore.parameters import tolerance
 from bikecore.parameters.facts import BODIES, names_of_kind
 from bikecore.parameters.inertia import principal, tensor
+from bikecore.polynomial import both, either
 
 #: Relative tolerance of the triangle inequality of principal moments.
 TRIANGLE_RTOL = 1e-12
@@ -49,6 +57,12 @@ class ColumnsOfRows(dict[str, Any]):
     """Each parameter's values over many bicycles, and the (n, 26) rows they came from."""
 
     rows: NDArray[np.float64]
+
+
+class Symbols(dict[str, Any]):
+    """Each parameter as a CasADi symbol, and the symbolic vector they are the entries of."""
+
+    vector: ca.SX
 
 
 @dataclass(frozen=True)
@@ -78,7 +92,7 @@ def _lam_rule() -> Rule:
         return (f"parameter lam = {x!r} rad ({math.degrees(x):.6g} deg): the steer "
                 f"axis tilt must lie strictly between -pi/2 and pi/2 rad (-90 and "
                 f"90 deg)")
-    return Rule("lam", lambda p: (-math.pi / 2 < p["lam"]) & (p["lam"] < math.pi / 2),
+    return Rule("lam", lambda p: both(-math.pi / 2 < p["lam"], p["lam"] < math.pi / 2),
                 message)
 
 
@@ -121,7 +135,7 @@ def _skate_rule(b: str) -> Rule:
                 f"{BODIES[b]} has zero radius and a spin moment; a wheel of zero "
                 f"radius (a skate) must have I{b}yy = 0, its spin angular momentum "
                 f"I{b}yy/r{b} per unit speed being undefined otherwise")
-    return Rule(f"r{b}", lambda p: (p[f"r{b}"] > 0) | (p[f"I{b}yy"] == 0), message)
+    return Rule(f"r{b}", lambda p: either(p[f"r{b}"] > 0, p[f"I{b}yy"] == 0), message)
 
 
 def _wheel_rule(b: str) -> Rule:
@@ -177,10 +191,15 @@ def _mass_matrix(p: Columns) -> Any:
     Finite, for one bicycle: all four matrices, and ``(M[0, 0] + M[1, 1])**2``;
     for many, M's entries and that square.
 
-    Floats for one bicycle, arrays for many. From the compiled generated C
-    where it is available (as the model evaluates it), else from the
-    CasADi virtual machine.
+    Floats for one bicycle, arrays for many, CasADi expressions for
+    :class:`Symbols`. From the compiled generated C where it is available
+    (as the model evaluates it), else from the CasADi virtual machine.
     """
+    if isinstance(p, Symbols):  # as for many rows
+        m = _generated.canonical_expressions(p.vector)[0]
+        trace = m[0, 0] + m[1, 1]
+        return m[0, 0], m[0, 1], m[1, 1], both(ca.fabs(trace * trace) < math.inf,
+                                               ca.fabs(m[0, 1]) < math.inf)
     if not isinstance(p["w"], np.ndarray):  # one bicycle: Python floats throughout
         row = np.fromiter((p[n] for n in PARAMETERS), np.float64, len(PARAMETERS))
         flat = evaluate_canonical(row.reshape(1, -1))[0].ravel().tolist()  # M first
@@ -212,6 +231,9 @@ def _mass_matrix_rule() -> Rule:
 
     def holds(p: Columns) -> Any:
         m00, m01, m11, finite = _mass_matrix(p)
+        if isinstance(m00, ca.SX):
+            return either(ca.logic_not(finite), both(both(m00 > 0, m11 > 0), scaled_det(
+                m00, m01, m11) > MASS_MATRIX_RTOL))
         if not isinstance(m00, np.ndarray):  # floats: no division unless both are positive
             return (not finite) or (m00 > 0 and m11 > 0
                                     and scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
@@ -294,20 +316,69 @@ def check_physical(p: Mapping[str, float], uncertainties: Mapping[str, float] | 
     return tuple(warnings)
 
 
-def check_vectors(vec: NDArray[np.float64]) -> None:
+def expression(p: ca.SX, strict: bool = True) -> ca.SX:
+    """1 where the parameter vector ``p`` (CasADi SX, 26) is finite and passes every rule.
+
+    Every rule of :data:`RULES` as it is written: ``strict``, a bicycle
+    that breaks a rule within its tolerance gives 0 (its warning comes from
+    :func:`check_physical`); otherwise the tolerances of measured moments
+    for data without stated uncertainties apply, as in :func:`physical_mask`.
+    """
+    symbols = Symbols({n: p[i] for i, n in enumerate(PARAMETERS)})
+    symbols.vector = p
+    holds = [ca.fabs(p[i]) < math.inf for i in range(len(PARAMETERS))]
+    for rule in RULES:
+        h = rule.holds(symbols)
+        if rule.tolerance is not None and not strict:
+            h = either(h, tolerance.tolerated_rows(rule.tolerance, symbols))
+        holds.append(h)
+    out = holds[0]
+    for h in holds[1:]:
+        out = ca.logic_and(out, h)
+    return out
+
+
+@functools.cache
+def function() -> ca.Function:
+    """CasADi Function ``p -> [strict, tolerant]``: :func:`expression` both ways.
+
+    Compiled to C as ``physical``.
+    """
+    p = ca.SX.sym("p", len(PARAMETERS))
+    out = ca.vertcat(expression(p), expression(p, strict=False))
+    return ca.Function("physical", [p], [out], ["p"], ["ok"])
+
+
+def compiled_mask(rows: NDArray[np.float64], strict: bool = False) -> NDArray[np.bool_] | None:
+    """:func:`physical_mask` of an (n, 26) array from the compiled C of :func:`function`.
+
+    ``None`` where the compiled path is not available.
+    """
+    from bikecore import compiled
+
+    out = compiled.batch("physical", rows, 2)
+    return None if out is None else out[:, 0 if strict else 1] != 0
+
+
+def check_vectors(vec: NDArray[np.float64], passed: NDArray[np.bool_] | None = None) -> None:
     """Check a (26,) vector or the rows of an (n, 26) array of finite values.
 
     Raises the first error as :func:`check_physical` would (naming the row
     of an array), and issues each tolerated break of one bicycle as a
     :class:`~bikecore.errors.PhysicalSenseWarning`; the rows of an array
     are checked at once by :func:`physical_mask`, so their tolerated breaks
-    are not warned about one by one.
+    are not warned about one by one. ``passed`` (shape (n,), or (1,) for one
+    bicycle) marks the rows known to pass: for an array, by
+    :func:`physical_mask`; for one bicycle, by breaking no rule at all (so
+    that there is nothing to warn of).
     """
     if vec.ndim == 1:
+        if passed is not None and passed.all():
+            return
         for note in check_physical(dict(zip(PARAMETERS, vec.tolist()))):
             warnings.warn(note, PhysicalSenseWarning, stacklevel=4)
         return
-    ok = physical_mask(vec)
+    ok = physical_mask(vec) if passed is None else passed
     if ok.all():
         return
     i = int(np.flatnonzero(~ok)[0])
@@ -323,7 +394,8 @@ def physical_mask(p: Any, strict: bool = False) -> NDArray[np.bool_]:
 
     The same rules as ``validate`` (finite values, then every rule of
     :data:`RULES`, with the tolerances of measured moments for data without
-    stated uncertainties), vectorized.
+    stated uncertainties), vectorized: by the compiled C of :func:`function`
+    where it is available, else by :func:`rule_mask` in NumPy.
 
     Parameters
     ----------
@@ -354,6 +426,12 @@ def physical_mask(p: Any, strict: bool = False) -> NDArray[np.bool_]:
     P = np.asarray(p, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != len(PARAMETERS):
         raise ParameterTypeError(f"parameters have shape {P.shape}: give (n, 26)")
+    ok = compiled_mask(P, strict)
+    return rule_mask(P, strict) if ok is None else ok
+
+
+def rule_mask(P: NDArray[np.float64], strict: bool = False) -> NDArray[np.bool_]:
+    """:func:`physical_mask` of an (n, 26) array through the rules here, in NumPy."""
     columns = np.ascontiguousarray(P.T)  # each parameter's values contiguous
     col = ColumnsOfRows({n: columns[i] for i, n in enumerate(PARAMETERS)})
     col.rows = np.ascontiguousarray(P)
@@ -371,5 +449,5 @@ def physical_mask(p: Any, strict: bool = False) -> NDArray[np.bool_]:
 
 
 __all__ = ["MASS_MATRIX_RTOL", "RULES", "Rule", "TRIANGLE_RTOL", "check_physical",
-           "check_vectors", "physical_mask",
+           "check_vectors", "compiled_mask", "expression", "physical_mask", "rule_mask",
            "triangle_ok"]

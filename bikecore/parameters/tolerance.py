@@ -35,6 +35,7 @@ from typing import Any
 from bikecore.model import unused_parameters
 from bikecore.parameters.facts import BODIES
 from bikecore.parameters.inertia import Columns, in_plane, principal
+from bikecore.polynomial import either
 
 #: How many standard deviations of the stated uncertainties count as
 #: measurement noise.
@@ -107,11 +108,14 @@ def triangle(b: str) -> Tolerance:
 
 
 def tolerated_rows(tol: Tolerance, col: Columns) -> Any:
-    """For columns of many bicycles (no uncertainties), whether each break is tolerated."""
+    """For columns of many bicycles (no uncertainties), whether each break is tolerated.
+
+    Arrays, or CasADi expressions (:func:`bikecore.parameters.rules.expression`).
+    """
     ok = tol.excess(col) <= NOISE_RTOL * tol.size(col)
     if tol.free_range is not None:
         low, high = tol.free_range(col)
-        ok = ok | (low <= high)
+        ok = either(ok, low <= high)
     return ok
 
 
