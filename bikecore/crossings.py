@@ -21,10 +21,10 @@ ranges in which the Routh-Hurwitz conditions hold (tested once between
 neighbouring crossings, and merged), the weave and capsize speeds chosen
 from them, and whether there is nothing left to check: the parameters break
 no physical-sense rule (:func:`bikecore.parameters.rules.expression`) and
-the polynomial is finite. Branches are ``if_else``; a speed that does not exist is NaN. :func:`function`
-is that expression as a CasADi Function with the outputs of
-:data:`OUTPUTS`; :mod:`bikecore.compiled` compiles it to C with CasADi's code
-generator, and its virtual machine is the fallback. Both are read by
+the polynomial is finite. Branches are ``if_else``; a speed that does not
+exist is NaN. :func:`function` is that expression as a CasADi Function with
+the outputs of :data:`OUTPUTS`; :mod:`bikecore.compiled` compiles it to C
+(:mod:`bikecore.csource`), and CasADi's virtual machine is the fallback. Both are read by
 :mod:`bikecore.speeds`.
 """
 

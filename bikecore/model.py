@@ -365,7 +365,6 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
 def checked_canonical_function() -> ca.Function:
     """CasADi Function ``p -> [ok, M, C1, K0, K2]``, each matrix row by row.
 
-
     ``ok`` is two flags, 1 where the parameters are finite, give finite
     matrices and pass the physical-sense rules
     (:func:`bikecore.parameters.rules.expression`): strictly (so that one
