@@ -17,12 +17,18 @@ from __future__ import annotations
 import ctypes
 import functools
 import hashlib
+import importlib.machinery
+import importlib.util
 import os
 import shutil
 import subprocess
+import sys
+import sysconfig
 import tempfile
 from importlib import resources
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple, cast
 
 import casadi as ca
 import numpy as np
@@ -51,14 +57,132 @@ int bikecore_canonical_batch(const double* p, double* out, long long n) {
     return 0;
 }
 
+/* The same with the interface of the other batch loops. */
+int bikecore_canonical_rows_batch(const double* p, double* out, long long n, long long n_in,
+                                  long long n_out) {
+    if (n_in != WHIPPLE_N_PARAMETERS || n_out != WHIPPLE_N_CANONICAL) return 1;
+    return bikecore_canonical_batch(p, out, n);
+}
 """
 
 
-@functools.cache
-def _output_sizes() -> tuple[int, ...]:
-    """Number of entries of each output of the generated canonical function."""
-    f = _generated.canonical_matrices()
-    return tuple(f.nnz_out(i) for i in range(f.n_out()))
+#: Every batch loop, by name, in the order of the binding's table.
+BATCHES = ("canonical_rows", "critical_speeds", "double_root_polynomial", "quartic_roots",
+           "canonical_checked", "physical")
+
+_BINDING = r"""
+/* The Python binding: one call for every batch loop, on buffers (NumPy arrays). */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <string.h>
+
+typedef int (*batch_fn)(const double*, double*, long long, long long, long long);
+@DECLARATIONS@
+static const batch_fn FUNCTIONS[] = {@TABLE@};
+static const long N_FUNCTIONS = (long)(sizeof FUNCTIONS / sizeof FUNCTIONS[0]);
+
+static int is_double(const Py_buffer* b) {
+    const char* f = b->format;
+    return b->itemsize == 8 && f != NULL
+        && (strcmp(f, "d") == 0 || strcmp(f, "<d") == 0 || strcmp(f, "=d") == 0);
+}
+
+/* call(k, p, out, n_in, n_out): batch loop k on the rows of p (n x n_in) into
+   out (n x n_out), both C-contiguous float64; returns the loop's status. */
+static PyObject* call(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 5) {
+        PyErr_SetString(PyExc_TypeError, "call(k, p, out, n_in, n_out) takes 5 arguments");
+        return NULL;
+    }
+    long k = PyLong_AsLong(args[0]);
+    long long n_in = PyLong_AsLongLong(args[3]), n_out = PyLong_AsLongLong(args[4]);
+    if (PyErr_Occurred()) return NULL;
+    if (k < 0 || k >= N_FUNCTIONS || n_in <= 0 || n_out <= 0) {
+        PyErr_SetString(PyExc_ValueError, "no such batch loop, or sizes not positive");
+        return NULL;
+    }
+    Py_buffer in, out;
+    if (PyObject_GetBuffer(args[1], &in, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) return NULL;
+    if (PyObject_GetBuffer(args[2], &out,
+                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE) < 0) {
+        PyBuffer_Release(&in);
+        return NULL;
+    }
+    long long n = (long long)in.len / (8 * n_in);
+    int status = -1;
+    if (is_double(&in) && is_double(&out) && (long long)in.len == 8 * n * n_in
+            && (long long)out.len == 8 * n * n_out) {
+        if (n > 64) {
+            Py_BEGIN_ALLOW_THREADS
+            status = FUNCTIONS[k](in.buf, out.buf, n, n_in, n_out);
+            Py_END_ALLOW_THREADS
+        } else {
+            status = FUNCTIONS[k](in.buf, out.buf, n, n_in, n_out);
+        }
+    }
+    PyBuffer_Release(&in);
+    PyBuffer_Release(&out);
+    if (status < 0) {
+        PyErr_SetString(PyExc_ValueError, "buffers are not float64 of the given sizes");
+        return NULL;
+    }
+    return PyLong_FromLong(status);
+}
+
+/* fill(values, out): True, with the values written into out (float64, as many),
+   if values is a tuple of Python floats (not their subclasses); False otherwise. */
+static PyObject* fill(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "fill(values, out) takes 2 arguments");
+        return NULL;
+    }
+    if (!PyTuple_CheckExact(args[0])) Py_RETURN_FALSE;
+    Py_ssize_t n = PyTuple_GET_SIZE(args[0]);
+    Py_buffer out;
+    if (PyObject_GetBuffer(args[1], &out,
+                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE) < 0) return NULL;
+    int ok = is_double(&out) && (Py_ssize_t)out.len == 8 * n;
+    double* o = (double*)out.buf;
+    for (Py_ssize_t i = 0; ok && i < n; ++i) {
+        PyObject* v = PyTuple_GET_ITEM(args[0], i);
+        ok = PyFloat_CheckExact(v);
+        if (ok) o[i] = PyFloat_AS_DOUBLE(v);
+    }
+    PyBuffer_Release(&out);
+    return PyBool_FromLong(ok);
+}
+
+static PyMethodDef METHODS[] = {
+    {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "Run a batch loop."},
+    {"fill", (PyCFunction)(void (*)(void))fill, METH_FASTCALL, "Floats into a buffer."},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "_bikecore_compiled", NULL, -1,
+                                    METHODS, NULL, NULL, NULL, NULL};
+
+PyMODINIT_FUNC PyInit__bikecore_compiled(void) { return PyModule_Create(&MODULE); }
+"""
+
+
+def _binding_source() -> str:
+    names = [f"bikecore_{name}_batch" for name in BATCHES]
+    declarations = "".join(
+        f"int {n}(const double*, double*, long long, long long, long long);\n" for n in names)
+    return _BINDING.replace("@DECLARATIONS@", declarations).replace("@TABLE@", ", ".join(names))
+
+
+def _python_include() -> str | None:
+    """The folder of ``Python.h``, where the interpreter's headers are installed."""
+    folder = sysconfig.get_paths().get("include")
+    return folder if folder and (Path(folder) / "Python.h").exists() else None
+
+
+#: Entries of each output of the generated canonical function (M, C1, K0,
+#: K2, each 2x2), as ``whipple.h`` says (``WHIPPLE_N_CANONICAL``; checked
+#: against the generated function in the tests).
+OUTPUT_SIZES = (4, 4, 4, 4)
 
 
 #: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings`,
@@ -69,7 +193,7 @@ SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots"
                     "canonical_checked", "physical")
 
 def _batch_source() -> str:
-    offsets = np.concatenate([[0], np.cumsum(_output_sizes())[:-1]])
+    offsets = np.concatenate([[0], np.cumsum(OUTPUT_SIZES)[:-1]])
     return _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
 
 
@@ -100,42 +224,93 @@ def functions() -> dict[str, ca.Function]:
                 physical=rules.function())
 
 
-def _key(sources: dict[str, str], cc: str) -> str:
+def _key(sources: dict[str, str], cc: str, include: str | None) -> str:
     """Hash of what the library is built from.
 
     The critical speeds' C is keyed by the Python that writes it and the
-    CasADi version.
+    CasADi version; the binding by the interpreter it is built for.
     """
     here = Path(__file__).parent
     writers = "".join((here / name).read_text() for name in (
-        "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py", "model.py",
-        "parameters/rules.py", "parameters/inertia.py"))
+        "compiled.py", "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py",
+        "model.py", "parameters/rules.py", "parameters/inertia.py",
+        "parameters/tolerance.py"))
     # The expressions start from the generated canonical matrices.
     writers += resources.files("bikecore.generated").joinpath("whipple.py").read_text()
-    text = "".join(sources.values()) + _batch_source() + cc + writers + ca.CasadiMeta.version()
+    python = f"{include} {sys.version} {sysconfig.get_config_var('EXT_SUFFIX')}"
+    text = "".join(sources.values()) + cc + python + writers + ca.CasadiMeta.version()
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _build(target: Path, sources: dict[str, str], cc: str) -> None:
-    """Compile the library into ``target`` through a temporary file and a rename."""
+def _build(target: Path, sources: dict[str, str], cc: str, include: str | None) -> None:
+    """Compile the library into ``target`` through a temporary file and a rename.
+
+    With the interpreter's headers (``include``) the library is also a
+    Python extension module, the binding; without them, ctypes calls it.
+    """
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         files = dict(sources, **{"speeds.c": _speeds_source(), "batch.c": _batch_source()})
+        if include is not None:
+            files["binding.c"] = _binding_source()
         for name, text in files.items():
             (folder / name).write_text(text)
         built = folder / "lib.so"
+        extra = ["-I", include] if include is not None else []
         subprocess.run(
-            [cc, *csource.CFLAGS, "-fPIC", "-shared", "-std=c99", "-o", str(built)]
-            + [str(folder / n) for n in ("whipple.c", "speeds.c", "batch.c")] + ["-lm"],
+            [cc, *csource.CFLAGS, "-fPIC", "-shared", *extra, "-o", str(built)]
+            + [str(folder / n) for n in files if n.endswith(".c")] + ["-lm"],
             check=True, capture_output=True, timeout=300)
         partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         shutil.copyfile(built, partial)
         os.replace(partial, target)
 
 
+Call = Callable[[int, NDArray[np.float64], NDArray[np.float64], int, int], int]
+Fill = Callable[[tuple, NDArray[np.float64]], bool]
+
+
+class _Binding(NamedTuple):
+    """The ways into the library: every batch loop, and floats into a buffer (or None)."""
+
+    call: Call
+    fill: Fill | None
+
+
+def _extension(target: Path) -> _Binding | None:
+    """The binding, the library loaded as a Python extension module."""
+    loader = importlib.machinery.ExtensionFileLoader("_bikecore_compiled", str(target))
+    spec = importlib.util.spec_from_file_location("_bikecore_compiled", target, loader=loader)
+    if spec is None:
+        return None
+    try:
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+    except ImportError:
+        return None
+    return _Binding(cast(Call, module.call), cast(Fill, module.fill))
+
+
+def _ctypes_call(target: Path) -> _Binding:
+    """``call`` through ctypes, where the library has no binding."""
+    lib = ctypes.CDLL(str(target))
+    loops = []
+    for name in BATCHES:
+        fn = getattr(lib, f"bikecore_{name}_batch")
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * 3
+        fn.restype = ctypes.c_int
+        loops.append(fn)
+
+    def call(k: int, p: NDArray[np.float64], out: NDArray[np.float64], n_in: int,
+             n_out: int) -> int:
+        return int(loops[k](p.ctypes.data, out.ctypes.data, p.shape[0], n_in, n_out))
+    return _Binding(call, None)
+
+
 @functools.cache
-def _library() -> ctypes.CDLL | None:
+def _library() -> _Binding | None:
+    """The one call into the compiled batch loops, or None without a compiler."""
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
         return None
     cc = _compiler()
@@ -143,20 +318,19 @@ def _library() -> ctypes.CDLL | None:
         return None
     gen = resources.files("bikecore.generated")
     sources = {name: gen.joinpath(name).read_text() for name in ("whipple.c", "whipple.h")}
-    target = _cache_dir() / f"whipple-{_key(sources, cc)}.so"
+    include = _python_include()
+    target = _cache_dir() / f"whipple-{_key(sources, cc, include)}.so"
     try:
         if not target.exists():
-            _build(target, sources, cc)
-        lib = ctypes.CDLL(str(target))
+            _build(target, sources, cc, include)
+        binding = _extension(target) if include is not None else None
+        return binding if binding is not None else _ctypes_call(target)
     except (OSError, subprocess.SubprocessError):
         return None
-    batches = [("bikecore_canonical_batch", 3)] + [
-        (f"bikecore_{name}_batch", 5) for name in SPEEDS_FUNCTIONS]
-    for name, args in batches:
-        fn = getattr(lib, name)
-        fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * (args - 2)
-        fn.restype = ctypes.c_int
-    return lib
+
+
+#: Where each batch loop is in the binding's table.
+_INDEX = {name: k for k, name in enumerate(BATCHES)}
 
 
 def available() -> bool:
@@ -170,21 +344,15 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
     Returns an (n, 4, 2, 2) array (M, C1, K0, K2 of each bicycle), or
     ``None`` when the compiled path is not available.
     """
-    lib = _library()
-    if lib is None:
-        return None
-    p = np.ascontiguousarray(vec, dtype=np.float64)
-    n = p.shape[0]
-    sizes = _output_sizes()
-    out = np.empty((n, sum(sizes)))
-    if lib.bikecore_canonical_batch(p.ctypes.data, out.ctypes.data, n) != 0:
+    out = batch("canonical_rows", vec, sum(OUTPUT_SIZES))
+    if out is None:
         return None
     # Stored column by column: transpose each 2x2 block.
-    return out.reshape(n, len(sizes), 2, 2).swapaxes(-1, -2)
+    return out.reshape(out.shape[0], len(OUTPUT_SIZES), 2, 2).swapaxes(-1, -2)
 
 
 def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
-    """Function ``name`` of :func:`functions` on the rows of ``vec`` (n x its input length).
+    """Batch loop ``name`` (:data:`BATCHES`) on the rows of ``vec`` (n x its input length).
 
     Returns an (n, n_out) array of its stacked outputs, or ``None`` when the
     compiled path is not available.
@@ -194,7 +362,34 @@ def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64
         return None
     p = np.ascontiguousarray(vec, dtype=np.float64)
     out = np.empty((p.shape[0], n_out))
-    call = getattr(lib, f"bikecore_{name}_batch")
-    if call(p.ctypes.data, out.ctypes.data, p.shape[0], p.shape[1], n_out) != 0:
+    if lib.call(_INDEX[name], p, out, p.shape[1], n_out) != 0:
         return None
     return out
+
+
+def one(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
+    """Batch loop ``name`` on one row, a C-contiguous float64 vector: shape (n_out,).
+
+    :func:`batch` without its conversions, for one bicycle; None when the
+    compiled path is not available.
+    """
+    lib = _library()
+    if lib is None:
+        return None
+    out = np.empty(n_out)
+    if lib.call(_INDEX[name], vec, out, vec.shape[0], n_out) != 0:
+        return None
+    return out
+
+
+def floats(values: tuple) -> NDArray[np.float64] | None:
+    """``values`` as a new float64 array if every one is a Python float, else None.
+
+    The binding's check and copy, one C loop; None also where there is no
+    binding (the caller converts and checks in Python).
+    """
+    lib = _library()
+    if lib is None or lib.fill is None:
+        return None
+    out = np.empty(len(values))
+    return out if lib.fill(values, out) else None

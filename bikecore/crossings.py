@@ -45,7 +45,7 @@ from bikecore.model import GRAVITY, PARAMETERS
 MAX_SPEED = 1000.0
 
 #: Newton steps that polish each root after the closed form.
-NEWTON_STEPS = 5
+NEWTON_STEPS = 3
 
 #: The speeds a user asks for first: the weave speed (the lowest at which a
 #: complex pair becomes stable) and its frequency, the capsize speed (the

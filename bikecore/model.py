@@ -154,19 +154,27 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     return vec
 
 
-def converted(p: ParameterInput) -> tuple[NDArray[np.float64], bool]:
+def converted(p: ParameterInput, copy: bool = True) -> tuple[NDArray[np.float64], bool]:
     """The parameter vector (or array) of ``p``, and whether it was checked already.
 
     :func:`parameter_vector` without the checks of finiteness and of the
     rules (names, types and shapes are checked): a
     :class:`~bikecore.parameters.ParameterSet` or a :class:`Linearized`
-    was checked when it was made. The array is new.
+    was checked when it was made. The array is new unless ``copy`` is
+    false and ``p`` is a C-contiguous float64 array of the right shape
+    (which the caller then must not change).
     """
+    if isinstance(p, np.ndarray):
+        if (not copy and p.dtype == np.float64 and p.flags.c_contiguous
+                and p.ndim in (1, 2) and p.shape[-1] == len(PARAMETERS)):
+            return p, False
+        return _from_array(p), False
     if isinstance(p, Linearized):
         return p.vector.copy(), True
-    vector = None if isinstance(p, (np.ndarray, Mapping)) else getattr(p, "vector", None)
+    vector = None if isinstance(p, Mapping) else getattr(p, "vector", None)
     if callable(vector):  # a ParameterSet, checked when it was made
-        return np.asarray(vector(), dtype=np.float64).copy(), True
+        vec = np.asarray(vector(), dtype=np.float64)
+        return (vec.copy() if copy else vec), True
     vec = _from_mapping(p) if isinstance(p, Mapping) else _from_array(cast(ArrayLike, p))
     return vec, False
 
@@ -204,8 +212,16 @@ _VALUES = operator.itemgetter(*PARAMETERS)
 def _from_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
     # The common case, exactly the 26 names with Python floats, without a
     # Python step per value; anything else is checked name by name below.
-    if p.keys() == _NAMES:
-        values = _VALUES(p)
+    # A plain dict of 26 entries has all the names if none is missing (other
+    # mappings, such as a defaultdict, may add a name on looking it up).
+    if len(p) == len(PARAMETERS) and (type(p) is dict or p.keys() == _NAMES):
+        try:
+            values = _VALUES(p)
+        except KeyError:  # a name missing, so another is unknown
+            return _checked_mapping(p)
+        vec = compiled.floats(values)
+        if vec is not None:
+            return vec
         if set(map(type, values)) == {float}:
             return np.array(values)
     return _checked_mapping(p)
@@ -385,9 +401,15 @@ def checked_canonical_function() -> ca.Function:
 
 def _compiled_canonical(p: ParameterInput) -> Canonical | None:
     """:func:`canonical_matrices` in one call of the compiled C, or None without it."""
-    vec, checked = converted(p)
-    rows = vec if vec.ndim == 2 else vec[None, :]
-    out = compiled.batch("canonical_checked", rows, 18)
+    vec, checked = converted(p, copy=False)
+    if vec.ndim == 1:
+        row = compiled.one("canonical_checked", vec, 18)
+        if row is None:
+            return None
+        if row[0] != 0:  # nothing to check
+            m = row[2:].reshape(4, 2, 2)
+            return Canonical(m[0], m[1], m[2], m[3])
+    out = compiled.batch("canonical_checked", vec.reshape(-1, len(PARAMETERS)), 18)
     if out is None:
         return None
     mats = out[:, 2:].reshape(-1, 4, 2, 2)
@@ -396,9 +418,7 @@ def _compiled_canonical(p: ParameterInput) -> Canonical | None:
         if not checked:
             check(vec, ok)
         return _check_finite(mats, vec)
-    if vec.ndim == 2:
-        return Canonical(*np.moveaxis(mats, 1, 0))
-    return Canonical(mats[0, 0], mats[0, 1], mats[0, 2], mats[0, 3])
+    return Canonical(*np.moveaxis(mats, 1, 0))
 
 
 def evaluate_canonical(rows: NDArray[np.float64], backend: str = "auto") -> NDArray[np.float64]:
