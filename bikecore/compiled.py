@@ -25,8 +25,8 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
-from importlib import resources
 from collections.abc import Callable
+from importlib import resources
 from pathlib import Path
 from typing import NamedTuple, cast
 
