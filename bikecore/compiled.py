@@ -1,17 +1,28 @@
-"""The generated C, compiled with the system compiler and cached.
+"""The compiled path: the generated C and the analyses' C, compiled once and cached.
 
-For many bicycles at once, the canonical matrices are evaluated by the C
-that ``make derive`` emits (``generated/whipple.c``), compiled on first use
-into a shared library together with a small batch loop, and called through
-ctypes on NumPy arrays. The library is cached under ``$BIKECORE_CACHE``
-(default ``~/.cache/bikecore``), keyed by a hash of the sources and the
-compiler, and written through a temporary file and a rename, so concurrent
-first uses are safe. Where no compiler is found, compilation fails, or
-``BIKECORE_COMPILED=0`` is set, :func:`canonical_batch` returns ``None`` and
-callers use the CasADi virtual machine instead; both give the same numbers
-(to 1e-14, checked in the tests).
+One shared library holds the C that ``make derive`` emits for the
+canonical matrices (``generated/whipple.c``), the straight-line C of the
+functions of :func:`functions` (the critical speeds, the double-root
+polynomial, the quartic's roots, the checked canonical matrices and the
+physical-sense rules; :mod:`bikecore.csource`) and a batch loop for each
+(:data:`BATCHES`), all with one interface: ``n`` rows of a C-contiguous
+float64 array in, ``n`` rows out. It is compiled with the system compiler
+on first use and cached under ``$BIKECORE_CACHE`` (default
+``~/.cache/bikecore``), keyed by a hash of everything it is built from (the
+sources, the Python that writes them, the compiler, CasADi's version and
+the interpreter), and written through a temporary file and a rename, so
+concurrent first uses are safe.
+
+Where the interpreter's headers are installed the library is also a Python
+extension module, the one thin binding: :func:`batch` and :func:`one` call
+a batch loop on NumPy buffers in one C call (about 0.3 us, the GIL
+released for large batches), and :func:`floats` checks and copies a
+dict's values. Without the headers the same loops are called through
+ctypes. Where no compiler is found, compilation fails, or
+``BIKECORE_COMPILED=0`` is set, the functions here return ``None`` and
+callers use CasADi's virtual machine instead; both give the same numbers
+(to 1e-13, checked in the tests).
 """
-
 from __future__ import annotations
 
 import ctypes
