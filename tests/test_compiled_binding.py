@@ -1,0 +1,161 @@
+"""The straight-line C, the compiled rules and the binding, against CasADi and NumPy.
+
+Every function compiled from :func:`bikecore.compiled.functions` is checked
+bit for bit against CasADi's virtual machine on the same rows; the compiled
+physical-sense rules against the rules evaluated in NumPy
+(:func:`bikecore.parameters.rules.rule_mask`) on bicycles made to break
+them; and the ctypes path (no interpreter headers) against the binding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from strategies import random_bicycle
+
+import bikecore
+from bikecore import compiled, csource, model
+from bikecore.generated import whipple as generated
+from bikecore.model import PARAMETERS
+from bikecore.parameters import load, rules, shipped
+
+pytestmark = pytest.mark.skipif(not compiled.available(), reason="no C compiler here")
+
+I = {n: i for i, n in enumerate(PARAMETERS)}
+
+
+def _vm(f, rows: np.ndarray) -> np.ndarray:
+    return np.asarray(f.map(rows.shape[0])(rows.T)).T.reshape(rows.shape[0], -1)
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal bit for bit where finite, and NaN and infinite in the same places."""
+    return bool(np.array_equal(a, b, equal_nan=True))
+
+
+@pytest.fixture(scope="module")
+def strained() -> np.ndarray:
+    """Bicycles near and across every rule: random, measured, skates, point masses."""
+    rng = np.random.default_rng(2026)
+    base = [model.parameter_vector(random_bicycle(rng)) for _ in range(300)]
+    with pytest.warns(bikecore.PhysicalSenseWarning):  # Browser, Yellow, Yellowrev
+        base += [load(name).vector() for name in shipped.SHIPPED]
+    rows = np.array(base)
+    out = [rows]
+    for scale in (0.02, 0.1, 0.5):  # moments and the rest pushed across the rules
+        out.append(rows * (1 + scale * rng.standard_normal(rows.shape)))
+    skates = rows.copy()
+    skates[:, [I["rR"], I["rF"]]] = 0.0
+    skates[::2, I["IRyy"]] = 0.0
+    skates[::3, I["IFyy"]] = 0.0
+    out.append(skates)
+    point = rows.copy()
+    point[:, [I["IHxx"], I["IHyy"], I["IHzz"], I["IHxz"]]] = 0.0
+    out.append(point)
+    signs = rows.copy()
+    signs[::5, I["zB"]] *= -1
+    signs[1::5, I["lam"]] = 2.0
+    signs[2::5, I["mB"]] = 0.0
+    signs[3::5, I["IBxz"]] = 10.0
+    out.append(signs)
+    bad = rows[:20].copy()
+    bad[:5, I["w"]] = np.nan
+    bad[5:10, I["mB"]] = np.inf
+    bad[10:15, I["IBxx"]] = 1e300
+    out.append(bad)
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("name", compiled.BATCHES[1:])
+def test_each_function_is_the_virtual_machine_bit_for_bit(name, strained):
+    f = compiled.functions()[name]
+    if name == "quartic_roots":
+        rows = np.random.default_rng(3).standard_normal((3000, 5))
+        rows[::7, 4] = 0.0  # degenerate leading coefficients
+    else:
+        rows = strained
+    with np.errstate(all="ignore"):
+        assert _same(compiled.batch(name, rows, f.nnz_out(0)), _vm(f, rows))
+
+
+def test_the_generated_canonical_batch_is_the_virtual_machine(strained):
+    with np.errstate(all="ignore"):
+        ours = compiled.canonical_batch(strained)
+        vm = model.evaluate_canonical(strained, backend="casadi")
+    assert _same(ours, vm)
+    f = generated.canonical_matrices()
+    assert compiled.OUTPUT_SIZES == tuple(f.nnz_out(i) for i in range(f.n_out()))
+
+
+@pytest.mark.parametrize("strict", [True, False])
+def test_compiled_rules_are_the_rules(strained, strict):
+    with np.errstate(all="ignore"):
+        expected = rules.rule_mask(strained, strict)
+    got = rules.compiled_mask(strained, strict)
+    assert got is not None
+    assert (got == expected).all(), np.flatnonzero(got != expected)[:10]
+    # Every kind of row occurs: passing, failing, tolerated.
+    assert 0.1 < expected.mean() < 0.9
+    if not strict:
+        assert (expected & ~rules.rule_mask(strained, True)).any()
+
+
+def test_checked_flags_agree_with_the_library_checks(strained):
+    """The flags of one call are what the checks would say, row by row."""
+    with np.errstate(all="ignore"):
+        out = compiled.batch("canonical_checked", strained, 18)
+        mats_finite = np.isfinite(model.evaluate_canonical(strained)).all(axis=(1, 2, 3))
+        for k, strict in ((0, True), (1, False)):
+            want = rules.rule_mask(strained, strict) & mats_finite
+            assert ((out[:, k] != 0) == want).all()
+
+
+def test_dict_values_are_copied_only_when_all_are_floats(benchmark):
+    values = tuple(benchmark[n] for n in PARAMETERS)
+    vec = compiled.floats(values)
+    assert vec is not None and vec.tolist() == list(values)
+    for odd in (True, 1, np.float64(1.0), "1.0", None):
+        assert compiled.floats((odd,) + values[1:]) is None
+    # Refused here, the values go through the Python checks, which say why.
+    with pytest.raises(bikecore.ParameterTypeError, match="parameter w = True is a bool"):
+        bikecore.canonical_matrices(dict(benchmark, w=True))
+    ints = dict(benchmark, g=10)
+    assert bikecore.canonical_matrices(ints).K0[0, 0] == pytest.approx(
+        bikecore.canonical_matrices(dict(benchmark, g=10.0)).K0[0, 0], rel=0, abs=0)
+
+
+def test_binding_refuses_buffers_of_other_sizes():
+    lib = compiled._library()
+    if lib is None or lib.fill is None:
+        pytest.skip("no binding (no interpreter headers)")
+    with pytest.raises(ValueError, match="float64 of the given sizes"):
+        lib.call(0, np.zeros((2, 26)), np.zeros((2, 15)), 26, 16)
+    with pytest.raises(ValueError, match="float64 of the given sizes"):
+        lib.call(0, np.zeros((2, 26), dtype=np.float32), np.zeros((2, 16)), 26, 16)
+    with pytest.raises(ValueError, match="no such batch loop"):
+        lib.call(99, np.zeros((2, 26)), np.zeros((2, 16)), 26, 16)
+
+
+def test_ctypes_path_gives_the_same_numbers(strained, monkeypatch, tmp_path):
+    want = {name: compiled.batch(name, strained, compiled.functions()[name].nnz_out(0))
+            for name in ("critical_speeds", "canonical_checked", "physical")}
+    monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled, "_python_include", lambda: None)
+    compiled._library.cache_clear()
+    try:
+        lib = compiled._library()
+        assert lib is not None and lib.fill is None
+        for name, values in want.items():
+            assert _same(compiled.batch(name, strained, values.shape[1]), values)
+        assert compiled.floats((1.0, 2.0)) is None
+    finally:
+        compiled._library.cache_clear()
+
+
+def test_an_operation_without_c_is_named():
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    f = ca.Function("f", [x], [ca.erf(x)])
+    with pytest.raises(ValueError, match="CasADi operation ERF of function f has no C"):
+        csource.source({"f": f})
