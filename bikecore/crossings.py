@@ -58,10 +58,11 @@ CHOSEN: tuple[str, ...] = ("weave", "weave_frequency", "capsize", "stable_low",
 OUTPUTS: tuple[tuple[str, int], ...] = (
     ("real_speeds", 2), ("real_stabilizing", 2),
     ("hopf_speeds", 2), ("hopf_frequencies", 2), ("hopf_stabilizing", 2),
-    ("range_low", 3), ("range_high", 3),
+    ("ranges", 6),  # the first three stable ranges, each (low, high)
     ("chosen", len(CHOSEN)),
     ("terms", len(polynomial.TERMS)),
     ("checked", 2),
+    ("parameters", len(PARAMETERS)),  # the input, as the results' own copy
 )
 
 # Where no crossing is, sorting puts this finite stand-in.
@@ -233,12 +234,12 @@ def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
         "hopf_speeds": [_or_nan(h[0], h[1]) for h in hopf],
         "hopf_frequencies": [_or_nan(h[2], h[1]) for h in hopf],
         "hopf_stabilizing": [ca.logic_and(h[1], h[3]) for h in hopf],
-        "range_low": [_or_nan(v, f) for v, f in zip(ranges["range_low"], ranges["range_found"])],
-        "range_high": [_or_nan(v, f) for v, f in zip(ranges["range_high"],
-                                                     ranges["range_found"])],
+        "ranges": [_or_nan(v, f) for lo, hi, f in zip(ranges["range_low"], ranges["range_high"],
+                                                      ranges["range_found"]) for v in (lo, hi)],
         "chosen": [_or_nan(v, f) for v, f in _chosen(real, hopf, ranges)],
         "terms": [t[k] for k in polynomial.TERMS],
         "checked": _checked(p, [t[k] for k in polynomial.TERMS]),
+        "parameters": [p[i] for i in range(len(PARAMETERS))],
     }
 
 

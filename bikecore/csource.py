@@ -11,12 +11,16 @@ is 0 or 1; ``if_else_zero(c, x)`` is ``x`` unless ``c == 0``, NaN counting
 as true), so that it computes bit for bit what CasADi's virtual machine
 computes. The sum ``if_else_zero(c, a) + if_else_zero(!c, b)`` that
 CasADi makes of ``if_else(c, a, b)`` is written as the selection
-``c ? a : b``, the same value without the arithmetic. Each function comes
+``c ? a : b``, the same value without the arithmetic, and identical
+subexpressions are computed once (CasADi's ``cse``). Each function comes
 with a batch loop over the rows of an array, the interface of
 :mod:`bikecore.compiled`:
 
     int bikecore_<name>_batch(const double* p, double* out, long long n,
                               long long n_in, long long n_out);
+
+and ``bikecore_<name>_columns``, the same with the outputs stored column by
+column (each output of every row together, ready to be read as arrays).
 
 The C is compiled without ``-ffast-math`` and without contracting
 multiplications and additions into fused ones (``-ffp-contract=off``), so
@@ -69,6 +73,18 @@ int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_i
                         long long n_out) {
     if (n_in != N_IN || n_out != N_OUT) return 1;
     for (long long k = 0; k < n; ++k) NAME_one(p + N_IN * k, out + N_OUT * k);
+    return 0;
+}
+
+/* The same, out column by column: output j of row k at out[j * n + k]. */
+int bikecore_NAME_columns(const double* p, double* out, long long n, long long n_in,
+                          long long n_out) {
+    if (n_in != N_IN || n_out != N_OUT) return 1;
+    for (long long k = 0; k < n; ++k) {
+        double y[N_OUT];
+        NAME_one(p + N_IN * k, y);
+        for (long long j = 0; j < N_OUT; ++j) out[j * n + k] = y[j];
+    }
     return 0;
 }
 """
@@ -136,6 +152,11 @@ def _function(name: str, f: ca.Function) -> str:
                                                and f.sparsity_out(0).is_dense()):
         raise ValueError(f"function {name} must have one dense input and one dense output")
     n_in, n_out = f.nnz_in(0), f.nnz_out(0)
+    # Identical subexpressions once (the same operations on the same operands,
+    # so the same values): expressions built apart, such as the rules' and
+    # the crossings' canonical matrices, share their work.
+    x = ca.SX.sym("x", n_in)
+    f = ca.Function(f.name(), [x], [ca.cse(f(x))])
     body = "\n".join("    " + line for line in _statements(f))
     one = (f"\nstatic void {name}_one(const double* restrict x, double* restrict y) {{\n"
            f"{body}\n}}\n")

@@ -277,18 +277,31 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     >>> print(f"{s.weave:.12f} {s.capsize:.12f}")
     4.292382536341 6.024262015388
     """
-    vec, checked = converted(p)
-    out = evaluate(vec if vec.ndim == 2 else vec[None, :])
+    vec, checked = converted(p, copy=False)  # the results keep their own copy
+    out = _outputs(vec)
     ok = out[:, crossings.output_slices()["checked"]][:, 0 if vec.ndim == 1 else 1] != 0
     if ok.all():
-        return from_outputs(out if vec.ndim == 2 else out[0], vec)
+        return from_outputs(out if vec.ndim == 2 else out[0])
     if not checked:  # a rule broken (an error, or a warning) or an overflow
         check(vec, ok)
     finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
     if not finite.all():
         i = int(np.flatnonzero(~finite)[0])
         raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
-    return from_outputs(out if vec.ndim == 2 else out[0], vec)
+    return from_outputs(out if vec.ndim == 2 else out[0])
+
+
+def _outputs(vec: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`evaluate` of one bicycle or many, (n, n_out).
+
+    For many, from the C's outputs stored column by column, so that each
+    output is read as one contiguous array (the result is their transpose).
+    """
+    if vec.ndim == 2:
+        cols = compiled.columns("critical_speeds", vec, crossings.N_OUTPUTS)
+        if cols is not None:
+            return cols.T
+    return evaluate(vec.reshape(-1, vec.shape[-1]))
 
 
 def evaluate(vec: NDArray[np.float64], backend: str = "auto",
@@ -313,16 +326,22 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 
-def from_outputs(out: NDArray[np.float64], vec: NDArray[np.float64]) -> CriticalSpeeds:
-    """:class:`CriticalSpeeds` of the parameters ``vec`` from their stacked outputs.
+def from_outputs(out: NDArray[np.float64]) -> CriticalSpeeds:
+    """:class:`CriticalSpeeds` from the stacked outputs of :func:`evaluate`.
 
-    One bicycle (``out`` of shape (n_out,), ``vec`` (26,)) or many (rows).
+    One bicycle (``out`` of shape (n_out,)) or many (rows, in any memory
+    layout); the results are views of ``out``.
     """
     part = {name: out[..., sl] for name, sl in crossings.output_slices().items()}
+    ranges = part["ranges"]  # (..., 6): low, high of each of three, as (..., 3, 2)
+    step = ranges.strides[-1]
+    pairs = np.lib.stride_tricks.as_strided(
+        ranges, ranges.shape[:-1] + (3, 2), ranges.strides[:-1] + (2 * step, step),
+        writeable=False)
     return CriticalSpeeds(
         part["terms"], part["real_speeds"], part["real_stabilizing"] != 0,
         part["hopf_speeds"], part["hopf_frequencies"], part["hopf_stabilizing"] != 0,
-        np.stack([part["range_low"], part["range_high"]], axis=-1), part["chosen"], vec)
+        pairs, part["chosen"], part["parameters"])
 
 
 def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:

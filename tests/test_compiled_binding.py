@@ -66,7 +66,7 @@ def strained() -> np.ndarray:
     return np.concatenate(out)
 
 
-@pytest.mark.parametrize("name", compiled.BATCHES[1:])
+@pytest.mark.parametrize("name", compiled.SPEEDS_FUNCTIONS)
 def test_each_function_is_the_virtual_machine_bit_for_bit(name, strained):
     f = compiled.functions()[name]
     if name == "quartic_roots":
@@ -75,7 +75,10 @@ def test_each_function_is_the_virtual_machine_bit_for_bit(name, strained):
     else:
         rows = strained
     with np.errstate(all="ignore"):
-        assert _same(compiled.batch(name, rows, f.nnz_out(0)), _vm(f, rows))
+        vm = _vm(f, rows)
+        assert _same(compiled.batch(name, rows, f.nnz_out(0)), vm)
+        assert _same(compiled.columns(name, rows, f.nnz_out(0)), vm.T)
+        assert _same(compiled.one(name, rows[5], f.nnz_out(0)), vm[5])
 
 
 def test_the_generated_canonical_batch_is_the_virtual_machine(strained):

@@ -115,7 +115,7 @@ def _add_sweep(sub: Any) -> None:
     p.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE, metavar="N",
                    help=f"points per chunk (default {DEFAULT_CHUNK_SIZE})")
     p.add_argument("--workers", type=int, metavar="N",
-                   help=f"local processes (default: one below {POOL_THRESHOLD:,} "
+                   help=f"local threads (default: one below {POOL_THRESHOLD:,} "
                    "points, else one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the chunks on this Dask distributed scheduler, "

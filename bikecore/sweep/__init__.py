@@ -13,7 +13,7 @@ uncertainties, and writes a NetCDF file that xarray opens directly::
     ds = xr.open_dataset("lam-c.nc")      # dims lam, c; units in attrs
 
 The points are cut into chunks of ``chunk_size`` that are computed on local
-processes or, given ``scheduler``, on a Dask distributed cluster; both run
+threads or, given ``scheduler``, on a Dask distributed cluster; both run
 the same function on the same chunks, so the files are identical. Each
 finished chunk is kept in ``OUT.parts/`` beside the output until the whole
 file has been written, so an interrupted sweep is resumed by running it

@@ -2,11 +2,12 @@
 
 :func:`compute_chunk` builds the parameters of a chunk's points from their
 flat indices (grid values or random draws, see :mod:`bikecore.sweep.plan`),
-marks the points that are not physical, and evaluates the critical speeds of
-the linearized Whipple bicycle (Meijaard et al. 2007,
-doi:10.1098/rspa.2007.1857) at the others in one call of the critical
-speeds' compiled path (:func:`bikecore.speeds.evaluate`; the points were
-checked by the mask already). Each point's result depends
+and evaluates the critical speeds of the linearized Whipple bicycle
+(Meijaard et al. 2007, doi:10.1098/rspa.2007.1857) at all of them in one
+call of the critical speeds' compiled path (:func:`bikecore.speeds.evaluate`),
+which also says which points are physical (the rules of
+:func:`~bikecore.parameters.rules.physical_mask`, and a finite model); the
+speeds of the others are NaN. Each point's result depends
 on that point alone, so where a chunk runs does not change it.
 """
 
@@ -17,7 +18,6 @@ from numpy.typing import NDArray
 
 from bikecore.crossings import CHOSEN, output_slices
 from bikecore.model import PARAMETERS
-from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
 #: The result variables of a sweep, each float64 with one value per point:
@@ -54,17 +54,13 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     flat = np.arange(first, last, dtype=np.int64)
     out: dict[str, NDArray] = {}
     P = _chunk_parameters(plan, flat, out)
-    valid = physical_mask(P)
-    for key in RESULTS:
-        out[key] = np.full(len(flat), np.nan)
-    if valid.any():
-        evaluated = evaluate(P[valid])
-        # Points whose model overflows in double precision are not physical either.
-        finite = np.isfinite(evaluated[:, output_slices()["terms"]]).all(axis=1)
-        chosen = evaluated[finite][:, output_slices()["chosen"]]
-        valid[valid] = finite
-        for i, key in enumerate(RESULTS):
-            out[key][valid] = chosen[:, i]
+    evaluated = evaluate(P)
+    # Physical (the rules of physical_mask, with their tolerances) and a
+    # finite model: points whose model overflows are not physical either.
+    valid = evaluated[:, output_slices()["checked"]][:, 1] != 0
+    chosen = evaluated[:, output_slices()["chosen"]]
+    for i, key in enumerate(RESULTS):
+        out[key] = np.where(valid, chosen[:, i], np.nan)
     out["valid"] = valid
     return out
 

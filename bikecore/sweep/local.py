@@ -1,26 +1,26 @@
 """Running a sweep's chunks on the local cores.
 
-:func:`local_workers` chooses how many processes: as many as asked, or by
+:func:`local_workers` chooses how many threads: as many as asked, or by
 default one for a sweep of fewer than :data:`POOL_THRESHOLD` points and one
 per core for a larger one. :func:`run_local` computes the pending chunks in
-this process (one worker) or in a pool of worker processes started with
-``spawn``, at most two chunks in flight per worker, and hands each finished
-chunk to ``store`` as it comes. On an interruption or an error the chunks
-already finished are stored before it is raised, so a rerun resumes from
-them.
+this thread (one worker) or in a pool of threads, at most two chunks in
+flight per worker, and hands each finished chunk to ``store`` as it comes.
+Threads share the loaded library and start at once; the compiled critical
+speeds run with the GIL released (:mod:`bikecore.compiled`), and so do
+NumPy's loops over the chunk's arrays, so the threads compute on all cores.
+On an interruption or an error the chunks already finished are stored
+before it is raised, so a rerun resumes from them.
 """
 
 from __future__ import annotations
 
 import os
-import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future
 from typing import Any
 
 from numpy.typing import NDArray
 
-from bikecore.errors import BikecoreError
 from bikecore.sweep.chunk import compute_chunk
 from bikecore.sweep.plan import SweepPlan
 
@@ -29,31 +29,17 @@ Store = Callable[[int, dict[str, NDArray]], None]
 #: ``hook(index)``: called once a chunk has been stored.
 Hook = Callable[[int], None]
 
-_BROKEN_POOL = (
-    "a local worker process stopped before finishing its chunk "
-    "(the finished chunks are kept): workers are started with "
-    "'spawn', which imports the main script again, so a script "
-    "that calls sweep() must do so under "
-    "'if __name__ == \"__main__\":'; or compute in one process "
-    "with workers=1 (--workers 1)")
-
-
-#: Points below which the default (``workers=None``) computes in this process:
-#: there, starting worker processes (each imports NumPy, CasADi and bikecore)
-#: costs more than a second core saves. Measured on 2 cores with
+#: Points below which the default (``workers=None``) computes in this thread:
+#: there a second thread saves less than it costs. Measured on 2 cores with
 #: ``python -m bikecore.benchmarks.sweep --scaling`` (see docs/sweeps.md).
-POOL_THRESHOLD = 3_000_000
-
-
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+POOL_THRESHOLD = 200_000
 
 
 def local_workers(workers: int | None, pending: int, points: int | None = None) -> int:
-    """The number of local processes to compute ``pending`` chunks on.
+    """The number of local threads to compute ``pending`` chunks on.
 
     ``workers`` as given, at most ``pending``. None chooses by work size:
-    one process if the pending chunks hold fewer than :data:`POOL_THRESHOLD`
+    one thread if the pending chunks hold fewer than :data:`POOL_THRESHOLD`
     ``points`` (when given), otherwise one per core, at most ``pending``.
     """
     if workers is None:
@@ -93,33 +79,28 @@ def _drain(pool: Executor, plan: SweepPlan, todo: Iterator[int],
 
 def _run_pool(plan: SweepPlan, pending: list[int], workers: int, store: Store,
               hook: Hook) -> None:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+    from concurrent.futures import ThreadPoolExecutor
 
     running: dict[Future[Any], int] = {}
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_ignore_sigint) as pool:
+    with ThreadPoolExecutor(workers, thread_name_prefix="bikecore-sweep") as pool:
         try:
             todo = iter(pending)
             _submit(pool, plan, todo, running, 2 * workers)
             _drain(pool, plan, todo, running, store, hook)
-        except BaseException as err:
+        except BaseException:
             # Keep what has been computed already, then stop.
             for fut, k in running.items():
                 if fut.done() and not fut.cancelled() and fut.exception() is None:
                     store(k, fut.result())
             pool.shutdown(wait=False, cancel_futures=True)
-            if isinstance(err, BrokenProcessPool):
-                raise BikecoreError(_BROKEN_POOL) from None
             raise
 
 
 def run_local(plan: SweepPlan, pending: list[int], workers: int, store: Store,
               hook: Hook) -> None:
-    """Compute chunks ``pending`` of ``plan`` on ``workers`` local processes.
+    """Compute chunks ``pending`` of ``plan`` on ``workers`` local threads.
 
-    ``workers`` 1 computes in this process. Each finished chunk is passed to
+    ``workers`` 1 computes in this thread. Each finished chunk is passed to
     ``store(index, arrays)``, then ``hook(index)`` is called.
     """
     if workers <= 1:

@@ -63,8 +63,8 @@ class SweepOptions:
         The address of a Dask distributed scheduler (or a client) to compute
         the chunks on. The cluster's workers need bikecore installed.
     workers : int or None
-        Local processes (1 computes in this process), at most one per chunk.
-        By default one process for fewer than
+        Local threads (1 computes in this thread), at most one per chunk.
+        By default one thread for fewer than
         :data:`bikecore.sweep.local.POOL_THRESHOLD` pending points, otherwise
         one per core. Not used with ``scheduler``.
     progress : bool
