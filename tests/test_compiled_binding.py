@@ -11,17 +11,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bikecore.generated import whipple as generated
 from strategies import random_bicycle
 
 import bikecore
 from bikecore import compiled, csource, model
-from bikecore.generated import whipple as generated
 from bikecore.model import PARAMETERS
 from bikecore.parameters import load, rules, shipped
 
 pytestmark = pytest.mark.skipif(not compiled.available(), reason="no C compiler here")
 
-I = {n: i for i, n in enumerate(PARAMETERS)}
+COLUMN = {n: i for i, n in enumerate(PARAMETERS)}
 
 
 def _vm(f, rows: np.ndarray) -> np.ndarray:
@@ -45,23 +45,23 @@ def strained() -> np.ndarray:
     for scale in (0.02, 0.1, 0.5):  # moments and the rest pushed across the rules
         out.append(rows * (1 + scale * rng.standard_normal(rows.shape)))
     skates = rows.copy()
-    skates[:, [I["rR"], I["rF"]]] = 0.0
-    skates[::2, I["IRyy"]] = 0.0
-    skates[::3, I["IFyy"]] = 0.0
+    skates[:, [COLUMN["rR"], COLUMN["rF"]]] = 0.0
+    skates[::2, COLUMN["IRyy"]] = 0.0
+    skates[::3, COLUMN["IFyy"]] = 0.0
     out.append(skates)
     point = rows.copy()
-    point[:, [I["IHxx"], I["IHyy"], I["IHzz"], I["IHxz"]]] = 0.0
+    point[:, [COLUMN["IHxx"], COLUMN["IHyy"], COLUMN["IHzz"], COLUMN["IHxz"]]] = 0.0
     out.append(point)
     signs = rows.copy()
-    signs[::5, I["zB"]] *= -1
-    signs[1::5, I["lam"]] = 2.0
-    signs[2::5, I["mB"]] = 0.0
-    signs[3::5, I["IBxz"]] = 10.0
+    signs[::5, COLUMN["zB"]] *= -1
+    signs[1::5, COLUMN["lam"]] = 2.0
+    signs[2::5, COLUMN["mB"]] = 0.0
+    signs[3::5, COLUMN["IBxz"]] = 10.0
     out.append(signs)
     bad = rows[:20].copy()
-    bad[:5, I["w"]] = np.nan
-    bad[5:10, I["mB"]] = np.inf
-    bad[10:15, I["IBxx"]] = 1e300
+    bad[:5, COLUMN["w"]] = np.nan
+    bad[5:10, COLUMN["mB"]] = np.inf
+    bad[10:15, COLUMN["IBxx"]] = 1e300
     out.append(bad)
     return np.concatenate(out)
 
