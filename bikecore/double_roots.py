@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import polynomial
+from bikecore import polynomial, quartic
 from bikecore.speeds import MAX_SPEED, DoubleRoot
 
 
@@ -42,10 +42,25 @@ def _positive_square_roots(coeffs_low_to_high: NDArray) -> list[float]:
     scale = max((abs(x) for x in c), default=0.0)
     if len(c) < 2 or scale == 0.0:
         return []
-    roots = np.polynomial.polynomial.polyroots(np.array(c) / scale)
-    out = [math.sqrt(V.real) for V in np.atleast_1d(roots).astype(complex)
+    roots = _roots(np.array(c) / scale)
+    out = [math.sqrt(V.real) for V in roots
            if abs(V.imag) <= 1e-7 * max(1.0, abs(V.real)) and V.real > 0]
     return sorted({v for v in out if 0 < v <= MAX_SPEED})
+
+
+def _roots(c: NDArray[np.float64]) -> NDArray[np.complex128]:
+    """Roots of ``c[0] + c[1] x + ...`` (``c[-1]`` nonzero): the companion matrix's eigenvalues.
+
+    What ``numpy.polynomial.polynomial.polyroots`` computes, without its
+    conversions.
+    """
+    n = c.size - 1
+    if n == 1:
+        return np.array([-c[0] / c[1]], dtype=complex)
+    companion = np.zeros((n, n))
+    companion[np.arange(1, n), np.arange(n - 1)] = 1.0
+    companion[:, -1] = -c[:-1] / c[-1]
+    return np.asarray(np.linalg.eigvals(companion), dtype=complex)
 
 
 def _newton_2d(t: polynomial.Terms, s: float, v: float) -> tuple[float, float]:
@@ -66,7 +81,7 @@ def _newton_2d(t: polynomial.Terms, s: float, v: float) -> tuple[float, float]:
 
 def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
     """Polish a real double root (s, v) of P near speed v0."""
-    roots = np.polynomial.polynomial.polyroots(P @ (v0 ** np.arange(5)))
+    roots = quartic.quartic_roots((P @ (v0 ** np.arange(5)))[None, :])[0]
     # The two closest roots are the double root's estimate.
     best = min(((abs(roots[i] - roots[j]), i, j) for i in range(4)
                 for j in range(i + 1, 4)), key=lambda t: t[0])
