@@ -278,7 +278,7 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     4.292382536341 6.024262015388
     """
     vec, checked = converted(p, copy=False)  # the results keep their own copy
-    out = _outputs(vec)
+    out = evaluate(vec.reshape(-1, vec.shape[-1]))
     ok = out[:, crossings.output_slices()["checked"]][:, 0 if vec.ndim == 1 else 1] != 0
     if ok.all():
         return from_outputs(out if vec.ndim == 2 else out[0])
@@ -289,19 +289,6 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
         i = int(np.flatnonzero(~finite)[0])
         raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
     return from_outputs(out if vec.ndim == 2 else out[0])
-
-
-def _outputs(vec: NDArray[np.float64]) -> NDArray[np.float64]:
-    """:func:`evaluate` of one bicycle or many, (n, n_out).
-
-    For many, from the C's outputs stored column by column, so that each
-    output is read as one contiguous array (the result is their transpose).
-    """
-    if vec.ndim == 2:
-        cols = compiled.columns("critical_speeds", vec, crossings.N_OUTPUTS)
-        if cols is not None:
-            return cols.T
-    return evaluate(vec.reshape(-1, vec.shape[-1]))
 
 
 def evaluate(vec: NDArray[np.float64], backend: str = "auto",
@@ -315,9 +302,11 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
     """
     if backend != "casadi":
         # The C needs only the output's length: the expression is not built.
-        out = compiled.batch(function, vec, crossings.OUTPUT_LENGTHS[function])
-        if out is not None:
-            return out
+        # It stores the outputs column by column, so that each is read as
+        # one contiguous array (the result is their transpose).
+        cols = compiled.columns(function, vec, crossings.OUTPUT_LENGTHS[function])
+        if cols is not None:
+            return cols.T
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
