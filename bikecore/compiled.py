@@ -77,13 +77,9 @@ int bikecore_canonical_rows_batch(const double* p, double* out, long long n, lon
 """
 
 
-#: Every batch loop, by name, in the order of the binding's table; those of
-#: :data:`SPEEDS_FUNCTIONS` also store their outputs column by column
-#: (``<name>_columns``, :func:`columns`).
+#: Every batch loop, by name, in the order of the binding's table.
 BATCHES = ("canonical_rows", "critical_speeds", "double_root_polynomial", "quartic_roots",
-           "canonical_checked", "physical", "critical_speeds_columns",
-           "double_root_polynomial_columns", "quartic_roots_columns",
-           "canonical_checked_columns", "physical_columns")
+           "canonical_checked", "physical")
 
 _BINDING = r"""
 /* The Python binding: one call for every batch loop, on buffers (NumPy arrays). */
@@ -182,8 +178,7 @@ PyMODINIT_FUNC PyInit__bikecore_compiled(void) { return PyModule_Create(&MODULE)
 
 
 def _binding_source() -> str:
-    names = [f"bikecore_{name}" if name.endswith("_columns") else f"bikecore_{name}_batch"
-             for name in BATCHES]
+    names = [f"bikecore_{name}_batch" for name in BATCHES]
     declarations = "".join(
         f"int {n}(const double*, double*, long long, long long, long long);\n" for n in names)
     return _BINDING.replace("@DECLARATIONS@", declarations).replace("@TABLE@", ", ".join(names))
@@ -313,8 +308,7 @@ def _ctypes_call(target: Path) -> _Binding:
     lib = ctypes.CDLL(str(target))
     loops = []
     for name in BATCHES:
-        fn = getattr(lib, f"bikecore_{name}" if name.endswith("_columns")
-                     else f"bikecore_{name}_batch")
+        fn = getattr(lib, f"bikecore_{name}_batch")
         fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p] + [ctypes.c_longlong] * 3
         fn.restype = ctypes.c_int
         loops.append(fn)
@@ -380,21 +374,6 @@ def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64
     p = np.ascontiguousarray(vec, dtype=np.float64)
     out = np.empty((p.shape[0], n_out))
     if lib.call(_INDEX[name], p, out, p.shape[1], n_out) != 0:
-        return None
-    return out
-
-
-def columns(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
-    """:func:`batch` with the outputs stored column by column: shape (n_out, n).
-
-    Each output of every row is one contiguous array (``result[j]``).
-    """
-    lib = _library()
-    if lib is None:
-        return None
-    p = np.ascontiguousarray(vec, dtype=np.float64)
-    out = np.empty((n_out, p.shape[0]))
-    if lib.call(_INDEX[f"{name}_columns"], p, out, p.shape[1], n_out) != 0:
         return None
     return out
 

@@ -19,9 +19,6 @@ with a batch loop over the rows of an array, the interface of
     int bikecore_<name>_batch(const double* p, double* out, long long n,
                               long long n_in, long long n_out);
 
-and ``bikecore_<name>_columns``, the same with the outputs stored column by
-column (each output of every row together, ready to be read as arrays).
-
 The C is compiled without ``-ffast-math`` and without contracting
 multiplications and additions into fused ones (``-ffp-contract=off``), so
 that rounding is the virtual machine's.
@@ -73,18 +70,6 @@ int bikecore_NAME_batch(const double* p, double* out, long long n, long long n_i
                         long long n_out) {
     if (n_in != N_IN || n_out != N_OUT) return 1;
     for (long long k = 0; k < n; ++k) NAME_one(p + N_IN * k, out + N_OUT * k);
-    return 0;
-}
-
-/* The same, out column by column: output j of row k at out[j * n + k]. */
-int bikecore_NAME_columns(const double* p, double* out, long long n, long long n_in,
-                          long long n_out) {
-    if (n_in != N_IN || n_out != N_OUT) return 1;
-    for (long long k = 0; k < n; ++k) {
-        double y[N_OUT];
-        NAME_one(p + N_IN * k, y);
-        for (long long j = 0; j < N_OUT; ++j) out[j * n + k] = y[j];
-    }
     return 0;
 }
 """

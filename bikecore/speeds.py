@@ -302,11 +302,9 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
     """
     if backend != "casadi":
         # The C needs only the output's length: the expression is not built.
-        # It stores the outputs column by column, so that each is read as
-        # one contiguous array (the result is their transpose).
-        cols = compiled.columns(function, vec, crossings.OUTPUT_LENGTHS[function])
-        if cols is not None:
-            return cols.T
+        out = compiled.batch(function, vec, crossings.OUTPUT_LENGTHS[function])
+        if out is not None:
+            return out
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "

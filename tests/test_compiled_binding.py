@@ -77,7 +77,6 @@ def test_each_function_is_the_virtual_machine_bit_for_bit(name, strained):
     with np.errstate(all="ignore"):
         vm = _vm(f, rows)
         assert _same(compiled.batch(name, rows, f.nnz_out(0)), vm)
-        assert _same(compiled.columns(name, rows, f.nnz_out(0)), vm.T)
         assert _same(compiled.one(name, rows[5], f.nnz_out(0)), vm[5])
 
 
