@@ -84,9 +84,9 @@ def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch):
     assert shape.shape_of(a) == shape.shape_of(b)
     problem.functions_of.cache_clear()
     builds = []
-    build = problem.build_functions
-    monkeypatch.setattr(problem, "build_functions",
-                        lambda s: builds.append(s) or build(s))
+    made = problem.load_functions
+    monkeypatch.setattr(problem, "load_functions",
+                        lambda s: builds.append(s) or made(s))
     shared = {"a": design.run_study(a), "b": design.run_study(b)}
     assert len(builds) == 1
     assert design.problem_of(a).square is design.problem_of(b).square

@@ -13,11 +13,16 @@ the study that enters them (the reference bicycle's quantities, the
 configurations' benchmark parameters, the couplings' offsets, the terms'
 weights and targets, the equality constraints' values;
 :mod:`bikecore.design.shape`) is an input of the functions, so they are
-built once per study shape (:func:`functions_of`, about 45 ms) and shared
-by every study of that shape, whatever its bicycles;
-:func:`problem_of` adds a study's numbers and bounds (cached apart from the
-study). The solvers of :mod:`bikecore.design.solvers` use the functions
-built here and pass the study's numbers at call time.
+made once per study shape (:func:`functions_of`) and shared by every study
+of that shape, whatever its bicycles; the expressions are those of
+:mod:`bikecore.design.expressions`. What Newton's method and every result
+need (the square system, the reduced objective) is compiled and stored on
+disk the first time (:mod:`bikecore.design.store`; building it takes about
+40 ms, loading it about 1 ms), the rest (the IPOPT NLP and solver, the
+other derivatives) is built from the expressions when first asked for.
+:func:`problem_of` adds a study's numbers and bounds (cached apart from
+the study). The solvers of :mod:`bikecore.design.solvers` use these
+functions and pass the study's numbers at call time.
 """
 
 from __future__ import annotations
@@ -32,14 +37,12 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import polynomial
+from bikecore.design import store
 from bikecore.design.cache import per_study
-from bikecore.design.designs import assign
-from bikecore.design.measure import Needs, State
+from bikecore.design.expressions import Expressions, Numbers, Symbols, expressions
+from bikecore.design.measure import State
 from bikecore.design.shape import Shape, number_labels, shape_of, study_numbers
-from bikecore.design.study import HANDLING_QUANTITIES, Quantity, Study
-from bikecore.model import PARAMETERS
-from bikecore.polynomial import characteristic_expressions
+from bikecore.design.study import Quantity, Study
 
 #: Studies of this many different shapes keep their built functions (least
 #: recently used first out).
@@ -53,17 +56,69 @@ OMEGA2_MIN = 1e-6
 _MIN_SPEED = 1e-2
 
 
-@dataclass
-class _Unknowns:
-    """The auxiliary variables, their equations and their expressions, as built."""
+#: The fields of :class:`Functions` that describe its functions' inputs and
+#: outputs, stored with them on disk (:mod:`bikecore.design.store`).
+LAYOUT = ("n_x", "n_y", "n_branch", "n_equalities", "n_ref", "number_labels", "y_labels",
+          "y_keys", "n_residuals")
 
-    ys: list[Any] = field(default_factory=list)
-    eqs: list[Any] = field(default_factory=list)
-    labels: list[str] = field(default_factory=list)
-    keys: list[tuple] = field(default_factory=list)
-    branch: list[Any] = field(default_factory=list)
-    sx: dict[tuple, Any] = field(default_factory=dict)
-    weave_jac: dict[str, ca.Function] = field(default_factory=dict)
+
+class Built:
+    """A shape's expressions, and the functions of them that only some solvers need.
+
+    The IPOPT NLP (``nlp``), the objective's derivatives (``derivatives``,
+    ``objective_fn``) and the defining equations' Jacobian in y
+    (``jac_G_y``) are made when first asked for.
+    """
+
+    def __init__(self, e: Expressions) -> None:
+        self.expressions = e
+        self.symbols = e.symbols
+        self.q_sx = e.q_sx
+        self.weave_jac = e.unknowns.weave_jac
+
+    @functools.cached_property
+    def nlp(self) -> dict[str, Any]:
+        """The NLP (:func:`_nlp`)."""
+        return _nlp(self.symbols)
+
+    @functools.cached_property
+    def derivatives(self) -> ca.Function:
+        """f, its gradient, G, its Jacobian and the Lagrangian's Hessian, in w = [x; y]."""
+        s = self.symbols
+        w = ca.vertcat(s.x, s.y)
+        lam, hess = _lagrangian_hessian(s)
+        return ca.Function(
+            "design_objective_derivatives", [s.x, s.y, s.r, lam],
+            [s.f, ca.jacobian(s.f, w).T, s.G, ca.jacobian(s.G, w), hess],
+            ["x", "y", "numbers", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])
+
+    @functools.cached_property
+    def objective_fn(self) -> ca.Function:
+        """The objective f(x, y, numbers)."""
+        s = self.symbols
+        return ca.Function("design_objective", [s.x, s.y, s.r], [s.f],
+                           ["x", "y", "numbers"], ["f"])
+
+    @functools.cached_property
+    def jac_G_y(self) -> ca.Function:
+        """dG/dy (x, y, numbers)."""
+        s = self.symbols
+        return ca.Function("defining_equations_jac_y", [s.x, s.y, s.r],
+                           [ca.jacobian(s.G, s.y)], ["x", "y", "numbers"], ["jac_G_y"])
+
+
+class Symbolic:
+    """A shape's symbolic build (:class:`Built`), made when first needed and kept."""
+
+    def __init__(self, shape: Shape, built: Built | None = None) -> None:
+        self.shape = shape
+        self._built = built
+
+    def get(self) -> Built:
+        """The build, made now if it was not."""
+        if self._built is None:
+            self._built = Built(expressions(self.shape))
+        return self._built
 
 
 @dataclass
@@ -74,8 +129,14 @@ class Functions:
     parameters. Every function takes the study's numbers (``numbers``:
     ``n_ref`` values of the reference's quantities, then those
     ``number_labels`` names, :mod:`bikecore.design.shape`). ``square`` is the
-    square system's function, or None if the study is not one; ``solvers``
-    keeps the IPOPT solvers built, by options.
+    square system's function, or None if the study is not one, and
+    ``reduced`` the objective with its gradient and Hessian in x alone:
+    what Newton's method and every result need, built from the expressions
+    or loaded from disk (:mod:`bikecore.design.store`). The rest
+    (``nlp``, ``q_sx``, ``weave_jac``, ``derivatives``, ``objective_fn``,
+    ``jac_G_y``) comes from the symbolic build, made the first time one of
+    them is asked for (``symbolic``); ``solvers`` keeps the IPOPT solvers
+    built, by options.
     """
 
     n_x: int
@@ -86,16 +147,41 @@ class Functions:
     number_labels: list[str]
     y_labels: list[str]
     y_keys: list[tuple]
-    weave_jac: dict[str, ca.Function]
-    q_sx: Callable[[Quantity], Any]
-    derivatives: ca.Function
-    objective_fn: ca.Function
     reduced: ca.Function
-    jac_G_y: ca.Function
-    nlp: dict[str, Any]
+    symbolic: Symbolic
     square: Callable[[Any], Any] | None = None
     n_residuals: int = 0
     solvers: dict[tuple, ca.Function] = field(default_factory=dict)
+
+    @property
+    def q_sx(self) -> Callable[[Quantity], Any]:
+        """A quantity's expression (SX, or an (re, im) pair)."""
+        return self.symbolic.get().q_sx
+
+    @property
+    def weave_jac(self) -> dict[str, ca.Function]:
+        """Configuration -> the Hurwitz condition with its derivatives in x and v."""
+        return self.symbolic.get().weave_jac
+
+    @property
+    def derivatives(self) -> ca.Function:
+        """See :attr:`Built.derivatives`."""
+        return self.symbolic.get().derivatives
+
+    @property
+    def objective_fn(self) -> ca.Function:
+        """See :attr:`Built.objective_fn`."""
+        return self.symbolic.get().objective_fn
+
+    @property
+    def jac_G_y(self) -> ca.Function:
+        """See :attr:`Built.jac_G_y`."""
+        return self.symbolic.get().jac_G_y
+
+    @property
+    def nlp(self) -> dict[str, Any]:
+        """See :attr:`Built.nlp`."""
+        return self.symbolic.get().nlp
 
     def solver(self, options: Mapping[str, Any]) -> ca.Function:
         """IPOPT on the NLP with ``options`` (built once per set of options)."""
@@ -131,202 +217,27 @@ class Problem(Functions):
         return np.concatenate([r, self.fixed])
 
 
-@dataclass
-class _Numbers:
-    """Symbols for a study's numbers: the reference's, the rest, and all in order."""
-
-    ref: dict[Quantity, Any]
-    parameters: dict[str, ca.SX]  #: configuration -> its 26 benchmark parameters
-    offsets: list[ca.SX]
-    objective: list[Any]  #: the terms, their numbers symbols
-    equalities: list[ca.SX]
-    vector: ca.SX
+def _lagrangian_hessian(s: Symbols) -> tuple[ca.SX, ca.SX]:
+    """The multipliers' symbols and the Hessian of ``L = f + lam^T G`` in w = [x; y]."""
+    lam = ca.SX.sym("lam_G", s.y.shape[0])
+    L = s.f + ca.dot(lam, s.G) if s.y.shape[0] else s.f
+    return lam, ca.hessian(L, ca.vertcat(s.x, s.y))[0]
 
 
-def _numbers(shape: Shape, need: Needs) -> _Numbers:
-    """One symbol per number of the study, in the order of ``number_labels``."""
-    r_syms, r = _reference_symbols(need)
-    params = {cfg: ca.SX.sym(f"p_{cfg}", len(PARAMETERS)) for cfg in shape.configurations}
-    offsets = [ca.SX.sym(f"offset_{c}_{n}") for c, n, _ in shape.couplings]
-    term_syms = [[ca.SX.sym(f"objective_{k}_{i}") for i in range(len(t.numbers()))]
-                 for k, t in enumerate(shape.objective)]
-    terms = [t.with_numbers(syms) for t, syms in zip(shape.objective, term_syms)]
-    eqs = [ca.SX.sym(f"equality_{k}") for k in range(len(shape.equalities))]
-    vector = ca.vertcat(r, *params.values(), *offsets,
-                        *(a for syms in term_syms for a in syms), *eqs)
-    return _Numbers(r_syms, params, offsets, terms, eqs, vector)
+def _reduced(s: Symbols) -> ca.Function:
+    """The objective, its gradient and Hessian reduced to x alone (see evaluation).
 
-
-def _parameter_vectors(shape: Shape, x: ca.SX, nums: _Numbers) -> dict[str, ca.SX]:
-    xs = [x[k] for k in range(x.shape[0])]
-    couplings = [(c, n, source, offset)
-                 for (c, n, source), offset in zip(shape.couplings, nums.offsets)]
-    out = {}
-    for cfg in shape.configurations:
-        p = nums.parameters[cfg]
-        entries: list[Any] = [p[i] for i in range(len(PARAMETERS))]
-        for i, value in assign(shape.variables, couplings, cfg, xs):
-            entries[i] = value
-        out[cfg] = ca.vertcat(*entries)
-    return out
-
-
-def _add_weave(u: _Unknowns, cfg: str, p: ca.SX, x: ca.SX, numbers: ca.SX) -> None:
-    v = ca.SX.sym(f"weave_{cfg}")
-    a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
-    h = polynomial.hurwitz_determinant([a0, a1, a2, a3, a4]) / v ** 2
-    u.ys.append(v)
-    u.eqs.append(h)
-    u.branch.append(a1 / a3)
-    u.labels.append(f"{cfg}.weave_speed")
-    u.keys.append((cfg, ("weave_speed",)))
-    u.sx[(cfg, "weave_speed")] = v
-    u.sx[(cfg, "weave_frequency")] = ca.sqrt(a1 / a3)
-    u.weave_jac[cfg] = ca.Function(
-        "hurwitz_condition_jac_design", [x, v, numbers],
-        [h, ca.jacobian(h, x), ca.jacobian(h, v)],
-        ["x", "v", "numbers"], ["H", "dH_dx", "dH_dv"])
-
-
-def _add_capsize(u: _Unknowns, cfg: str, p: ca.SX) -> None:
-    v = ca.SX.sym(f"capsize_{cfg}")
-    a0 = characteristic_expressions(p, v)[0]
-    u.ys.append(v)
-    u.eqs.append(a0)
-    u.labels.append(f"{cfg}.capsize_speed")
-    u.keys.append((cfg, ("capsize_speed",)))
-    u.sx[(cfg, "capsize_speed")] = v
-
-
-def _add_eigenvalue(u: _Unknowns, cfg: str, speed: float, mode: str, p: ca.SX) -> None:
-    re = ca.SX.sym(f"re_{cfg}_{mode}_{speed:g}")
-    im = ca.SX.sym(f"im_{cfg}_{mode}_{speed:g}")
-    a = characteristic_expressions(p, ca.SX(speed))
-    # P(re + i im) by powers of s, real and imaginary parts.
-    pr, pi = ca.SX(1), ca.SX(0)
-    P_re, P_im = a[0], ca.SX(0)
-    for k in range(1, 5):
-        pr, pi = pr * re - pi * im, pr * im + pi * re
-        P_re = P_re + a[k] * pr
-        P_im = P_im + a[k] * pi
-    u.ys += [re, im]
-    u.eqs += [P_re, P_im]
-    label = f"{cfg}.eigenvalue[{mode} at {speed:g} m/s]"
-    u.labels += [label + ".real", label + ".imag"]
-    u.keys += [(cfg, ("eigenvalue", speed, mode, "real")),
-               (cfg, ("eigenvalue", speed, mode, "imag"))]
-    u.sx[(cfg, "eigenvalue", speed, mode)] = (re, im)
-
-
-#: Where each handling quantity is in the outputs of ``implicit_equations``.
-_HANDLING_ROWS = {"steer_gain": 0, "roll_rate_gain": 1, "roll_gain": 2, "heading_gain": 3,
-                  "lateral_gain": 4, "hqm_peak": 5, "hqm_peak_frequency": 6,
-                  "closed_loop_real": 7}
-
-
-def _add_handling(u: _Unknowns, cfg: str, speed: float, pole: bool, p: ca.SX) -> None:
-    """The rider's loops at one speed, their unknowns and defining equations.
-
-    Those of :func:`bikecore.handling.derivatives.implicit_equations`, with
-    the least stable closed-loop pole (a complex pair) only if ``pole``. The
-    peak is kept a maximum, ``-omega**2 d**2 ln HQM**2 / d omega**2 >=
-    OMEGA2_MIN`` (dimensionless: ``-2 n`` on a tail falling as ``omega**-n``).
+    ``lam`` and ``Z`` from the symbolic solution of the (small,
+    block-diagonal) ``G_y``. One input and one output, ``[x; y; numbers] ->
+    [f; grad; vec(hess)]``.
     """
-    from bikecore.handling.derivatives import UNKNOWNS, implicit_equations
-
-    names = UNKNOWNS if pole else UNKNOWNS[:5]
-    z = ca.SX.sym(f"handling_{cfg}_{speed:g}", len(names))
-    res, y, curvature = implicit_equations(p, speed, z)
-    for i, name in enumerate(names):
-        u.ys.append(z[i])
-        u.eqs.append(res[i])
-        u.labels.append(f"{cfg}.handling[at {speed:g} m/s].{name}")
-        u.keys.append((cfg, ("handling", speed, i)))
-    u.branch.append(-curvature * z[4] ** 2)
-    for kind, row in _HANDLING_ROWS.items():
-        if pole or kind != "closed_loop_real":
-            u.sx[(cfg, kind, speed)] = y[row]
-
-
-def _unknowns(shape: Shape, need: Needs, x: ca.SX, nums: _Numbers) -> _Unknowns:
-    pvec = _parameter_vectors(shape, x, nums)
-    u = _Unknowns()
-    for cfg in need.weave:
-        _add_weave(u, cfg, pvec[cfg], x, nums.vector)
-    for cfg in need.capsize:
-        _add_capsize(u, cfg, pvec[cfg])
-    for cfg in need.capsize:
-        if cfg in need.weave:
-            u.sx[(cfg, "stable_range_width")] = (u.sx[(cfg, "capsize_speed")]
-                                                 - u.sx[(cfg, "weave_speed")])
-    for cfg, speed, mode in need.eigen:
-        _add_eigenvalue(u, cfg, speed, mode, pvec[cfg])
-    for cfg, speed, pole in need.handling:
-        _add_handling(u, cfg, speed, pole, pvec[cfg])
-    return u
-
-
-def _quantity_sx(sx: Mapping[tuple, Any]) -> Callable[[Quantity], Any]:
-    def q_sx(q: Quantity) -> Any:
-        if q.kind.startswith("eigenvalue"):
-            re, im = sx[(q.configuration, "eigenvalue", q.speed, q.mode)]
-            return {"eigenvalue": (re, im), "eigenvalue_real": re,
-                    "eigenvalue_imag": im}[q.kind]
-        if q.kind in HANDLING_QUANTITIES:
-            return sx[(q.configuration, q.kind, q.speed)]
-        return sx[(q.configuration, q.kind)]
-    return q_sx
-
-
-def _reference_symbols(need: Needs) -> tuple[dict[Quantity, Any], ca.SX]:
-    r_syms: dict[Quantity, Any] = {}
-    r_list: list[ca.SX] = []
-    for q in need.reference:
-        if q.kind == "eigenvalue":
-            pair = (ca.SX.sym("ref_re"), ca.SX.sym("ref_im"))
-            r_syms[q] = pair
-            r_list += list(pair)
-        else:
-            r_syms[q] = ca.SX.sym("ref")
-            r_list.append(r_syms[q])
-    return r_syms, (ca.vertcat(*r_list) if r_list else ca.SX(0, 1))
-
-
-def _column(items: list[Any]) -> ca.SX:
-    return ca.vertcat(*items) if items else ca.SX(0, 1)
-
-
-@dataclass
-class _Symbols:
-    """The problem's symbols and main expressions."""
-
-    x: ca.SX
-    y: ca.SX
-    r: ca.SX  #: the study's numbers (the reference's values first)
-    f: ca.SX
-    G: ca.SX
-    C: ca.SX
-    B: ca.SX
-
-
-def _functions(s: _Symbols) -> dict[str, ca.Function]:
-    """Derivatives of the objective, and the same reduced to x alone (see evaluation)."""
-    x, y, r, f, G = s.x, s.y, s.r, s.f, s.G
-    n, n_y = x.shape[0], y.shape[0]
+    x, y, f, G = s.x, s.y, s.f, s.G
+    n = x.shape[0]
     w = ca.vertcat(x, y)
-    lam = ca.SX.sym("lam_G", n_y)
-    L = f + ca.dot(lam, G) if n_y else f
-    hess, grad = ca.hessian(L, w)
-    out = {"derivatives": ca.Function(
-        "design_objective_derivatives", [x, y, r, lam],
-        [f, ca.jacobian(f, w).T, G, ca.jacobian(G, w), hess],
-        ["x", "y", "numbers", "lam_G"], ["f", "grad_f", "G", "jac_G", "hess_L"])}
-    out["objective_fn"] = ca.Function("design_objective", [x, y, r], [f],
-                                      ["x", "y", "numbers"], ["f"])
-    # lam and Z from the symbolic solution of the (small, block-diagonal) G_y.
+    lam, hess = _lagrangian_hessian(s)
     jac_G = ca.jacobian(G, w)
     grad_f = ca.jacobian(f, w).T
-    if n_y:
+    if y.shape[0]:
         Gx, Gy = jac_G[:, :n], jac_G[:, n:]
         lam_red = -ca.solve(Gy.T, grad_f[n:])
         Z = ca.vertcat(ca.SX.eye(n), -ca.solve(Gy, Gx))
@@ -334,15 +245,12 @@ def _functions(s: _Symbols) -> dict[str, ca.Function]:
         h_red = Z.T @ ca.substitute(hess, lam, ca.densify(lam_red)) @ Z
     else:
         g_red, h_red = grad_f, hess
-    out["reduced"] = ca.Function(
-        "design_reduced_derivatives", [ca.vertcat(x, y, r)],
+    return ca.Function(
+        "design_reduced_derivatives", [ca.vertcat(x, y, s.r)],
         [ca.vertcat(f, g_red, ca.vec(h_red))], ["x_y_numbers"], ["f_grad_hess"])
-    out["jac_G_y"] = ca.Function("defining_equations_jac_y", [x, y, r],
-                                 [ca.jacobian(G, y)], ["x", "y", "numbers"], ["jac_G_y"])
-    return out
 
 
-def _nlp(s: _Symbols) -> dict[str, Any]:
+def _nlp(s: Symbols) -> dict[str, Any]:
     """The NLP: variables, parameters, objective and constraints.
 
     Variables ``z = [x / x_scale; y]``, parameters ``[x_scale; G_scale; numbers]``,
@@ -390,8 +298,8 @@ def _bounds(study: Study, fns: Functions) -> dict[str, Any]:
             "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
 
 
-def _square_system(shape: Shape, s: _Symbols, q_sx: Callable[[Quantity], Any],
-                   nums: _Numbers) -> tuple[Any, int]:
+def _square_system(shape: Shape, s: Symbols, q_sx: Callable[[Quantity], Any],
+                   nums: Numbers) -> tuple[Any, int]:
     """The square system's function and its number of residuals, or (None, 0).
 
     When the objective is a sum of squared residuals (targets) and these,
@@ -417,33 +325,71 @@ def _square_system(shape: Shape, s: _Symbols, q_sx: Callable[[Quantity], Any],
     return fn, len(residuals)
 
 
-@functools.lru_cache(maxsize=SHAPES_KEPT)
-def functions_of(shape: Shape) -> Functions:
-    """The CasADi functions of a study shape, built once (:func:`build_functions`) and kept."""
-    return build_functions(shape)
-
-
 def build_functions(shape: Shape) -> Functions:
     """Build the CasADi functions of a study shape (use :func:`functions_of`, which keeps them)."""
-    need = shape.needs
-    n = len(shape.variables)
-    x = ca.SX.sym("x", n)
-    nums = _numbers(shape, need)
-    u = _unknowns(shape, need, x, nums)
-    q_sx = _quantity_sx(u.sx)
-    f = sum((t.objective(q_sx, nums.ref) for t in nums.objective), ca.SX(0))
-    s = _Symbols(x, _column(u.ys), nums.vector, f, _column(u.eqs),
-                 _column([q_sx(q) for q, _ in shape.constraints]), _column(u.branch))
-    square, n_residuals = _square_system(shape, s, q_sx, nums)
-    fn = _functions(s)
-    return Functions(n_x=n, n_y=s.y.shape[0], n_branch=len(u.branch),
+    e = expressions(shape)
+    s, u, nums = e.symbols, e.unknowns, e.numbers
+    square, n_residuals = _square_system(shape, s, e.q_sx, nums)
+    return Functions(n_x=s.x.shape[0], n_y=s.y.shape[0], n_branch=len(u.branch),
                      n_equalities=len(shape.equalities),
                      n_ref=nums.vector.shape[0] - len(number_labels(shape)),
                      number_labels=number_labels(shape), y_labels=u.labels, y_keys=u.keys,
-                     weave_jac=u.weave_jac, q_sx=q_sx, derivatives=fn["derivatives"],
-                     objective_fn=fn["objective_fn"], reduced=fn["reduced"],
-                     jac_G_y=fn["jac_G_y"], nlp=_nlp(s), square=square,
+                     reduced=_reduced(s), symbolic=Symbolic(shape, Built(e)), square=square,
                      n_residuals=n_residuals)
+
+
+def _from_store(shape: Shape, functions: Mapping[str, ca.Function],
+                layout: Mapping[str, Any]) -> Functions | None:
+    """The functions of an entry on disk, or None if they are not those of ``shape``."""
+    try:
+        fields_ = {k: layout[k] for k in LAYOUT}
+        fields_["y_keys"] = [(cfg, tuple(key)) for cfg, key in layout["y_keys"]]
+        fns = Functions(**fields_, reduced=functions[_REDUCED],
+                        square=functions.get(_SQUARE), symbolic=Symbolic(shape))
+    except (KeyError, TypeError, ValueError):
+        return None
+    n_numbers = fns.n_ref + len(number_labels(shape))
+    expected = {_REDUCED: (fns.n_x + fns.n_y + n_numbers, 1 + fns.n_x + fns.n_x ** 2)}
+    if fns.n_residuals:
+        m = fns.n_x + fns.n_y
+        expected[_SQUARE] = (m + n_numbers, m + m * m + fns.n_branch)
+    if set(functions) != set(expected) or fns.number_labels != number_labels(shape) or any(
+            (functions[k].numel_in(0), functions[k].numel_out(0)) != v
+            for k, v in expected.items()):
+        return None
+    return fns
+
+
+#: The names of the stored functions.
+_REDUCED, _SQUARE = "design_reduced_derivatives", "design_square_system"
+
+
+def load_functions(shape: Shape) -> Functions:
+    """A shape's functions: compiled, from disk (:mod:`bikecore.design.store`), or built.
+
+    Built where nothing usable is stored (and then stored), or nothing is
+    stored at all (no compiler, ``BIKECORE_COMPILED=0``): the same numbers
+    either way (the stored C evaluates the same operations in the same
+    order).
+    """
+    path = store.entry(repr(shape))
+    if path is not None:
+        found = store.read(path)
+        fns = _from_store(shape, *found) if found is not None else None
+        if fns is not None:
+            return fns
+    fns = build_functions(shape)
+    if path is not None:
+        layout = {k: getattr(fns, k) for k in LAYOUT}
+        store.write(path, [f for f in (fns.reduced, fns.square) if isinstance(f, ca.Function)],
+                    layout)
+    return fns
+
+
+@functools.lru_cache(maxsize=SHAPES_KEPT)
+def functions_of(shape: Shape) -> Functions:
+    """The CasADi functions of a study shape, made once (:func:`load_functions`) and kept."""
+    return load_functions(shape)
 
 
 def build_problem(study: Study) -> Problem:

@@ -1,0 +1,145 @@
+"""A study shape's functions on disk: CasADi's C, compiled once, loaded in a millisecond.
+
+Building a shape's functions symbolically takes tens of milliseconds
+(:func:`bikecore.design.problem.build_functions`); a fresh process that
+finds them here loads them instead. An entry is one shared library, the C
+that CasADi's code generator writes for the functions (compiled with the
+system compiler, :func:`bikecore.compiled._compiler`, at ``-O0``: the C
+evaluates the same operations in the same order as CasADi's virtual
+machine, and its call costs about the same at any optimization level) with
+a description of the functions' inputs and outputs as JSON text in it
+(:func:`bikecore_design_layout`). It lives in the folder of the compiled
+critical speeds (``$BIKECORE_CACHE``, default ``~/.cache/bikecore``,
+:func:`bikecore.compiled._cache_dir`), named by a hash of the shape and of
+everything the functions are built from: the bikecore sources that write
+them (:data:`SOURCES`), CasADi's version, the compiler and its flags. It is
+written through a temporary file and a rename, so concurrent first uses
+are safe. Nothing is stored or read where no compiler is found or
+``BIKECORE_COMPILED=0`` is set; an entry that cannot be loaded, or whose
+description does not match, is ignored (and written anew by the caller).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Mapping, Sequence
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+
+from bikecore import compiled
+
+#: The compiler's flags (``-O0``: compiling takes a few tenths of a second).
+FLAGS = ("-O0", "-fPIC", "-shared", "-std=c99")
+
+#: What an entry's C is written from: these modules and packages (all their
+#: Python files) of bikecore.
+SOURCES = ("bikecore.design", "bikecore.handling", "bikecore.polynomial", "bikecore.model",
+           "bikecore.generated.whipple")
+
+#: The version of an entry's layout; a change makes new entries.
+FORMAT = 1
+
+_LAYOUT_SYMBOL = "bikecore_design_layout"
+
+_LAYOUT_C = """
+const char* bikecore_design_layout(void) {
+    return "TEXT";
+}
+"""
+
+
+def _files(module: str) -> list[Path]:
+    spec = find_spec(module)
+    if spec is None or spec.origin is None:
+        return []
+    if spec.submodule_search_locations:
+        return sorted(p for folder in spec.submodule_search_locations
+                      for p in Path(folder).rglob("*.py"))
+    return [Path(spec.origin)]
+
+
+@functools.cache
+def _sources_digest() -> str:
+    """Hash of the sources that write the functions, CasADi's version and the flags."""
+    h = hashlib.sha256(f"{FORMAT} {ca.CasadiMeta.version()} {' '.join(FLAGS)}".encode())
+    for module in SOURCES:
+        for path in _files(module):
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def entry(shape_text: str) -> Path | None:
+    """Where the entry of a shape (``repr`` of it) is, or None if nothing is stored."""
+    if os.environ.get("BIKECORE_COMPILED", "1") == "0":
+        return None
+    cc = compiled._compiler()
+    if cc is None:
+        return None
+    h = hashlib.sha256(f"{_sources_digest()} {cc}\n{shape_text}".encode())
+    return compiled._cache_dir() / f"design-{h.hexdigest()[:24]}.so"
+
+
+def _c_string(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
+
+def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any]) -> bool:
+    """Compile ``functions`` and their ``layout`` (JSON-able) into the entry ``path``.
+
+    The functions' names are stored with the layout. Returns whether the
+    entry was written (not if the compiler fails or the folder cannot be
+    written).
+    """
+    cc = compiled._compiler()
+    if cc is None:
+        return False
+    text = json.dumps({**layout, "functions": [f.name() for f in functions]})
+    gen = ca.CodeGenerator("design.c", {"casadi_int": "long long", "with_header": False})
+    for f in functions:
+        gen.add(f)
+    source = gen.dump() + _LAYOUT_C.replace("TEXT", _c_string(text))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp)
+            (folder / "design.c").write_text(source)
+            subprocess.run([cc, *FLAGS, "-o", str(folder / "lib.so"), str(folder / "design.c"),
+                            "-lm"], check=True, capture_output=True, timeout=300)
+            partial = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+            shutil.copyfile(folder / "lib.so", partial)
+            os.replace(partial, path)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return True
+
+
+def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
+    """The functions (by name) and the layout of the entry ``path``; None if unusable.
+
+    None where there is no entry, it cannot be loaded, or its layout is not
+    a JSON object naming the functions it holds.
+    """
+    if not path.is_file():
+        return None
+    try:
+        lib = ctypes.CDLL(str(path))
+        layout_of = getattr(lib, _LAYOUT_SYMBOL)
+        layout_of.restype = ctypes.c_char_p
+        layout = json.loads(layout_of().decode())
+        names = layout.pop("functions")
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            return None
+        return {name: ca.external(name, str(path)) for name in names}, layout
+    except (OSError, AttributeError, RuntimeError, ValueError, KeyError, TypeError):
+        return None
