@@ -8,7 +8,9 @@ system compiler, :func:`bikecore.compiled._compiler`, at ``-O0``: the C
 evaluates the same operations in the same order as CasADi's virtual
 machine, and its call costs about the same at any optimization level) with
 a description of the functions' inputs and outputs as JSON text in it
-(:func:`bikecore_design_layout`). It lives in the folder of the compiled
+(``bikecore_design_layout``), followed by the library's SHA-256 digest,
+checked before the library is loaded (the dynamic loader may crash on a
+library that is not whole). It lives in the folder of the compiled
 critical speeds (``$BIKECORE_CACHE``, default ``~/.cache/bikecore``,
 :func:`bikecore.compiled._cache_dir`), named by a hash of the shape and of
 everything the functions are built from: the bikecore sources that write
@@ -26,8 +28,8 @@ import functools
 import hashlib
 import json
 import os
-import shutil
 import subprocess
+import sys
 import tempfile
 from collections.abc import Mapping, Sequence
 from importlib.util import find_spec
@@ -51,6 +53,9 @@ FORMAT = 1
 
 _LAYOUT_SYMBOL = "bikecore_design_layout"
 
+#: After the library in an entry: this, then the SHA-256 digest of the library.
+_MAGIC = b"bikecore-design-entry"
+
 _LAYOUT_C = """
 const char* bikecore_design_layout(void) {
     return "TEXT";
@@ -58,14 +63,27 @@ const char* bikecore_design_layout(void) {
 """
 
 
-def _files(module: str) -> list[Path]:
-    spec = find_spec(module)
+def _python_files(folder: str) -> list[str]:
+    out = []
+    with os.scandir(folder) as found:
+        for e in found:
+            if e.is_dir() and e.name != "__pycache__":
+                out += _python_files(e.path)
+            elif e.name.endswith(".py"):
+                out.append(e.path)
+    return out
+
+
+def _files(module: str) -> list[str]:
+    """The Python files of a module, or of a package and its subpackages."""
+    loaded = sys.modules.get(module)
+    spec = loaded.__spec__ if loaded is not None else find_spec(module)
     if spec is None or spec.origin is None:
         return []
     if spec.submodule_search_locations:
         return sorted(p for folder in spec.submodule_search_locations
-                      for p in Path(folder).rglob("*.py"))
-    return [Path(spec.origin)]
+                      for p in _python_files(folder))
+    return [spec.origin]
 
 
 @functools.cache
@@ -74,8 +92,8 @@ def _sources_digest() -> str:
     h = hashlib.sha256(f"{FORMAT} {ca.CasadiMeta.version()} {' '.join(FLAGS)}".encode())
     for module in SOURCES:
         for path in _files(module):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
+            with open(path, "rb") as f:
+                h.update(os.path.basename(path).encode() + f.read())
     return h.hexdigest()
 
 
@@ -97,14 +115,16 @@ def _c_string(text: str) -> str:
 def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any]) -> bool:
     """Compile ``functions`` and their ``layout`` (JSON-able) into the entry ``path``.
 
-    The functions' names are stored with the layout. Returns whether the
+    The functions' names and the entry's own name are stored with the
+    layout (an entry copied to another name is not read). Returns whether the
     entry was written (not if the compiler fails or the folder cannot be
     written).
     """
     cc = compiled._compiler()
     if cc is None:
         return False
-    text = json.dumps({**layout, "functions": [f.name() for f in functions]})
+    text = json.dumps({**layout, "functions": [f.name() for f in functions],
+                       "entry": path.name})
     gen = ca.CodeGenerator("design.c", {"casadi_int": "long long", "with_header": False})
     for f in functions:
         gen.add(f)
@@ -116,8 +136,9 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
             (folder / "design.c").write_text(source)
             subprocess.run([cc, *FLAGS, "-o", str(folder / "lib.so"), str(folder / "design.c"),
                             "-lm"], check=True, capture_output=True, timeout=300)
+            library = (folder / "lib.so").read_bytes()
             partial = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-            shutil.copyfile(folder / "lib.so", partial)
+            partial.write_bytes(library + _MAGIC + hashlib.sha256(library).digest())
             os.replace(partial, path)
     except (OSError, subprocess.SubprocessError):
         return False
@@ -128,9 +149,16 @@ def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
     """The functions (by name) and the layout of the entry ``path``; None if unusable.
 
     None where there is no entry, it cannot be loaded, or its layout is not
-    a JSON object naming the functions it holds.
+    a JSON object naming the functions it holds and the entry itself.
     """
-    if not path.is_file():
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    # A library that is not whole would crash the loader: check its digest first.
+    end = len(data) - len(_MAGIC) - 32
+    if end <= 0 or data[end:end + len(_MAGIC)] != _MAGIC \
+            or hashlib.sha256(data[:end]).digest() != data[-32:]:
         return None
     try:
         lib = ctypes.CDLL(str(path))
@@ -138,7 +166,8 @@ def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
         layout_of.restype = ctypes.c_char_p
         layout = json.loads(layout_of().decode())
         names = layout.pop("functions")
-        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        if layout.pop("entry") != path.name or not isinstance(names, list) or not all(
+                isinstance(n, str) for n in names):
             return None
         return {name: ca.external(name, str(path)) for name in names}, layout
     except (OSError, AttributeError, RuntimeError, ValueError, KeyError, TypeError):

@@ -1,0 +1,202 @@
+"""A study shape's functions stored on disk give the numbers of the functions built in memory.
+
+The stored functions are CasADi's C of the built ones, compiled; what falls
+back to the build (no compiler, ``BIKECORE_COMPILED=0``, an entry that is
+corrupt or belongs to another shape) must give the same numbers, and a
+corrupt entry is written anew.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bikecore import compiled, design
+from bikecore.design import measure, problem, shape, store
+from bikecore.speeds import critical_speeds
+
+pytestmark = pytest.mark.skipif(compiled._compiler() is None, reason="no C compiler")
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    """An empty cache folder; the shapes' functions made anew in it."""
+    monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
+    monkeypatch.delenv("BIKECORE_COMPILED", raising=False)
+    problem.functions_of.cache_clear()
+    yield tmp_path
+    problem.functions_of.cache_clear()
+
+
+def _midracer_shape() -> shape.Shape:
+    return shape.shape_of(design.load_study("midracer"))
+
+
+def _inputs(fns: problem.Functions, study: design.Study, n: int = 5) -> list[np.ndarray]:
+    """Inputs of the reduced objective and the square system around the study's start."""
+    prob = design.problem_of(study)
+    x0 = np.array([v.start for v in study.variables])
+    y, _ = problem.y_vector(study, measure.state(study, x0))
+    assert y is not None
+    rng = np.random.default_rng(7)
+    return [np.concatenate([x0 * (1 + 0.01 * rng.standard_normal(x0.size)),
+                            y * (1 + 0.01 * rng.standard_normal(y.size)), prob.numbers()])
+            for _ in range(n)]
+
+
+def _agree(a: problem.Functions, b: problem.Functions, study: design.Study) -> None:
+    """The reduced objective and the square system of ``a`` and ``b`` agree to 1e-12."""
+    for w in _inputs(a, study):
+        for name in ("reduced", "square"):
+            fa, fb = getattr(a, name), getattr(b, name)
+            ua, ub = np.asarray(fa(w)).ravel(), np.asarray(fb(w)).ravel()
+            assert np.all(np.isfinite(ua))
+            np.testing.assert_allclose(ub, ua, rtol=1e-12, atol=0, err_msg=name)
+
+
+def test_stored_functions_give_the_numbers_of_the_built_ones(cache):
+    sh = _midracer_shape()
+    first = problem.load_functions(sh)  # builds and stores
+    assert first.reduced.class_name() == "SXFunction"
+    entries = list(cache.glob("design-*.so"))
+    assert len(entries) == 1
+    stored = problem.load_functions(sh)
+    assert stored.reduced.class_name() == "External"
+    assert stored.square is not None and stored.square.class_name() == "External"
+    for k in problem.LAYOUT:
+        assert getattr(stored, k) == getattr(first, k), k
+    _agree(first, stored, design.load_study("midracer"))
+
+
+def test_a_solve_from_stored_functions_needs_no_symbolic_build(cache):
+    built = design.run_study(design.load_study("midracer"))
+    problem.functions_of.cache_clear()
+    study = design.load_study("midracer")
+    r = design.run_study(study)
+    prob = design.problem_of(study)
+    assert prob.reduced.class_name() == "External"
+    assert prob.symbolic._built is None  # Newton's method and the result need none
+    assert r.status == built.status == "success"
+    for k, v in built.variables.items():
+        assert r.variables[k] == pytest.approx(v, rel=1e-12, abs=0), k
+    np.testing.assert_allclose(r.hessian, built.hessian, rtol=1e-12, atol=0)
+    # Both Midracer versions weave at the Lowracer's speed (the compiled critical speeds).
+    target = critical_speeds(study.reference).weave
+    for cfg, p in r.parameters.items():
+        assert critical_speeds(p).weave == pytest.approx(target, abs=1e-9), cfg
+    # IPOPT's NLP is built when first needed, from the expressions.
+    ls = design.run_study(study, method="least_squares")
+    assert prob.symbolic._built is not None
+    assert ls.status == "success"
+    for k, v in built.variables.items():
+        assert ls.variables[k] == pytest.approx(v, rel=1e-8), k
+
+
+def _corrupt(path: Path, how: str) -> None:
+    if how == "garbage":
+        path.write_bytes(b"not a shared library\n" * 50)
+    elif how == "truncated":
+        path.write_bytes(path.read_bytes()[:4096])
+    else:
+        path.write_bytes(b"")
+
+
+@pytest.mark.parametrize("how", ["garbage", "truncated", "empty"])
+def test_a_corrupt_entry_is_rebuilt(cache, how):
+    sh = _midracer_shape()
+    first = problem.load_functions(sh)
+    (entry,) = cache.glob("design-*.so")
+    _corrupt(entry, how)
+    again = problem.load_functions(sh)  # does not crash: builds, and writes it anew
+    assert again.reduced.class_name() == "SXFunction"
+    _agree(first, again, design.load_study("midracer"))
+    assert store.read(entry) is not None
+    assert problem.load_functions(sh).reduced.class_name() == "External"
+
+
+def test_an_entry_of_another_shape_is_not_used(cache):
+    study = design.load_study("midracer")
+    text = resources.files("bikecore.data.studies").joinpath("midracer.toml").read_text()
+    data = tomllib.loads(text)
+    data["objective"] = [{"term": "weave_match", "value": 4.6, "weight": 2.0}]
+    other = design.study_from_dict(data)  # a given target: another shape
+    sh, sh_other = shape.shape_of(study), shape.shape_of(other)
+    assert sh != sh_other
+    problem.load_functions(sh_other)
+    (other_entry,) = cache.glob("design-*.so")
+    path = store.entry(repr(sh))
+    assert path is not None and path != other_entry
+    path.write_bytes(other_entry.read_bytes())  # loads, but is the other shape's
+    assert store.read(path) is None
+    fns = problem.load_functions(sh)
+    assert fns.reduced.class_name() == "SXFunction"
+    r = design.run_study(study)
+    assert r.status == "success"
+    assert store.read(path) is None  # (this process keeps the library it loaded first)
+
+
+@pytest.mark.parametrize("how", ["disabled", "no compiler"])
+def test_without_the_compiled_path_the_functions_are_built(cache, monkeypatch, how):
+    if how == "disabled":
+        monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    else:
+        monkeypatch.setattr(compiled, "_compiler", lambda: None)
+    sh = _midracer_shape()
+    fns = problem.load_functions(sh)
+    assert fns.reduced.class_name() == "SXFunction"
+    assert store.entry(repr(sh)) is None
+    assert not list(cache.glob("design-*"))
+    monkeypatch.undo()
+    monkeypatch.setenv("BIKECORE_CACHE", str(cache))
+    problem.load_functions(sh)
+    _agree(fns, problem.load_functions(sh), design.load_study("midracer"))
+
+
+def test_the_layout_is_stored_as_json_in_the_entry(cache):
+    sh = _midracer_shape()
+    built = problem.load_functions(sh)
+    (entry,) = cache.glob("design-*.so")
+    found = store.read(entry)
+    assert found is not None
+    functions, layout = found
+    assert sorted(functions) == ["design_reduced_derivatives", "design_square_system"]
+    assert json.loads(json.dumps(layout)) == layout
+    assert layout["y_keys"] == [[cfg, list(key)] for cfg, key in built.y_keys]
+
+
+_SOLVE = """
+import json
+from bikecore import design
+r = design.run_study(design.load_study("midracer"))
+print(json.dumps({"variables": r.variables, "kind": design.problem_of(
+    design.load_study("midracer")).reduced.class_name()}))
+"""
+
+
+@pytest.mark.slow
+def test_concurrent_first_uses_and_a_fresh_process_agree(cache):
+    env = {**os.environ, "BIKECORE_CACHE": str(cache)}
+    # The compiled critical speeds first, so that only the design entry is raced for.
+    subprocess.run([sys.executable, "-c", "from bikecore import compiled; compiled.available()"],
+                   env=env, check=True)
+    runs = [subprocess.Popen([sys.executable, "-c", _SOLVE], env=env, stdout=subprocess.PIPE,
+                             text=True) for _ in range(2)]
+    outs = [json.loads(p.communicate(timeout=300)[0]) for p in runs]
+    assert all(p.returncode == 0 for p in runs)
+    fresh = json.loads(subprocess.run([sys.executable, "-c", _SOLVE], env=env, check=True,
+                                      capture_output=True, text=True).stdout)
+    assert fresh["kind"] == "External"
+    assert len(list(cache.glob("design-*.so"))) == 1
+    assert not list(cache.glob(".design-*"))  # no temporary file left
+    built = design.run_study(design.load_study("midracer"))
+    for out in [*outs, fresh]:
+        for k, v in built.variables.items():
+            assert out["variables"][k] == pytest.approx(v, rel=1e-12, abs=0), k
