@@ -200,3 +200,20 @@ def test_concurrent_first_uses_and_a_fresh_process_agree(cache):
     for out in [*outs, fresh]:
         for k, v in built.variables.items():
             assert out["variables"][k] == pytest.approx(v, rel=1e-12, abs=0), k
+
+
+def test_a_changed_source_makes_another_entry(tmp_path, monkeypatch):
+    source = tmp_path / "writer.py"
+    source.write_text("A = 1\n")
+    monkeypatch.setattr(store, "SOURCES", ("writer",))
+    monkeypatch.setattr(store, "_files", lambda module: [str(source)])
+    store._sources_digest.cache_clear()
+    try:
+        before = store.entry("shape")
+        source.write_text("A = 22\n")  # another size
+        store._sources_digest.cache_clear()
+        after = store.entry("shape")
+    finally:
+        store._sources_digest.cache_clear()
+    assert before is not None and after is not None and before != after
+    assert store.entry("another shape") != store.entry("shape")

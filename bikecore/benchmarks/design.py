@@ -53,9 +53,11 @@ Wall time is that of the whole call (for ``run_study`` the evaluation and
 checks of the start; the solve; and, the same for every method, the direct
 evaluation and exact reduced Hessian of the solution); the solver time is
 the ``solve_time`` of each result (Newton's iterations or IPOPT's solve,
-without building them; Nelder-Mead's ``minimize``). The study's
-expressions and solvers are built once per study, in the first call, which
-is timed separately.
+without building them; Nelder-Mead's ``minimize``). The study's functions
+are loaded from disk or built once per study shape, and IPOPT's NLP and
+solver built when first needed, in the first calls, which are timed
+separately; the cold times (fresh interpreters, first ever and with the
+functions on disk) are :mod:`bikecore.benchmarks.design_cold`'s.
 
 Run: ``make bench-design`` or ``python -m bikecore.benchmarks.design``.
 """
@@ -209,11 +211,14 @@ def whole_call_evaluations(study: design.Study,
             return fn(*args, **kwargs)
         return wrapped
 
-    saved = {name: getattr(prob, name) for name in ("derivatives", "reduced", "jac_G_y",
-                                                    "square")}
+    # The symbolic build's functions (made here if they were not) and the
+    # problem's own, each replaced by a counting one for this call.
+    owners = {"derivatives": prob.symbolic.get(), "jac_G_y": prob.symbolic.get(),
+              "reduced": prob, "square": prob}
+    saved = {name: getattr(owner, name) for name, owner in owners.items()}
     setattr(bikecore_speeds, "evaluate", counted_evaluate)  # noqa: B010
     for name in ("derivatives", "reduced", "jac_G_y"):
-        setattr(prob, name, counter(saved[name], "casadi"))
+        setattr(owners[name], name, counter(saved[name], "casadi"))
     if saved["square"] is not None:
         prob.square = counter(saved["square"], "square")
     try:
@@ -221,7 +226,7 @@ def whole_call_evaluations(study: design.Study,
     finally:
         setattr(bikecore_speeds, "evaluate", evaluate)  # noqa: B010
         for name, fn in saved.items():
-            setattr(prob, name, fn)
+            setattr(owners[name], name, fn)
     reported = _calls(result)
     # The square system's calls are the solver's, reported in its counts.
     assert counts["square"] == result.evaluations.get(design.SQUARE_CALLS, 0)
@@ -404,10 +409,12 @@ def _print_notes(bench: Bench) -> None:
     study, rows, auto, ls = bench.study, bench.rows, bench.results["auto"], bench.results["ls"]
     n_cfg = len(study.configurations)
     (first_wall, first), (first_ls_wall, first_ls) = bench.first, bench.first_ls
-    print(f"First calls in this process: run_study {_ms(first_wall)} (builds the study "
-          f"shape's functions; {first.solver}, {first.status}); "
+    print(f"First calls in this process: run_study {_ms(first_wall)} (loads the study "
+          f"shape's stored functions, or builds and stores them; {first.solver}, "
+          f"{first.status}); "
           f"run_study(method='least_squares') on a new study of the same shape "
-          f"{_ms(first_ls_wall)} (builds IPOPT's solver; {first_ls.status}).")
+          f"{_ms(first_ls_wall)} (builds the NLP from the expressions and IPOPT's solver; "
+          f"{first_ls.status}).")
     print("Warm, Newton against Nelder-Mead: Newton's calls evaluate the square system "
           "(CasADi: the residuals of every configuration and their exact Jacobian, one "
           "call per point); each Nelder-Mead evaluation computes every configuration's "
@@ -494,6 +501,10 @@ def _print_target(bench: Bench) -> None:
     print(f"Target: the exact-gradient solve (run_study, as it runs by default) reaches "
           f"J <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model evaluations "
           f"and >= {TARGET_RATIO:g}x less wall time than Nelder-Mead from the same start.")
+    print("  Fairness: Nelder-Mead evaluates its objective with bikecore's compiled critical "
+          "speeds (bikecore.speeds.evaluate, all configurations in one call), its fastest "
+          "path; both start from the study's start, warm (the study's functions and "
+          "solvers made before the timed runs).")
     reached = auto.objective <= TARGET_OBJECTIVE
     print(f"  objective: J = {auto.objective:.2e} ({auto.solver}, {auto.status}): "
           f"{_met(reached)}.")

@@ -14,7 +14,8 @@ library that is not whole). It lives in the folder of the compiled
 critical speeds (``$BIKECORE_CACHE``, default ``~/.cache/bikecore``,
 :func:`bikecore.compiled._cache_dir`), named by a hash of the shape and of
 everything the functions are built from: the bikecore sources that write
-them (:data:`SOURCES`), CasADi's version, the compiler and its flags. It is
+them (:data:`SOURCES`, each by its path, size and modification time),
+CasADi's version, the compiler and its flags. It is
 written through a temporary file and a rename, so concurrent first uses
 are safe. Nothing is stored or read where no compiler is found or
 ``BIKECORE_COMPILED=0`` is set; an entry that cannot be loaded, or whose
@@ -88,12 +89,17 @@ def _files(module: str) -> list[str]:
 
 @functools.cache
 def _sources_digest() -> str:
-    """Hash of the sources that write the functions, CasADi's version and the flags."""
+    """Hash of the sources that write the functions, CasADi's version and the flags.
+
+    Each source file counts by its path, size and modification time, as
+    Python's own bytecode cache tells a changed source: reading them all
+    would take longer than loading the functions.
+    """
     h = hashlib.sha256(f"{FORMAT} {ca.CasadiMeta.version()} {' '.join(FLAGS)}".encode())
     for module in SOURCES:
         for path in _files(module):
-            with open(path, "rb") as f:
-                h.update(os.path.basename(path).encode() + f.read())
+            st = os.stat(path)
+            h.update(f"\n{path} {st.st_size} {st.st_mtime_ns}".encode())
     return h.hexdigest()
 
 
