@@ -29,6 +29,7 @@ pytestmark = pytest.mark.skipif(compiled._compiler() is None, reason="no C compi
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     """An empty cache folder; the shapes' functions made anew in it."""
+    compiled.available()  # the compiled critical speeds from the usual folder
     monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
     monkeypatch.delenv("BIKECORE_COMPILED", raising=False)
     problem.functions_of.cache_clear()
@@ -217,3 +218,32 @@ def test_a_changed_source_makes_another_entry(tmp_path, monkeypatch):
         store._sources_digest.cache_clear()
     assert before is not None and after is not None and before != after
     assert store.entry("another shape") != store.entry("shape")
+
+
+def test_only_square_studies_are_stored(cache):
+    text = resources.files("bikecore.data.studies").joinpath("midracer.toml").read_text()
+    data = tomllib.loads(text)
+    data["objective"] = [{"term": "minimize", "quantity": "weave_speed",
+                          "configuration": "short"}]
+    study = design.study_from_dict(data)
+    assert design.problem_of(study).square is None  # IPOPT's NLP needs the expressions
+    assert not list(cache.glob("design-*"))
+    r = design.run_study(study)
+    assert r.solver == design.METHOD_LEAST_SQUARES
+
+
+def test_a_cache_folder_that_cannot_be_written_builds(tmp_path, monkeypatch):
+    compiled.available()
+    blocked = tmp_path / "a file"
+    blocked.write_text("")
+    monkeypatch.setenv("BIKECORE_CACHE", str(blocked / "cache"))
+    problem.functions_of.cache_clear()
+    try:
+        sh = _midracer_shape()
+        fns = problem.load_functions(sh)
+        assert fns.reduced.class_name() == "SXFunction"
+        path = store.entry(repr(sh))
+        assert path is not None and not store.write(path, [fns.reduced], {})
+        assert design.run_study(design.load_study("midracer")).status == "success"
+    finally:
+        problem.functions_of.cache_clear()

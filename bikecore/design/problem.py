@@ -17,8 +17,9 @@ made once per study shape (:func:`functions_of`) and shared by every study
 of that shape, whatever its bicycles; the expressions are those of
 :mod:`bikecore.design.expressions`. What Newton's method and every result
 need (the square system, the reduced objective) is compiled and stored on
-disk the first time (:mod:`bikecore.design.store`; building it takes about
-40 ms, loading it about 1 ms), the rest (the IPOPT NLP and solver, the
+disk the first time, for a shape that has a square system
+(:mod:`bikecore.design.store`; building it takes about 30 ms, loading it
+about 1 ms), the rest (the IPOPT NLP and solver, the
 other derivatives) is built from the expressions when first asked for.
 :func:`problem_of` adds a study's numbers and bounds (cached apart from
 the study). The solvers of :mod:`bikecore.design.solvers` use these
@@ -367,10 +368,10 @@ _REDUCED, _SQUARE = "design_reduced_derivatives", "design_square_system"
 def load_functions(shape: Shape) -> Functions:
     """A shape's functions: compiled, from disk (:mod:`bikecore.design.store`), or built.
 
-    Built where nothing usable is stored (and then stored), or nothing is
-    stored at all (no compiler, ``BIKECORE_COMPILED=0``): the same numbers
-    either way (the stored C evaluates the same operations in the same
-    order).
+    Built where nothing usable is stored (and then stored, if the shape has
+    a square system), or nothing is stored at all (no compiler,
+    ``BIKECORE_COMPILED=0``): the same numbers either way (the stored C
+    evaluates the same operations in the same order).
     """
     path = store.entry(repr(shape))
     if path is not None:
@@ -379,10 +380,10 @@ def load_functions(shape: Shape) -> Functions:
         if fns is not None:
             return fns
     fns = build_functions(shape)
-    if path is not None:
-        layout = {k: getattr(fns, k) for k in LAYOUT}
-        store.write(path, [f for f in (fns.reduced, fns.square) if isinstance(f, ca.Function)],
-                    layout)
+    # Only a square study's solve can do without the symbolic build (IPOPT's
+    # NLP needs it), so only its functions are worth compiling.
+    if path is not None and isinstance(fns.square, ca.Function):
+        store.write(path, [fns.reduced, fns.square], {k: getattr(fns, k) for k in LAYOUT})
     return fns
 
 

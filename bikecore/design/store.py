@@ -24,6 +24,7 @@ description does not match, is ignored (and written anew by the caller).
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import hashlib
@@ -135,18 +136,21 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     for f in functions:
         gen.add(f)
     source = gen.dump() + _LAYOUT_C.replace("TEXT", _c_string(text))
+    partial = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
+        partial.touch()  # (a folder that cannot be written is found before compiling)
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
             (folder / "design.c").write_text(source)
             subprocess.run([cc, *FLAGS, "-o", str(folder / "lib.so"), str(folder / "design.c"),
                             "-lm"], check=True, capture_output=True, timeout=300)
             library = (folder / "lib.so").read_bytes()
-            partial = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-            partial.write_bytes(library + _MAGIC + hashlib.sha256(library).digest())
-            os.replace(partial, path)
+        partial.write_bytes(library + _MAGIC + hashlib.sha256(library).digest())
+        os.replace(partial, path)
     except (OSError, subprocess.SubprocessError):
+        with contextlib.suppress(OSError):
+            partial.unlink(missing_ok=True)
         return False
     return True
 
