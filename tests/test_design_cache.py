@@ -247,3 +247,11 @@ def test_a_cache_folder_that_cannot_be_written_builds(tmp_path, monkeypatch):
         assert design.run_study(design.load_study("midracer")).status == "success"
     finally:
         problem.functions_of.cache_clear()
+
+
+def test_the_entry_of_a_shape_is_named_by_its_text_alone():
+    # repr of a shape names every part by value (no object address), so that
+    # every process finds the same entry.
+    for name in design.list_studies():
+        text = repr(shape.shape_of(design.load_study(name)))
+        assert " at 0x" not in text and text == repr(shape.shape_of(design.load_study(name)))
