@@ -169,8 +169,9 @@ def print_cold_warm(study: str, processes: int = 5) -> None:
           f"cache key) {_ms(lib)}; load_study after it {_ms(load)}; the shape's stored "
           f"functions {_ms(fns)}; the rest of run_study {_ms(rest)}.")
     target = 10e-3
+    after = load + fns + rest
     print(f"  Target: the study from a cold start (load and solve) in <= {_ms(target)}: "
-          f"{_ms(cold)} ({'met' if cold <= target else 'NOT met'}); without the compiled "
-          f"critical speeds' first load {_ms(cold - lib)} "
-          f"({'met' if cold - lib <= target else 'NOT met'}).")
+          f"{_ms(cold)} ({'met' if cold <= target else 'NOT met'}); after the compiled "
+          f"critical speeds' first load (the parts above) {_ms(after)} "
+          f"({'met' if after <= target else 'NOT met'}).")
     print()
