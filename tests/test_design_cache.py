@@ -41,7 +41,7 @@ def _midracer_shape() -> shape.Shape:
     return shape.shape_of(design.load_study("midracer"))
 
 
-def _inputs(fns: problem.Functions, study: design.Study, n: int = 5) -> list[np.ndarray]:
+def _inputs(study: design.Study, n: int = 5) -> list[np.ndarray]:
     """Inputs of the reduced objective and the square system around the study's start."""
     prob = design.problem_of(study)
     x0 = np.array([v.start for v in study.variables])
@@ -55,7 +55,7 @@ def _inputs(fns: problem.Functions, study: design.Study, n: int = 5) -> list[np.
 
 def _agree(a: problem.Functions, b: problem.Functions, study: design.Study) -> None:
     """The reduced objective and the square system of ``a`` and ``b`` agree to 1e-12."""
-    for w in _inputs(a, study):
+    for w in _inputs(study):
         for name in ("reduced", "square"):
             fa, fb = getattr(a, name), getattr(b, name)
             ua, ub = np.asarray(fa(w)).ravel(), np.asarray(fb(w)).ravel()
