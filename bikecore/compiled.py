@@ -37,7 +37,6 @@ import sys
 import sysconfig
 import tempfile
 from collections.abc import Callable
-from importlib import resources
 from pathlib import Path
 from typing import NamedTuple, cast
 
@@ -47,6 +46,9 @@ from numpy.typing import NDArray
 
 from bikecore import csource
 from bikecore.generated import whipple as _generated
+
+#: The folder of the generated code (``make derive``'s output, shipped in the package).
+_GENERATED = Path(_generated.__file__).parent
 
 #: Length of the parameter vector, from the generated code.
 N_PARAMETERS = len(_generated.PARAMETERS)
@@ -185,7 +187,15 @@ def _binding_source() -> str:
 
 
 def _python_include() -> str | None:
-    """The folder of ``Python.h``, where the interpreter's headers are installed."""
+    """The folder of ``Python.h``, where the interpreter's headers are installed.
+
+    Where a POSIX installation keeps them, else where ``sysconfig`` says
+    (which takes a millisecond or two to load).
+    """
+    version = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    usual = Path(sys.base_prefix) / "include" / (version + getattr(sys, "abiflags", ""))
+    if (usual / "Python.h").exists():
+        return str(usual)
     folder = sysconfig.get_paths().get("include")
     return folder if folder and (Path(folder) / "Python.h").exists() else None
 
@@ -247,8 +257,8 @@ def _key(sources: dict[str, str], cc: str, include: str | None) -> str:
         "model.py", "parameters/rules.py", "parameters/inertia.py",
         "parameters/tolerance.py"))
     # The expressions start from the generated canonical matrices.
-    writers += resources.files("bikecore.generated").joinpath("whipple.py").read_text()
-    python = f"{include} {sys.version} {sysconfig.get_config_var('EXT_SUFFIX')}"
+    writers += (_GENERATED / "whipple.py").read_text()
+    python = f"{include} {sys.version} {importlib.machinery.EXTENSION_SUFFIXES[0]}"
     text = "".join(sources.values()) + cc + python + writers + ca.CasadiMeta.version()
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -327,8 +337,7 @@ def _library() -> _Binding | None:
     cc = _compiler()
     if cc is None:
         return None
-    gen = resources.files("bikecore.generated")
-    sources = {name: gen.joinpath(name).read_text() for name in ("whipple.c", "whipple.h")}
+    sources = {name: (_GENERATED / name).read_text() for name in ("whipple.c", "whipple.h")}
     include = _python_include()
     target = _cache_dir() / f"whipple-{_key(sources, cc, include)}.so"
     try:

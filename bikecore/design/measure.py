@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import crossings, speeds
 from bikecore.design.cache import per_study
 from bikecore.design.designs import config_vectors
 from bikecore.design.study import HANDLING_QUANTITIES, Quantity, Study
@@ -84,8 +85,6 @@ def pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | No
 @functools.cache
 def _chosen_columns() -> list[int]:
     """Where the weave speed, its frequency and the capsize speed are in the outputs."""
-    from bikecore import crossings
-
     start = crossings.output_slices()["chosen"].start
     return [start + crossings.CHOSEN.index(name)
             for name in ("weave", "weave_frequency", "capsize")]
@@ -100,8 +99,6 @@ def critical_values(vecs: NDArray) -> list[dict[tuple, Any]]:
     gives, read from the compiled evaluation of every row at once
     (:func:`bikecore.speeds.evaluate`, the chosen speeds only).
     """
-    from bikecore import speeds
-
     outputs = speeds.evaluate(np.asarray(vecs, dtype=float).reshape(-1, len(PARAMETERS)))
     out = []
     for row in outputs[:, _chosen_columns()].tolist():
