@@ -4,7 +4,9 @@ Measures, for the benchmark bicycle of Meijaard et al. (2007):
 
 1. eigenvalues labelled by mode over 1000 speeds: ``bikecore.eig.modes``
    against BicycleParameters' ``Bicycle.eig`` followed by ``sort_modes``;
-2. critical speeds (weave and capsize): ``bikecore.speeds.critical_speeds``
+2. critical speeds (weave and capsize, the weave frequency and the stable
+   range; and once more with the bifurcation, the double roots):
+   ``bikecore.speeds.critical_speeds``
    against a plain scan-then-``brentq`` with no hand-picked brackets: the
    speeds 0 to 20 m/s in 0.5 m/s steps, the sign changes of the weave pair's
    largest real part and of the capsize eigenvalue, then ``brentq`` in each
@@ -18,7 +20,9 @@ The labelled eigenvalues are also measured against the simplest thing a
 NumPy user writes, ``np.linalg.eigvals`` of the stacked state matrices
 (which gives no labels).
 
-Prints medians over repeated runs and the ratios. Needs the
+Prints medians over repeated runs, the ratios and the ratio each
+performance target asks for, and the time per bicycle of 100,000 bicycles'
+critical speeds in one call. Needs the
 ``bicycleparameters`` package (``pip install bicycleparameters``).
 
 Run: ``make bench-analysis`` or ``python -m bikecore.benchmarks.analysis``.
@@ -48,8 +52,9 @@ from bikecore.parameters import ParameterSet
 from bikecore.parameters.rules import physical_mask
 from bikecore.speeds import critical_speeds
 
-#: A measured task: its name, bikecore's time, the peer's time, the peer.
-Row = tuple[str, float, float, str]
+#: A measured task: its name, bikecore's time, the peer's time, the peer, and
+#: the ratio the performance targets ask for (None: no target).
+Row = tuple[str, float, float, str, float | None]
 
 
 def _median_time(func: Callable[[], object], repeat: int,
@@ -93,9 +98,10 @@ def _modes_rows(bike: Any, vec: np.ndarray, repeat: int) -> list[Row]:
     ours, _ = _median_time(lambda: modes(vec, speeds), repeat, 3)
     bp_t, _ = _median_time(bp_modes, repeat, 1)
     np_t, _ = _median_time(numpy_eigvals, repeat, 3)
-    return [("eigenvalues + mode labels, 1000 speeds", ours, bp_t, "Bicycle.eig + sort_modes"),
+    return [("eigenvalues + mode labels, 1000 speeds", ours, bp_t, "Bicycle.eig + sort_modes",
+             50.0),
             ("eigenvalues + mode labels, 1000 speeds", ours, np_t,
-             "np.linalg.eigvals, no labels")]
+             "np.linalg.eigvals, no labels", 2.0)]
 
 
 def _weave_re(ev: np.ndarray) -> float:
@@ -146,10 +152,15 @@ def _speeds_rows(bike: Any, vec: np.ndarray, repeat: int) -> tuple[list[Row], st
     agreement = (f"critical speeds: bikecore weave {s.weave:.6f}, capsize {s.capsize:.6f} m/s; "
                  f"scan + brentq found weave {w_bp}, capsize {c_bp} (BicycleParameters), "
                  f"weave {w_np}, capsize {c_np} (NumPy)")
-    return [("critical speeds (weave, capsize)", ours, bp_t,
-             "scan 0..20 m/s + brentq, Bicycle.eig"),
-            ("critical speeds (weave, capsize)", ours, np_t,
-             "scan 0..20 m/s + brentq, np.linalg.eigvals")], agreement
+    # With the bifurcation: a new result each time, so that its double roots
+    # are computed in every call.
+    bif, _ = _median_time(lambda: critical_speeds(vec).bifurcation, repeat, 20)
+    return [("critical speeds (weave, capsize, frequency, range)", ours, bp_t,
+             "scan 0..20 m/s + brentq, Bicycle.eig", 100.0),
+            ("critical speeds (weave, capsize, frequency, range)", ours, np_t,
+             "scan 0..20 m/s + brentq, np.linalg.eigvals", 100.0),
+            ("the same and the bifurcation (double roots)", bif, np_t,
+             "scan 0..20 m/s + brentq, np.linalg.eigvals", 30.0)], agreement
 
 
 def _canonical_rows(p: dict[str, float], batch: np.ndarray,
@@ -169,9 +180,10 @@ def _canonical_rows(p: dict[str, float], batch: np.ndarray,
     # A dict or a vector is checked for physical sense on every call (the
     # peer checks nothing); a ParameterSet was checked once, when it was made.
     rows: list[Row] = [
-        ("canonical matrices, one bicycle, from a dict (checked)", from_dict, theirs, peer),
-        ("canonical matrices, one bicycle, from a vector (checked)", from_vector, theirs, peer),
-        ("canonical matrices, one bicycle, from a ParameterSet", from_set, theirs, peer)]
+        ("canonical matrices, one bicycle, from a dict (checked)", from_dict, theirs, peer, 4.0),
+        ("canonical matrices, one bicycle, from a vector (checked)", from_vector, theirs, peer,
+         10.0),
+        ("canonical matrices, one bicycle, from a ParameterSet", from_set, theirs, peer, None)]
     # Batched: n bicycles per call, as time per bicycle, against the
     # per-bicycle loop a BicycleParameters user writes.
     n = batch.shape[0]
@@ -180,7 +192,7 @@ def _canonical_rows(p: dict[str, float], batch: np.ndarray,
         t, _ = _median_time(functools.partial(bikecore.canonical_matrices, batch,
                                               backend=backend), repeat, 1)
         rows.append((f"canonical matrices, batch of {n} ({backend}), per bicycle",
-                     t / n, theirs, peer + " per bicycle"))
+                     t / n, theirs, peer + " per bicycle", None))
     return rows
 
 
@@ -211,15 +223,20 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, "
           f"bicycleparameters {bp.__version__}")
-    print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  peer")
-    for name, a, b, peer in rows:
+    print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  {'target':<13}peer")
+    for name, a, b, peer, target in rows:
         note = "" if b / a >= 1 else "  (under 1x: bikecore is the slower)"
-        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {peer}{note}")
+        goal = "" if target is None else f">= {target:g}x " + (
+            "met" if b / a >= target else "NOT")
+        print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {goal:<13}"
+              f"{peer}{note}")
     t, _ = _median_time(lambda: critical_speeds(batch), args.repeat, 1)
     n = batch.shape[0]
-    print(f"critical speeds of {n} bicycles in one call (checked with the mask): {t:.3f} s, "
-          f"{t / n * 1e6:.2f} us a bicycle")
-    per = [a for name, a, _, _ in rows if "(c)" in name]
+    per_bike = t / n
+    print(f"critical speeds of {n} bicycles in one call (each checked for physical sense): "
+          f"{t * 1e3:.1f} ms, {per_bike * 1e6:.3f} us a bicycle on one core (target <= 0.3 us: "
+          f"{'met' if per_bike <= 0.3e-6 else 'NOT met'})")
+    per = [a for name, a, _, _, _ in rows if "(c)" in name]
     if per:
         print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")
     print(agreement)
