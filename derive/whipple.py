@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 import sympy as sm
 import sympy.physics.mechanics as me
 
+import normal_form
+
 #: Benchmark parameter names in the order of Meijaard et al. (2007), Table 1.
 PARAMETERS = (
     "w", "c", "lam", "g",
@@ -202,33 +204,8 @@ class _Jet:
         return out
 
 
-_S, _C = sm.symbols("S_lam C_lam")
-
-
-def _reduce(expr: sm.Expr, lam: sm.Symbol) -> sm.Expr:
-    """Expand and reduce modulo sin(lam)**2 + cos(lam)**2 = 1.
-
-    The result is a canonical form: a rational function whose numerator and
-    denominator are polynomials of degree at most one in cos(lam).
-    """
-    e = sm.sympify(expr).xreplace({sm.sin(lam): _S, sm.cos(lam): _C})
-    radicals = sorted(e.atoms(sm.Pow), key=sm.count_ops)
-    for r in radicals:
-        if not r.exp.is_Integer and r.base.has(_S, _C):
-            base = _reduce(r.base.xreplace({_S: sm.sin(lam), _C: sm.cos(lam)}),
-                           lam).xreplace({sm.sin(lam): _S, sm.cos(lam): _C})
-            e = e.xreplace({r: base**r.exp})
-    num, den = sm.fraction(sm.together(e))
-    ideal = _S**2 + _C**2 - 1
-    num = sm.rem(sm.expand(num), ideal, _C)
-    den = sm.rem(sm.expand(den), ideal, _C)
-    out = sm.expand(num) / sm.expand(den)
-    return out.xreplace({_S: sm.sin(lam), _C: sm.cos(lam)})
-
-
-def _is_zero(expr: sm.Expr, lam: sm.Symbol) -> bool:
-    """Whether ``expr`` vanishes identically in the parameters."""
-    return _reduce(expr, lam) == 0
+_reduce = normal_form.reduce
+_is_zero = normal_form.is_zero
 
 
 def build_model(phases: _Phases | None = None) -> Model:
