@@ -36,10 +36,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import normal_form
 import sympy as sm
 import sympy.physics.mechanics as me
-
-import normal_form
 
 #: Benchmark parameter names in the order of Meijaard et al. (2007), Table 1.
 PARAMETERS = (
