@@ -22,6 +22,8 @@ from sympy.polys.domains import QQ
 from sympy.polys.orderings import lex
 from sympy.polys.rings import PolyElement, PolyRing
 
+__all__ = ["Laurent", "NotLaurent", "PolyElement", "is_zero", "reduce"]
+
 _S, _C = sm.symbols("S_lam C_lam")
 
 
@@ -55,13 +57,25 @@ class Laurent:
 
     def to_ring(self, expr: sm.Expr) -> PolyElement:
         """``expr`` in normal form, as a ring element (raise NotLaurent)."""
-        return self._convert(sm.sympify(expr)).rem(self.ideal)
+        return self._cancel(self._convert(sm.sympify(expr)).rem(self.ideal))
 
     def from_ring(self, poly: PolyElement) -> sm.Expr:
         """The expanded expression of a ring element."""
-        # x * inv_x is 1: SymPy's product of x and 1/x cancels them and its
-        # sum collects the terms that then coincide.
         return poly.as_expr(*self._as)
+
+    def _cancel(self, poly: PolyElement) -> PolyElement:
+        """``poly`` with each symbol's and its inverse's powers cancelled."""
+        n = len(self.gen) - 2
+        terms: dict[tuple[int, ...], object] = {}
+        for monom, coeff in poly.terms():
+            m = list(monom)
+            for i in range(2, 2 + n):
+                k = min(m[i], m[i + n])
+                m[i] -= k
+                m[i + n] -= k
+            key = tuple(m)
+            terms[key] = terms.get(key, 0) + coeff
+        return self.ring.from_dict({m: c for m, c in terms.items() if c})
 
     def _convert(self, expr: sm.Basic) -> PolyElement:
         cache = self._cache
@@ -106,9 +120,10 @@ def reduce(expr: sm.Expr, lam: sm.Symbol) -> sm.Expr:
     symbols = [s for s in expr.free_symbols if isinstance(s, sm.Symbol)]
     try:
         laurent = Laurent(symbols, lam)
-        return laurent.from_ring(laurent.to_ring(expr))
+        poly = laurent.to_ring(expr)
     except NotLaurent:
         return _reduce_rational(expr, lam)
+    return laurent.from_ring(poly)
 
 
 def _reduce_rational(expr: sm.Expr, lam: sm.Symbol) -> sm.Expr:

@@ -155,12 +155,15 @@ class _Jet:
     point, first-order term). Calling the object on an expression returns
     the same pair for it: the value, and the directional derivative
     d/d(eps) at eps = 0, formed by the chain rule node by node over the
-    expression graph (shared subexpressions are expanded once).
+    expression graph (shared subexpressions are expanded once). The bases of
+    radicals are reduced at the point (:func:`normal_form.reduce`) unless
+    ``radicals`` is false; with each coordinate seeded with itself and its
+    rate, the second of the pair is the time derivative.
     """
 
     def __init__(self, seeds: dict[sm.Basic, tuple[sm.Expr, sm.Expr]],
-                 lam: sm.Symbol):
-        self._lam = lam
+                 lam: sm.Symbol, radicals: bool = True):
+        self._lam = lam if radicals else None
         self._cache: dict[sm.Basic, tuple[sm.Expr, sm.Expr]] = {
             k: (sm.sympify(a), sm.sympify(b)) for k, (a, b) in seeds.items()}
 
@@ -188,8 +191,8 @@ class _Jet:
         elif expr.is_Pow:
             (b, db), (e, de) = self(expr.base), self(expr.exp)
             assert de == 0, expr
-            if not e.is_Integer:  # radicals: reduce the base at the point
-                b = _reduce(b, self._lam)
+            if not e.is_Integer and self._lam is not None:
+                b = normal_form.reduce(b, self._lam)  # radicals: the base at the point
             out = (b**e, e * b**(e - 1) * db if db != 0 else sm.S.Zero)
         elif isinstance(expr, sm.sin):
             a, d = self(expr.args[0])
@@ -203,8 +206,21 @@ class _Jet:
         return out
 
 
-_reduce = normal_form.reduce
-_is_zero = normal_form.is_zero
+def _distinct_subexpressions(exprs: sm.Matrix) -> int:
+    """How many distinct subexpressions ``exprs`` have (the size of their graph).
+
+    Cheap where ``count_ops``, which walks the tree with every shared
+    subexpression repeated, takes a large part of a second on Kane's
+    equations.
+    """
+    seen: set[sm.Basic] = set()
+    stack = list(exprs)
+    while stack:
+        e = stack.pop()
+        if e not in seen:
+            seen.add(e)
+            stack.extend(e.args)
+    return len(seen)
 
 
 def build_model(phases: _Phases | None = None) -> Model:
@@ -357,7 +373,8 @@ def build_model(phases: _Phases | None = None) -> Model:
     fr, frstar = kane.kanes_equations(bodies, loads)
     F_all = fr + frstar
     if phases is not None:
-        phases.done("Kane's equations", f"{sm.count_ops(F_all)} operations")
+        phases.done("Kane's equations",
+                    f"{_distinct_subexpressions(F_all)} distinct subexpressions")
     frames = {"N": N, "A": A, "E": E, "B": B, "R": R, "C": C, "H": H, "F": F}
     points = {"O": O, "P": P, "Ro": Ro, "Bo": Bo, "S": S, "Ho": Ho, "Fo": Fo,
               "Q": Q, "R_contact": R_contact}
@@ -365,12 +382,88 @@ def build_model(phases: _Phases | None = None) -> Model:
                  holonomic, velocity_constraints, kane, fr, frstar, F_all)
 
 
+def _constraint_jacobian(
+        constraints: sm.Matrix, seeds: dict[sm.Basic, tuple[sm.Expr, sm.Expr]],
+        u: list[sm.Function], lam: sm.Symbol) -> tuple[sm.Matrix, sm.Matrix]:
+    """The Jacobian A(q) of the constraints A(q) u to first order: A0, A1.
+
+    The constraints are linear in the speeds (velocities are), so column j
+    of A(q) is the constraints at the unit speed u_j = 1, the others zero;
+    each column is expanded along the coordinates' perturbation in
+    ``seeds``. A0, the value at the point, is reduced.
+    """
+    coordinates = {k: s for k, s in seeds.items() if k not in u
+                   and not isinstance(k, sm.Derivative)}
+    columns = []
+    for j in range(len(u)):
+        unit = {uk: (int(k == j), 0) for k, uk in enumerate(u)}
+        jet = _Jet(coordinates | unit, lam)
+        columns.append([jet(e) for e in constraints])
+    A0 = sm.Matrix([[normal_form.reduce(col[i][0], lam) for col in columns]
+                    for i in range(constraints.rows)])
+    A1 = sm.Matrix([[col[i][1] for col in columns]
+                    for i in range(constraints.rows)])
+    return A0, A1
+
+
+def _canonical(rows: sm.Matrix, p: dict[str, sm.Symbol], v: sm.Symbol,
+               perturbations: dict[str, list[sm.Symbol]],
+               ) -> tuple[sm.Matrix, sm.Matrix, sm.Matrix, sm.Matrix]:
+    """M, C1, K0, K2 from the linearized lean and steer rows, with checks.
+
+    ``rows`` are linear in the perturbations (accelerations, rates,
+    coordinates, torques and the forward speed and acceleration); their
+    coefficients are put in normal form (:mod:`normal_form`) and split.
+    Checked: the rows are that linear form, the torques enter as -f, the
+    forward speed not at all, and speed and gravity exactly as v C1 and
+    g K0 + v**2 K2.
+    """
+    lam, g = p["lam"], p["g"]
+    symbols = rows.free_symbols | {v, g}
+    symbols |= {s for group in perturbations.values() for s in group}
+    laurent = normal_form.Laurent(list(symbols), lam)
+    polys = [laurent.to_ring(e) for e in rows]
+    gen = laurent.gen
+
+    def coefficients(name: str) -> list[list[normal_form.PolyElement]]:
+        return [[r.coeff_wrt(gen[s], 1) for s in perturbations[name]]
+                for r in polys]
+
+    split = {name: coefficients(name) for name in perturbations}
+    for r, i in zip(polys, range(2)):
+        linear = sum((gen[s] * split[name][i][k]
+                      for name in perturbations
+                      for k, s in enumerate(perturbations[name])),
+                     laurent.ring.zero)
+        assert r == linear, "rows not linear in the perturbations"
+    one = laurent.ring.one
+    assert split["torques"] == [[-one, 0 * one], [0 * one, -one]], split["torques"]
+    assert all(c == 0 for row in split["forward"] for c in row)
+    vg = [gen[v], gen[g]]
+
+    def free_of_speed_and_gravity(c: normal_form.PolyElement) -> bool:
+        return all(c.degree(x) <= 0 for x in vg)
+
+    M = split["accelerations"]
+    C1 = [[c.coeff_wrt(gen[v], 1) for c in row] for row in split["rates"]]
+    K = split["coordinates"]
+    K0 = [[c.coeff_wrt(gen[g], 1) for c in row] for row in K]
+    K2 = [[c.coeff_wrt(gen[v], 2) for c in row] for row in K]
+    for i in range(2):
+        for j in range(2):
+            assert split["rates"][i][j] == gen[v] * C1[i][j]
+            assert K[i][j] == gen[g] * K0[i][j] + gen[v]**2 * K2[i][j]
+            assert all(free_of_speed_and_gravity(m[i][j]) for m in (M, C1, K0, K2))
+    return tuple(sm.Matrix(2, 2, [laurent.from_ring(c) for row in m for c in row])
+                 for m in (M, C1, K0, K2))
+
+
 def derive() -> Derivation:
     """Derive M, C1, K0 and K2 of the Whipple bicycle symbolically."""
     phases = _Phases()
     model = build_model(phases)
     p = model.parameters
-    lam, g, rR, rF = p["lam"], p["g"], p["rR"], p["rF"]
+    lam, rR, rF = p["lam"], p["rR"], p["rF"]
     q, u, t = model.q, model.u, model.t
     q1, q2, q3, q4, q5, q6, q7, q8 = q
     u1, u2, u3, u4, u5, u6, u7, u8 = u
@@ -407,17 +500,20 @@ def derive() -> Derivation:
     # the ground at zero pitch for any parameters, the nominal speeds satisfy
     # the velocity constraints, and the pitch perturbation is second order
     # (the contact height has no first-order dependence on lean or steer).
-    at_rest = {q4: 0, q5: 0, q7: 0}
-    assert _is_zero(holonomic.xreplace(at_rest), lam)
-    hq = [_reduce(holonomic.diff(qi).xreplace(at_rest), lam)
-          for qi in (q4, q5, q7)]
+    y = sm.symbols("y4 y5 y7")  # lean, pitch and steer displacements
+    h0, h1 = _Jet({q4: (0, y[0]), q5: (0, y[1]), q7: (0, y[2])}, lam)(holonomic)
+    assert normal_form.is_zero(h0, lam)
+    hq = [normal_form.reduce(h1.diff(yi), lam) for yi in y]
     assert hq[0] == 0 and hq[2] == 0 and hq[1] != 0, hq
     vc = [jet(e) for e in velocity_constraints]
-    assert all(_is_zero(e[0], lam) for e in vc)
-    # Time derivatives of the constraints: steady motion stays steady.
-    qdot = {qi.diff(t): ui for qi, ui in zip(q[2:], u[2:])}
-    vc_dot = [jet(e.diff(t).xreplace(qdot)) for e in velocity_constraints]
-    assert all(_is_zero(e[0], lam) for e in vc_dot)
+    assert all(normal_form.is_zero(e[0], lam) for e in vc)
+    # Time derivatives of the constraints (along q' from the kinematic
+    # equations, node by node): steady motion stays steady.
+    rates_of = {qi: (qi, ui) for qi, ui in zip(q[2:], u[2:])}
+    rates_of |= {ui: (ui, ui.diff(t)) for ui in u}
+    ddt = _Jet(rates_of, lam, radicals=False)
+    vc_dot = [jet(ddt(e)[1]) for e in velocity_constraints]
+    assert all(normal_form.is_zero(e[0], lam) for e in vc_dot)
     phases.done("operating point checked")
 
     # Dependent speeds u1, u2, u3, u5, u8 (and their rates) to first order,
@@ -425,12 +521,13 @@ def derive() -> Derivation:
     # first-order terms), with the constraint Jacobian A_d0 at the point.
     dependent = list(DEPENDENT_SPEEDS)
     independent = list(INDEPENDENT_SPEEDS)
-    Amat = velocity_constraints.jacobian(u)
-    A_jets = [[jet(e) for e in Amat.row(i)] for i in range(Amat.rows)]
-    A0 = sm.Matrix([[_reduce(e[0], lam) for e in row] for row in A_jets])
-    A1 = sm.Matrix([[e[1] for e in row] for row in A_jets])
+    A0, A1 = _constraint_jacobian(velocity_constraints, seeds, u, lam)
+    # The constraints' first-order terms are A0 du + A1 u0.
+    u0_vec = sm.Matrix([u0[ui] for ui in u])
+    residual = sm.Matrix([e[1] for e in vc]) - A0 * sm.Matrix(du) - A1 * u0_vec
+    assert all(normal_form.is_zero(e, lam) for e in residual), residual
     A_d0_inv = A0.extract(range(5), dependent).inv().applyfunc(
-        lambda e: _reduce(e, lam))
+        lambda e: normal_form.reduce(e, lam))
     zero_dep = {du[i]: 0 for i in dependent} | {da[i]: 0 for i in dependent}
     rhs_u = sm.Matrix([e[1] for e in vc]).xreplace(zero_dep)
     rhs_a = sm.Matrix([e[1] for e in vc_dot]).xreplace(zero_dep)
@@ -454,7 +551,7 @@ def derive() -> Derivation:
     F0_d = F0.extract(dependent, [0])
     # The operating point is an equilibrium.
     eq0 = F0.extract(independent, [0]) + Ars0.T * F0_d
-    assert all(_is_zero(e, lam) for e in eq0), eq0
+    assert all(normal_form.is_zero(e, lam) for e in eq0), eq0
     lin = (F1.extract(independent, [0]) + Ars0.T * F1.extract(dependent, [0])
            + Ars1.T * F0_d).xreplace(sol)
     phases.done("linearized", f"{sm.count_ops(lin)} operations")
@@ -462,27 +559,10 @@ def derive() -> Derivation:
     # --- Canonical form --------------------------------------------------------
     # Rows for lean (u4) and steer (u7): -(Fr + Fr*) = M q'' + ... - f.
     rows = -sm.Matrix([lin[0], lin[2]])
-    accel = [da[3], da[6]]
-    rates = [du[3], du[6]]
-    coords = [x4, x7]
-    # The forward-speed perturbation does not enter the lateral equations.
-    assert all(_is_zero(e, lam) for e in rows.jacobian([du[5], da[5]]))
-    torque = rows.jacobian(T).applyfunc(lambda e: _reduce(e, lam))
-    assert torque == -sm.eye(2), torque
-
-    def canonical(mat: sm.Matrix) -> sm.Matrix:
-        return mat.applyfunc(lambda e: sm.expand(_reduce(e, lam)))
-
-    M = canonical(rows.jacobian(accel))
-    C = canonical(rows.jacobian(rates))
-    K = canonical(rows.jacobian(coords))
-    # Speed and gravity enter exactly as M, v C1, g K0 + v**2 K2.
-    C1 = (C / v).applyfunc(sm.expand)
-    K0 = K.applyfunc(lambda e: e.coeff(g, 1))
-    K2 = K.applyfunc(lambda e: e.coeff(v, 2))
-    for name, mat in (("M", M), ("C1", C1), ("K0", K0), ("K2", K2)):
-        assert not mat.has(v) and not mat.has(g), name
-    assert (K - g * K0 - v**2 * K2).applyfunc(sm.expand) == sm.zeros(2, 2)
+    M, C1, K0, K2 = _canonical(rows, p, v, {
+        "accelerations": [da[3], da[6]], "rates": [du[3], du[6]],
+        "coordinates": [x4, x7], "torques": list(T),
+        "forward": [du[5], da[5]]})
     phases.done("canonical form", f"{sm.count_ops([M, C1, K0, K2])} operations")
 
     return Derivation(p, v, M, C1, K0, K2, phases.rows)
