@@ -28,21 +28,30 @@ with the same interpreter that runs this script (``sys.executable``):
     ``--confcutdir SITE`` keeps ``sympy/conftest.py`` loaded.
 
 Each measurement is the wall time of the whole subprocess, interpreter start-up
-and imports included.  The script prints, for each, the median and the
-individual runs, then the ratio sympy/derive (of the medians), and the machine:
+and imports included.  The script prints what each side computes, for each the
+median and the individual runs, then the ratio sympy/derive (of the medians),
+whether the median of (a) meets the target of at most 5 s, and the machine:
 platform, CPU count, Python, and the sympy and casadi versions.
+
+With ``--baseline DIR``, DIR's ``derive/generate.py`` (another checkout, e.g.
+an older commit's ``derive/`` folder extracted with ``git archive``) is timed
+the same way, each of its runs right after one of (a), so that both see the
+same load on a shared machine; the script then prints its median and the
+ratio baseline/derive.
 
 How to run (from the project root)::
 
     make bench-derive
     # or directly:
-    .venv/bin/python -m bikecore.benchmarks.derive [--repeat N] [--sympy-repeat M] [--skip-sympy]
+    .venv/bin/python -m bikecore.benchmarks.derive [--repeat N] [--sympy-repeat M] \
+        [--skip-sympy] [--baseline DIR]
 
 Options:
-    --repeat N        runs of derive/generate.py (default 3; 0 skips it)
+    --repeat N        runs of derive/generate.py (default 5; 0 skips it)
     --sympy-repeat M  runs of SymPy's test_kane3.py (default 1, because one run
                       takes on the order of a minute; 0 skips it)
     --skip-sympy      do not run SymPy's test at all
+    --baseline DIR    also time DIR/derive/generate.py, interleaved with (a)
 
 If derive/generate.py does not exist, that half is skipped with a message.
 If SymPy's test file is missing from the installed sympy, the script says so
@@ -67,6 +76,8 @@ PROJECT_ROOT = Path(__file__).resolve().parents[2]
 GENERATE = Path("derive") / "generate.py"  # relative to PROJECT_ROOT
 SYMPY_TEST = Path("physics") / "mechanics" / "tests" / "test_kane3.py"
 TAIL_LINES = 40
+#: The target for (a): the median wall time of regenerating the model.
+TARGET_SECONDS = 5.0
 
 
 class SubprocessFailed(Exception):
@@ -121,17 +132,31 @@ def _timed_run(
     return elapsed, proc
 
 
-def bench_derive(repeat: int) -> list[float]:
+def _derive_once(root: Path) -> tuple[float, str]:
+    """Time ``root``'s derive/generate.py into a fresh folder: seconds, note."""
+    with tempfile.TemporaryDirectory(prefix="bikecore-derive-") as outdir:
+        cmd = [sys.executable, str(GENERATE), outdir]
+        elapsed, _ = _timed_run(f"{root / GENERATE}", cmd, root, _env())
+        produced = sum(1 for p in Path(outdir).rglob("*") if p.is_file())
+    return elapsed, (f"{produced} file(s) written" if produced
+                     else "WARNING: OUTDIR left empty")
+
+
+def bench_derive(repeat: int, baseline: Path | None = None
+                 ) -> tuple[list[float], list[float]]:
+    """Runs of this checkout's generator and, after each, of ``baseline``'s."""
     times: list[float] = []
+    base_times: list[float] = []
     for i in range(repeat):
-        with tempfile.TemporaryDirectory(prefix="bikecore-derive-") as outdir:
-            cmd = [sys.executable, str(GENERATE), outdir]
-            elapsed, _ = _timed_run("derive/generate.py", cmd, PROJECT_ROOT, _env())
-            produced = sum(1 for p in Path(outdir).rglob("*") if p.is_file())
-        note = f"{produced} file(s) written" if produced else "WARNING: OUTDIR left empty"
+        elapsed, note = _derive_once(PROJECT_ROOT)
         print(f"  derive run {i + 1}/{repeat}: {elapsed:8.2f} s  ({note})", flush=True)
         times.append(elapsed)
-    return times
+        if baseline is not None:
+            elapsed, note = _derive_once(baseline)
+            print(f"  baseline run {i + 1}/{repeat}: {elapsed:6.2f} s  ({note})",
+                  flush=True)
+            base_times.append(elapsed)
+    return times, base_times
 
 
 def _pytest_summary(stdout: str) -> str:
@@ -193,8 +218,10 @@ def _fmt_runs(times: list[float]) -> str:
 WHAT_EACH_COMPUTES = {
     "derive": "bikecore's derive/generate.py: Kane's equations of the Whipple bicycle, "
               "linearized to the four 2x2 canonical matrices M, C1, K0, K2 symbolically, "
-              "checked (operating point, speed and gravity dependence), and the generated "
-              "code written (CasADi functions in Python, C source and header)",
+              "checked (operating point, equilibrium, speed and gravity dependence), and "
+              "the code of these outputs generated and written: CasADi functions of M, "
+              "C1, K0, K2 and of the state-space A(p, v), B(p) in Python (whipple.py), "
+              "C source and header (whipple.c, whipple.h), __init__.py",
     "sympy": "SymPy's test_kane3.py: the full nonlinear Whipple model by Kane's method, "
              "linearized numerically at the benchmark's parameters to the 4x4 state "
              "matrix A at one speed, compared with the published values; no code generated",
@@ -206,6 +233,8 @@ def print_report(results: dict[str, list[float] | str]) -> None:
     print("What each side computes:")
     for name, what in WHAT_EACH_COMPUTES.items():
         print(f"  {name}: {what}")
+    if "baseline" in results:
+        print("  baseline: the same derive/generate.py run of the --baseline checkout")
     print()
     print(f"{'benchmark':<10} {'median [s]':>11}  runs [s]")
     print(f"{'-' * 10} {'-' * 11}  {'-' * 30}")
@@ -222,6 +251,15 @@ def print_report(results: dict[str, list[float] | str]) -> None:
               + (" (under 1x: derive is the slower)" if ratio < 1 else ""))
     else:
         print("\nratio sympy/derive (medians): n/a (one side not measured)")
+    baseline = results.get("baseline")
+    if isinstance(derive, list) and isinstance(baseline, list):
+        ratio = statistics.median(baseline) / statistics.median(derive)
+        print(f"ratio baseline/derive (medians): {ratio:.2f}x")
+    if isinstance(derive, list):
+        median = statistics.median(derive)
+        verdict = "met" if median <= TARGET_SECONDS else "NOT met"
+        print(f"target (derive median at most {TARGET_SECONDS:g} s): {verdict}, "
+              f"{median:.2f} s")
 
     print("\nmachine:")
     for key, value in machine_info():
@@ -238,19 +276,44 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         description="Time derive/generate.py against SymPy's test_kane3.py (see module docstring)."
     )
-    parser.add_argument("--repeat", type=nonneg, default=3, metavar="N",
-                        help="runs of derive/generate.py (default: 3; 0 skips it)")
+    parser.add_argument("--repeat", type=nonneg, default=5, metavar="N",
+                        help="runs of derive/generate.py (default: 5; 0 skips it)")
     parser.add_argument("--sympy-repeat", type=nonneg, default=1, metavar="M",
                         help="runs of SymPy's test_kane3.py (default: 1; 0 skips it)")
     parser.add_argument("--skip-sympy", action="store_true",
                         help="do not run SymPy's test_kane3.py")
+    parser.add_argument("--baseline", type=Path, metavar="DIR",
+                        help="another checkout whose derive/generate.py is timed too, "
+                             "each run right after one of this checkout's")
     return parser.parse_args(argv)
+
+
+def _derive_results(repeat: int, baseline: Path | None) -> dict[str, list[float] | str]:
+    """Run half (a) (and the baseline): the entries of the results table."""
+    if repeat == 0:
+        return {"derive": "skipped (--repeat 0)"}
+    if not (PROJECT_ROOT / GENERATE).is_file():
+        msg = f"skipped: {PROJECT_ROOT / GENERATE} does not exist"
+        print(f"derive: {msg}", flush=True)
+        return {"derive": msg}
+    print(f"derive: {GENERATE} OUTDIR  x{repeat}", flush=True)
+    if baseline is not None:
+        print(f"baseline: {baseline / GENERATE} OUTDIR  x{repeat}", flush=True)
+    times, base = bench_derive(repeat, baseline)
+    out: dict[str, list[float] | str] = {"derive": times}
+    if baseline is not None:
+        out["baseline"] = base
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     results: dict[str, list[float] | str] = {}
 
+    if args.baseline is not None and not (args.baseline / GENERATE).is_file():
+        print(f"error: --baseline {args.baseline}: {args.baseline / GENERATE} "
+              "does not exist", file=sys.stderr)
+        return 1
     run_sympy = not args.skip_sympy and args.sympy_repeat > 0
     test_file: Path | None = None
     site: Path | None = None
@@ -267,16 +330,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f"project root: {PROJECT_ROOT}")
     try:
-        if args.repeat == 0:
-            results["derive"] = "skipped (--repeat 0)"
-        elif not (PROJECT_ROOT / GENERATE).is_file():
-            msg = f"skipped: {PROJECT_ROOT / GENERATE} does not exist"
-            print(f"derive: {msg}", flush=True)
-            results["derive"] = msg
-        else:
-            print(f"derive: {GENERATE} OUTDIR  x{args.repeat}", flush=True)
-            results["derive"] = bench_derive(args.repeat)
-
+        results |= _derive_results(args.repeat, args.baseline)
         if run_sympy:
             assert test_file is not None and site is not None
             print(f"sympy: pytest {test_file}  x{args.sympy_repeat}", flush=True)
