@@ -437,8 +437,10 @@ def _canonical(rows: sm.Matrix, p: dict[str, sm.Symbol], v: sm.Symbol,
                      laurent.ring.zero)
         assert r == linear, "rows not linear in the perturbations"
     one = laurent.ring.one
-    assert split["torques"] == [[-one, 0 * one], [0 * one, -one]], split["torques"]
-    assert all(c == 0 for row in split["forward"] for c in row)
+    assert split["torques"] == [[-one, 0 * one], [0 * one, -one]], (
+        "the torques do not enter as -f", split["torques"])
+    assert all(c == 0 for row in split["forward"] for c in row), (
+        "the forward speed enters the lateral equations")
     vg = [gen[v], gen[g]]
 
     def free_of_speed_and_gravity(c: normal_form.PolyElement) -> bool:
@@ -451,9 +453,11 @@ def _canonical(rows: sm.Matrix, p: dict[str, sm.Symbol], v: sm.Symbol,
     K2 = [[c.coeff_wrt(gen[v], 2) for c in row] for row in K]
     for i in range(2):
         for j in range(2):
-            assert split["rates"][i][j] == gen[v] * C1[i][j]
-            assert K[i][j] == gen[g] * K0[i][j] + gen[v]**2 * K2[i][j]
-            assert all(free_of_speed_and_gravity(m[i][j]) for m in (M, C1, K0, K2))
+            assert split["rates"][i][j] == gen[v] * C1[i][j], "damping not v C1"
+            assert K[i][j] == gen[g] * K0[i][j] + gen[v]**2 * K2[i][j], (
+                "stiffness not g K0 + v**2 K2")
+            assert all(free_of_speed_and_gravity(m[i][j]) for m in (M, C1, K0, K2)), (
+                "M, C1, K0 or K2 depends on the speed or gravity")
     return tuple(sm.Matrix(2, 2, [laurent.from_ring(c) for row in m for c in row])
                  for m in (M, C1, K0, K2))
 
