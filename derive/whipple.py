@@ -25,6 +25,13 @@ nonholonomic partial velocities). The result is
     M q'' + v C1 q' + (g K0 + v**2 K2) q = f,  q = [phi, delta],
     f = [T_phi, T_delta].
 
+The expansions, the constraint Jacobian and the constraints' time
+derivatives are formed node by node over the expression graph (``_Jet``):
+Kane's equations have some 80,000 nodes as a tree but about 1,400 distinct
+subexpressions. Coefficients are compared and split in the normal form of
+``normal_form.py`` beside this file (Laurent polynomials in the parameters,
+sin(lam) and cos(lam), reduced modulo sin**2 + cos**2 = 1).
+
 The nonlinear model (frames, points, bodies, loads, the holonomic and
 velocity constraints and the unconstrained Kane's equations) is built by
 :func:`build_model`, which :func:`derive` linearizes; ``nonlinear.py``
