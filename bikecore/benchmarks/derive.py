@@ -28,7 +28,9 @@ with the same interpreter that runs this script (``sys.executable``):
     ``--confcutdir SITE`` keeps ``sympy/conftest.py`` loaded.
 
 Each measurement is the wall time of the whole subprocess, interpreter start-up
-and imports included.  The script prints what each side computes, for each the
+and imports included; for (a) also its CPU time (user and system, from
+``getrusage`` of the children), which varies less with the other load of a
+shared machine.  The script prints what each side computes, for each the
 median and the individual runs, then the ratio sympy/derive (of the medians),
 whether the median of (a) meets the target of at most 5 s, and the machine:
 platform, CPU count, Python, and the sympy and casadi versions.
@@ -64,6 +66,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -132,31 +135,40 @@ def _timed_run(
     return elapsed, proc
 
 
-def _derive_once(root: Path) -> tuple[float, str]:
-    """Time ``root``'s derive/generate.py into a fresh folder: seconds, note."""
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _derive_once(root: Path) -> tuple[float, float, str]:
+    """Time ``root``'s derive/generate.py into a fresh folder: wall, CPU, note."""
     with tempfile.TemporaryDirectory(prefix="bikecore-derive-") as outdir:
         cmd = [sys.executable, str(GENERATE), outdir]
+        cpu = _children_cpu()
         elapsed, _ = _timed_run(f"{root / GENERATE}", cmd, root, _env())
+        cpu = _children_cpu() - cpu
         produced = sum(1 for p in Path(outdir).rglob("*") if p.is_file())
-    return elapsed, (f"{produced} file(s) written" if produced
-                     else "WARNING: OUTDIR left empty")
+    return elapsed, cpu, (f"{produced} file(s) written" if produced
+                          else "WARNING: OUTDIR left empty")
 
 
-def bench_derive(repeat: int, baseline: Path | None = None
-                 ) -> tuple[list[float], list[float]]:
-    """Runs of this checkout's generator and, after each, of ``baseline``'s."""
-    times: list[float] = []
-    base_times: list[float] = []
+def bench_derive(repeat: int, baseline: Path | None = None) -> dict[str, list[float]]:
+    """Runs of this checkout's generator and, after each, of ``baseline``'s.
+
+    Wall times under "derive" and "baseline", the subprocesses' CPU times
+    (user and system) under "derive CPU" and "baseline CPU": on a shared
+    machine the CPU time varies less with the other load.
+    """
+    out: dict[str, list[float]] = {}
+    roots = [("derive", PROJECT_ROOT)] + ([("baseline", baseline)] if baseline else [])
     for i in range(repeat):
-        elapsed, note = _derive_once(PROJECT_ROOT)
-        print(f"  derive run {i + 1}/{repeat}: {elapsed:8.2f} s  ({note})", flush=True)
-        times.append(elapsed)
-        if baseline is not None:
-            elapsed, note = _derive_once(baseline)
-            print(f"  baseline run {i + 1}/{repeat}: {elapsed:6.2f} s  ({note})",
-                  flush=True)
-            base_times.append(elapsed)
-    return times, base_times
+        for name, root in roots:
+            elapsed, cpu, note = _derive_once(root)
+            print(f"  {name} run {i + 1}/{repeat}: {elapsed:8.2f} s, CPU {cpu:6.2f} s  "
+                  f"({note})", flush=True)
+            out.setdefault(name, []).append(elapsed)
+            out.setdefault(f"{name} CPU", []).append(cpu)
+    return out
 
 
 def _pytest_summary(stdout: str) -> str:
@@ -236,13 +248,13 @@ def print_report(results: dict[str, list[float] | str]) -> None:
     if "baseline" in results:
         print("  baseline: the same derive/generate.py run of the --baseline checkout")
     print()
-    print(f"{'benchmark':<10} {'median [s]':>11}  runs [s]")
-    print(f"{'-' * 10} {'-' * 11}  {'-' * 30}")
+    print(f"{'benchmark':<12} {'median [s]':>11}  runs [s]")
+    print(f"{'-' * 12} {'-' * 11}  {'-' * 30}")
     for name, value in results.items():
         if isinstance(value, str):
-            print(f"{name:<10} {'-':>11}  {value}")
+            print(f"{name:<12} {'-':>11}  {value}")
         else:
-            print(f"{name:<10} {statistics.median(value):>11.2f}  {_fmt_runs(value)}")
+            print(f"{name:<12} {statistics.median(value):>11.2f}  {_fmt_runs(value)}")
 
     derive, sympy_ = results.get("derive"), results.get("sympy")
     if isinstance(derive, list) and isinstance(sympy_, list):
@@ -254,7 +266,10 @@ def print_report(results: dict[str, list[float] | str]) -> None:
     baseline = results.get("baseline")
     if isinstance(derive, list) and isinstance(baseline, list):
         ratio = statistics.median(baseline) / statistics.median(derive)
-        print(f"ratio baseline/derive (medians): {ratio:.2f}x")
+        cpu_base, cpu = results["baseline CPU"], results["derive CPU"]
+        assert isinstance(cpu_base, list) and isinstance(cpu, list)
+        cpu_ratio = statistics.median(cpu_base) / statistics.median(cpu)
+        print(f"ratio baseline/derive (medians): {ratio:.2f}x wall, {cpu_ratio:.2f}x CPU")
     if isinstance(derive, list):
         median = statistics.median(derive)
         verdict = "met" if median <= TARGET_SECONDS else "NOT met"
@@ -299,11 +314,7 @@ def _derive_results(repeat: int, baseline: Path | None) -> dict[str, list[float]
     print(f"derive: {GENERATE} OUTDIR  x{repeat}", flush=True)
     if baseline is not None:
         print(f"baseline: {baseline / GENERATE} OUTDIR  x{repeat}", flush=True)
-    times, base = bench_derive(repeat, baseline)
-    out: dict[str, list[float] | str] = {"derive": times}
-    if baseline is not None:
-        out["baseline"] = base
-    return out
+    return dict(bench_derive(repeat, baseline))
 
 
 def main(argv: list[str] | None = None) -> int:
