@@ -437,7 +437,7 @@ def _canonical(rows: sm.Matrix, p: dict[str, sm.Symbol], v: sm.Symbol,
                 for r in polys]
 
     split = {name: coefficients(name) for name in perturbations}
-    for r, i in zip(polys, range(2)):
+    for i, r in enumerate(polys):
         linear = sum((gen[s] * split[name][i][k]
                       for name in perturbations
                       for k, s in enumerate(perturbations[name])),
@@ -448,7 +448,7 @@ def _canonical(rows: sm.Matrix, p: dict[str, sm.Symbol], v: sm.Symbol,
         "the torques do not enter as -f", split["torques"])
     assert all(c == 0 for row in split["forward"] for c in row), (
         "the forward speed enters the lateral equations")
-    vg = [gen[v], gen[g]]
+    vg = [gen[v], gen[g], laurent.inverse[v], laurent.inverse[g]]
 
     def free_of_speed_and_gravity(c: normal_form.PolyElement) -> bool:
         return all(c.degree(x) <= 0 for x in vg)

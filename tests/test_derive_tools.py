@@ -153,6 +153,7 @@ def test_canonical_split_returns_the_matrices(derive_modules):
     ({"C1": MATS[1] / v}, "damping not v C1"),
     ({"K2": MATS[3] * v}, "stiffness not"),
     ({"M": MATS[0] * g}, "depends on the speed or gravity"),
+    ({"K0": MATS[2] / v}, "depends on the speed or gravity"),
 ])
 def test_canonical_split_checks_can_fail(derive_modules, change, message):
     _, whipple = derive_modules
