@@ -79,9 +79,15 @@ int bikecore_canonical_rows_batch(const double* p, double* out, long long n, lon
 """
 
 
+#: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings`,
+#: :mod:`bikecore.quartic_expr`, :mod:`bikecore.model` and
+#: :mod:`bikecore.parameters.rules`), each with a batch loop
+#: ``bikecore_<name>_batch``.
+SPEEDS_FUNCTIONS = ("critical_speeds", "critical_speeds_one", "double_root_polynomial",
+                    "quartic_roots", "canonical_checked", "physical")
+
 #: Every batch loop, by name, in the order of the binding's table.
-BATCHES = ("canonical_rows", "critical_speeds", "double_root_polynomial", "quartic_roots",
-           "canonical_checked", "physical")
+BATCHES = ("canonical_rows", *SPEEDS_FUNCTIONS)
 
 _BINDING = r"""
 /* The Python binding: one call for every batch loop, on buffers (NumPy arrays). */
@@ -205,13 +211,6 @@ def _python_include() -> str | None:
 #: against the generated function in the tests).
 OUTPUT_SIZES = (4, 4, 4, 4)
 
-
-#: Functions compiled into ``speeds.c`` (from :mod:`bikecore.crossings`,
-#: :mod:`bikecore.quartic_expr`, :mod:`bikecore.model` and
-#: :mod:`bikecore.parameters.rules`), each with a batch loop
-#: ``bikecore_<name>_batch``.
-SPEEDS_FUNCTIONS = ("critical_speeds", "double_root_polynomial", "quartic_roots",
-                    "canonical_checked", "physical")
 
 def _batch_source() -> str:
     offsets = np.concatenate([[0], np.cumsum(OUTPUT_SIZES)[:-1]])

@@ -45,7 +45,7 @@ from bikecore.model import GRAVITY, PARAMETERS
 MAX_SPEED = 1000.0
 
 #: Newton steps that polish each root after the closed form.
-NEWTON_STEPS = 3
+NEWTON_STEPS = 2
 
 #: The speeds a user asks for first: the weave speed (the lowest at which a
 #: complex pair becomes stable) and its frequency, the capsize speed (the
@@ -61,7 +61,7 @@ OUTPUTS: tuple[tuple[str, int], ...] = (
     ("ranges", 6),  # the first three stable ranges, each (low, high)
     ("chosen", len(CHOSEN)),
     ("terms", len(polynomial.TERMS)),
-    ("checked", 2),
+    ("checked", 1),
     ("parameters", len(PARAMETERS)),  # the input, as the results' own copy
 )
 
@@ -221,8 +221,12 @@ def _or_nan(value: Any, found: Any) -> Any:
     return polynomial.where(found, value, math.nan)
 
 
-def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
-    """The critical-speed outputs (:data:`OUTPUTS`) of parameter vector ``p``."""
+def expressions(p: ca.SX, strict: bool = False) -> dict[str, list[ca.SX]]:
+    """The critical-speed outputs (:data:`OUTPUTS`) of parameter vector ``p``.
+
+    ``strict`` says how ``checked`` reads the physical-sense rules (see
+    :func:`_checked`).
+    """
     M, C1, K0, K2 = _generated.canonical_expressions(p)
     t = polynomial.terms(M, C1, K0, K2, p[GRAVITY])
     real = _real_crossings(t)
@@ -238,32 +242,43 @@ def expressions(p: ca.SX) -> dict[str, list[ca.SX]]:
                                                       ranges["range_found"]) for v in (lo, hi)],
         "chosen": [_or_nan(v, f) for v, f in _chosen(real, hopf, ranges)],
         "terms": [t[k] for k in polynomial.TERMS],
-        "checked": _checked(p, [t[k] for k in polynomial.TERMS]),
+        "checked": [_checked(p, [t[k] for k in polynomial.TERMS], strict)],
         "parameters": [p[i] for i in range(len(PARAMETERS))],
     }
 
 
-def _checked(p: ca.SX, terms: list[Any]) -> list[Any]:
+def _checked(p: ca.SX, terms: list[Any], strict: bool) -> Any:
     """Where ``p`` passes the physical-sense rules and the polynomial is finite.
 
-    Two flags: strictly (nothing to warn of), and with the tolerances of
-    :func:`bikecore.parameters.rules.physical_mask`.
+    ``strict``: breaks no rule at all (one bicycle: nothing to warn of);
+    otherwise with the tolerances of :func:`bikecore.parameters.rules.physical_mask`
+    (many bicycles, whose tolerated breaks are not warned about one by one).
     """
     from bikecore.parameters import rules
 
-    finite: Any = ca.SX(1)
+    ok = rules.expression(p, strict)
     for term in terms:
-        finite = ca.logic_and(finite, _finite(term))
-    return [ca.logic_and(finite, rules.expression(p, strict)) for strict in (True, False)]
+        ok = ca.logic_and(ok, _finite(term))
+    return ok
 
 
 @functools.cache
-def function() -> ca.Function:
-    """CasADi Function ``p -> out``: every output of :data:`OUTPUTS`, stacked."""
+def function(strict: bool = False) -> ca.Function:
+    """CasADi Function ``p -> out``: every output of :data:`OUTPUTS`, stacked.
+
+    ``critical_speeds`` for many bicycles, ``critical_speeds_one`` (``strict``)
+    for one, which differ in how ``checked`` reads the rules.
+    """
     p = ca.SX.sym("p", len(PARAMETERS))
-    out = expressions(p)
+    out = expressions(p, strict)
     stacked = ca.vertcat(*(e for name, _ in OUTPUTS for e in out[name]))
-    return ca.Function("critical_speeds", [p], [stacked], ["p"], ["out"])
+    name = "critical_speeds_one" if strict else "critical_speeds"
+    return ca.Function(name, [p], [stacked], ["p"], ["out"])
+
+
+def function_one() -> ca.Function:
+    """:func:`function` for one bicycle (``strict``)."""
+    return function(True)
 
 
 @functools.cache
@@ -283,7 +298,8 @@ def double_root_polynomial() -> ca.Function:
 
 #: The functions of this module by name (as compiled into C), each built on first call.
 BUILDERS: dict[str, Callable[[], ca.Function]] = {
-    "critical_speeds": function, "double_root_polynomial": double_root_polynomial}
+    "critical_speeds": function, "critical_speeds_one": function_one,
+    "double_root_polynomial": double_root_polynomial}
 
 
 def functions() -> dict[str, ca.Function]:
@@ -306,4 +322,5 @@ N_OUTPUTS = sum(size for _, size in OUTPUTS)
 
 #: The output length of each function of :func:`functions` (the discriminant
 #: has degree 6 in ``V``).
-OUTPUT_LENGTHS: dict[str, int] = {"critical_speeds": N_OUTPUTS, "double_root_polynomial": 7}
+OUTPUT_LENGTHS: dict[str, int] = {"critical_speeds": N_OUTPUTS, "critical_speeds_one": N_OUTPUTS,
+                                  "double_root_polynomial": 7}

@@ -278,8 +278,11 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     4.292382536341 6.024262015388
     """
     vec, checked = converted(p, copy=False)  # the results keep their own copy
-    out = evaluate(vec.reshape(-1, vec.shape[-1]))
-    ok = out[:, crossings.output_slices()["checked"]][:, 0 if vec.ndim == 1 else 1] != 0
+    # One bicycle: whether it breaks no rule (nothing to warn of); many:
+    # whether each passes the rules with their tolerances.
+    one = "critical_speeds_one" if vec.ndim == 1 else "critical_speeds"
+    out = evaluate(vec.reshape(-1, vec.shape[-1]), function=one)
+    ok = out[:, crossings.output_slices()["checked"]][:, 0] != 0
     if ok.all():
         return from_outputs(out if vec.ndim == 2 else out[0])
     if not checked:  # a rule broken (an error, or a warning) or an overflow
@@ -295,8 +298,9 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
              function: str = "critical_speeds") -> NDArray[np.float64]:
     """The stacked outputs of a function of :mod:`bikecore.crossings` for each row of ``vec``.
 
-    ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings.function`)
-    or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
+    ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings.function`),
+    ``"critical_speeds_one"`` (the same, its ``checked`` strict, for one
+    bicycle) or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
     ``"casadi"`` CasADi's virtual machine, ``"auto"`` the C where it is
     available; they agree to 1e-13.
     """

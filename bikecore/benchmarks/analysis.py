@@ -223,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}, "
           f"bicycleparameters {bp.__version__}")
-    print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  {'target':<13}peer")
+    print(f"{'task':<58}{'bikecore':>14}{'peer':>14}{'ratio':>9}  {'goal':<13}peer")
     for name, a, b, peer, target in rows:
         note = "" if b / a >= 1 else "  (under 1x: bikecore is the slower)"
         goal = "" if target is None else f">= {target:g}x " + (

@@ -57,7 +57,7 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     evaluated = evaluate(P)
     # Physical (the rules of physical_mask, with their tolerances) and a
     # finite model: points whose model overflows are not physical either.
-    valid = evaluated[:, output_slices()["checked"]][:, 1] != 0
+    valid = evaluated[:, output_slices()["checked"]][:, 0] != 0
     chosen = evaluated[:, output_slices()["chosen"]]
     for i, key in enumerate(RESULTS):
         out[key] = np.where(valid, chosen[:, i], np.nan)
