@@ -55,15 +55,18 @@ CHOSEN: tuple[str, ...] = ("weave", "weave_frequency", "capsize", "stable_low",
                            "stable_high")
 
 #: Outputs of :func:`function`, in order, with their sizes.
+#: The flags (0 or 1) are together, so that they are read as booleans at once.
 OUTPUTS: tuple[tuple[str, int], ...] = (
-    ("real_speeds", 2), ("real_stabilizing", 2),
-    ("hopf_speeds", 2), ("hopf_frequencies", 2), ("hopf_stabilizing", 2),
+    ("real_speeds", 2), ("hopf_speeds", 2), ("hopf_frequencies", 2),
     ("ranges", 6),  # the first three stable ranges, each (low, high)
     ("chosen", len(CHOSEN)),
     ("terms", len(polynomial.TERMS)),
-    ("checked", 1),
+    ("real_stabilizing", 2), ("hopf_stabilizing", 2), ("checked", 1),
     ("parameters", len(PARAMETERS)),  # the input, as the results' own copy
 )
+
+#: The outputs that are flags, in order and together in :data:`OUTPUTS`.
+FLAGS = ("real_stabilizing", "hopf_stabilizing", "checked")
 
 # Where no crossing is, sorting puts this finite stand-in.
 _ABSENT = 2.0 * MAX_SPEED

@@ -282,9 +282,10 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     # whether each passes the rules with their tolerances.
     one = "critical_speeds_one" if vec.ndim == 1 else "critical_speeds"
     out = evaluate(vec.reshape(-1, vec.shape[-1]), function=one)
-    ok = out[:, crossings.output_slices()["checked"]][:, 0] != 0
+    flags = _flags(out)
+    ok = flags["checked"][:, 0]
     if ok.all():
-        return from_outputs(out if vec.ndim == 2 else out[0])
+        return from_outputs(out if vec.ndim == 2 else out[0], flags)
     if not checked:  # a rule broken (an error, or a warning) or an overflow
         check(vec, ok)
     finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
@@ -292,6 +293,18 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
         i = int(np.flatnonzero(~finite)[0])
         raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
     return from_outputs(out if vec.ndim == 2 else out[0])
+
+
+def _flags(out: NDArray[np.float64]) -> dict[str, NDArray[np.bool_]]:
+    """The flags of :data:`bikecore.crossings.FLAGS` of the outputs ``out``, as booleans.
+
+    Read in one pass over the outputs (they are stored together).
+    """
+    sl = crossings.output_slices()
+    first, last = sl[crossings.FLAGS[0]].start, sl[crossings.FLAGS[-1]].stop
+    flags = out[..., first:last] != 0
+    return {name: flags[..., sl[name].start - first:sl[name].stop - first]
+            for name in crossings.FLAGS}
 
 
 def evaluate(vec: NDArray[np.float64], backend: str = "auto",
@@ -317,21 +330,27 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 
-def from_outputs(out: NDArray[np.float64]) -> CriticalSpeeds:
+def from_outputs(out: NDArray[np.float64],
+                 flags: dict[str, NDArray[np.bool_]] | None = None) -> CriticalSpeeds:
     """:class:`CriticalSpeeds` from the stacked outputs of :func:`evaluate`.
 
     One bicycle (``out`` of shape (n_out,)) or many (rows, in any memory
-    layout); the results are views of ``out``.
+    layout); the results are views of ``out`` and of ``flags``, the outputs'
+    flags as booleans where they have been read already.
     """
     part = {name: out[..., sl] for name, sl in crossings.output_slices().items()}
+    if flags is None:
+        flags = _flags(out)
+    elif out.ndim == 1:  # one bicycle, its flags read as a row
+        flags = {name: f[0] for name, f in flags.items()}
     ranges = part["ranges"]  # (..., 6): low, high of each of three, as (..., 3, 2)
     step = ranges.strides[-1]
     pairs = np.lib.stride_tricks.as_strided(
         ranges, ranges.shape[:-1] + (3, 2), ranges.strides[:-1] + (2 * step, step),
         writeable=False)
     return CriticalSpeeds(
-        part["terms"], part["real_speeds"], part["real_stabilizing"] != 0,
-        part["hopf_speeds"], part["hopf_frequencies"], part["hopf_stabilizing"] != 0,
+        part["terms"], part["real_speeds"], flags["real_stabilizing"],
+        part["hopf_speeds"], part["hopf_frequencies"], flags["hopf_stabilizing"],
         pairs, part["chosen"], part["parameters"])
 
 
