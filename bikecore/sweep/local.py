@@ -32,7 +32,7 @@ Hook = Callable[[int], None]
 #: Points below which the default (``workers=None``) computes in this thread:
 #: there a second thread saves less than it costs. Measured on 2 cores with
 #: ``python -m bikecore.benchmarks.sweep --scaling`` (see docs/sweeps.md).
-POOL_THRESHOLD = 200_000
+POOL_THRESHOLD = 100_000
 
 
 def local_workers(workers: int | None, pending: int, points: int | None = None) -> int:
