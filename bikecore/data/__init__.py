@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import functools
 import tomllib
-from importlib import resources
+from pathlib import Path
 from typing import Any
+
+#: This folder (the package is installed as files; read directly, which
+#: costs less than ``importlib.resources`` on first use).
+FOLDER = Path(__file__).parent
 
 #: The benchmark's file: Table 1 parameters and the published results.
 REFERENCE_FILE = "meijaard2007.toml"
@@ -17,7 +21,7 @@ REFERENCE_FILE = "meijaard2007.toml"
 
 def data_text(filename: str) -> str:
     """Return the UTF-8 text of ``filename`` in ``bikecore/data``."""
-    return resources.files(__name__).joinpath(filename).read_text(encoding="utf-8")
+    return (FOLDER / filename).read_text(encoding="utf-8")
 
 
 @functools.cache

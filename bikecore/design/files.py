@@ -13,10 +13,10 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from importlib import resources
 from pathlib import Path
 from typing import Any, Union
 
+from bikecore import data
 from bikecore.design.study import QUANTITIES, Constraint, Coupling, Study, Variable
 from bikecore.design.tables import check_keys, fail, finite, member, number, quantity, string
 from bikecore.design.terms import TERMS, Term, read_term
@@ -53,7 +53,7 @@ def list_studies() -> list[str]:
     >>> "midracer" in list_studies()
     True
     """
-    folder = resources.files("bikecore.data").joinpath(_STUDY_DIR)
+    folder = data.FOLDER / _STUDY_DIR
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
@@ -118,7 +118,7 @@ def _read_study(name_or_path: PathLike) -> tuple[str, str]:
             raise FileFormatError(
                 f"unknown study {name_or_path!r}: shipped studies are "
                 f"{', '.join(names)}; or give the path of a .toml file")
-        res = resources.files("bikecore.data").joinpath(_STUDY_DIR, f"{name_or_path}.toml")
+        res = data.FOLDER / _STUDY_DIR / f"{name_or_path}.toml"
         return res.read_text(encoding="utf-8"), f"study {name_or_path}"
     path = Path(name_or_path)
     try:
