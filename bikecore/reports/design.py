@@ -132,8 +132,8 @@ def solver_comparison(result: DesignResult, nm: DesignResult | None = None,
                      f"{_counts(r)}")
     notes = []
     if ipopt_call is not None:
-        notes.append("The exact-derivative whole call includes building the study's "
-                     "functions the first time.")
+        notes.append("The exact-derivative whole call includes making the study's "
+                     "functions the first time (loaded from the cache, or built).")
     if result.solver == METHOD_SQUARE:
         notes.append("As many targets as free variables: Newton's method on the target "
                      "equations, IPOPT as the fallback.")
