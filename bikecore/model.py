@@ -16,7 +16,6 @@ and the state-space form ``x' = A x + B f`` with
 from __future__ import annotations
 
 import functools
-import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, NamedTuple, Protocol, Union, cast
@@ -26,11 +25,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bikecore import compiled
-from bikecore.errors import ParameterError, ParameterTypeError, SpeedError
+from bikecore.errors import ParameterError, ParameterTypeError
 from bikecore.generated import whipple as _generated
+from bikecore.inputs import (  # noqa: F401 (SPEED_LIMIT: a public name here too)
+    PARAMETERS,
+    SPEED_LIMIT,
+    from_array,
+    from_mapping,
+    speed_vector,
+)
 
-#: The benchmark parameter names, in the order of every parameter vector.
-PARAMETERS: tuple[str, ...] = tuple(_generated.PARAMETERS)
+# PARAMETERS, the benchmark parameter names in the order of every parameter
+# vector, are the generated code's (kept in bikecore.inputs).
 
 #: Position of gravity in the parameter vector (it multiplies K0).
 GRAVITY = PARAMETERS.index("g")
@@ -168,14 +174,14 @@ def converted(p: ParameterInput, copy: bool = True) -> tuple[NDArray[np.float64]
         if (not copy and p.dtype == np.float64 and p.flags.c_contiguous
                 and p.ndim in (1, 2) and p.shape[-1] == len(PARAMETERS)):
             return p, False
-        return _from_array(p), False
+        return from_array(p), False
     if isinstance(p, Linearized):
         return p.vector.copy(), True
     vector = None if isinstance(p, Mapping) else getattr(p, "vector", None)
     if callable(vector):  # a ParameterSet, checked when it was made
         vec = np.asarray(vector(), dtype=np.float64)
         return (vec.copy() if copy else vec), True
-    vec = _from_mapping(p) if isinstance(p, Mapping) else _from_array(cast(ArrayLike, p))
+    vec = from_mapping(p) if isinstance(p, Mapping) else from_array(cast(ArrayLike, p))
     return vec, False
 
 
@@ -202,100 +208,6 @@ def check(vec: NDArray[np.float64], passed: NDArray[np.bool_] | None = None) -> 
     raise ParameterError(
         f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
         f"finite number", parameter=name)
-
-
-#: The parameter names as a set, and a getter of their values in vector order.
-_NAMES = frozenset(PARAMETERS)
-_VALUES = operator.itemgetter(*PARAMETERS)
-
-
-def _from_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
-    # The common case, exactly the 26 names with Python floats, without a
-    # Python step per value; anything else is checked name by name below.
-    # A plain dict of 26 entries has all the names if none is missing (other
-    # mappings, such as a defaultdict, may add a name on looking it up).
-    if len(p) == len(PARAMETERS) and (type(p) is dict or p.keys() == _NAMES):
-        try:
-            values = _VALUES(p)
-        except KeyError:  # a name missing, so another is unknown
-            return _checked_mapping(p)
-        vec = compiled.floats(values)
-        if vec is not None:
-            return vec
-        if set(map(type, values)) == {float}:
-            return np.array(values)
-    return _checked_mapping(p)
-
-
-def _checked_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
-    missing = [n for n in PARAMETERS if n not in p]
-    unknown = sorted(str(k) for k in p if k not in PARAMETERS)
-    if missing:
-        raise ParameterError(
-            f"parameter set lacks {', '.join(missing)}: all of "
-            f"{', '.join(PARAMETERS)} are required", parameter=missing[0])
-    if unknown:
-        raise ParameterError(
-            f"unknown parameter name {', '.join(unknown)}: allowed names "
-            f"are {', '.join(PARAMETERS)}", parameter=unknown[0])
-    values = []
-    for name in PARAMETERS:
-        value = p[name]
-        if isinstance(value, bool) or not isinstance(
-                value, (int, float, np.integer, np.floating)):
-            raise ParameterTypeError(
-                f"parameter {name} = {value!r} is a "
-                f"{type(value).__name__}: it must be a real number", parameter=name)
-        values.append(float(value))
-    return np.array(values)
-
-
-def _from_array(p: ArrayLike) -> NDArray[np.float64]:
-    try:
-        vec = np.array(p, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise ParameterTypeError(
-            f"parameter vector {p!r} is not an array of real numbers: "
-            f"expected {len(PARAMETERS)} values in the order "
-            f"{', '.join(PARAMETERS)}") from err
-    if vec.ndim not in (1, 2) or vec.shape[-1] != len(PARAMETERS):
-        raise ParameterTypeError(
-            f"parameter vector has shape {vec.shape}: expected "
-            f"({len(PARAMETERS)},) or (n, {len(PARAMETERS)}), in the "
-            f"order {', '.join(PARAMETERS)}")
-    return vec
-
-
-def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
-    """Return ``speeds`` as a 1-D float array, checked finite and non-empty."""
-    try:
-        arr = np.atleast_1d(np.array(speeds, dtype=float))
-    except (TypeError, ValueError) as err:
-        raise SpeedError(
-            f"speeds {speeds!r} are not real numbers: give forward speeds "
-            f"in m/s") from err
-    if arr.ndim != 1:
-        raise SpeedError(
-            f"speeds have shape {arr.shape}: give a single speed or a 1-D "
-            f"sequence of speeds in m/s")
-    if arr.size == 0:
-        raise SpeedError("speed grid is empty: give at least one speed in m/s")
-    if not np.isfinite(arr).all():
-        raise SpeedError(
-            f"speed {arr[~np.isfinite(arr)][0]} is not finite: speeds must "
-            f"be finite numbers in m/s")
-    too_fast = np.abs(arr) > SPEED_LIMIT
-    if too_fast.any():
-        raise SpeedError(
-            f"speed {arr[too_fast][0]:g} m/s is beyond what bikecore evaluates: "
-            f"forward speeds must lie within +-{SPEED_LIMIT:g} m/s")
-    return arr
-
-
-#: The largest forward speed (m/s) the analyses evaluate, far beyond any
-#: bicycle; beyond it ``v**2 K2`` would be lost to round-off and, much
-#: further, overflow.
-SPEED_LIMIT = 1e4
 
 
 def overflow_error(vec: NDArray[np.float64], index: int | None = None) -> ParameterError:
