@@ -83,8 +83,9 @@ int bikecore_canonical_rows_batch(const double* p, double* out, long long n, lon
 #: :mod:`bikecore.quartic_expr`, :mod:`bikecore.model` and
 #: :mod:`bikecore.parameters.rules`), each with a batch loop
 #: ``bikecore_<name>_batch``.
-SPEEDS_FUNCTIONS = ("critical_speeds", "critical_speeds_one", "double_root_polynomial",
-                    "quartic_roots", "canonical_checked", "physical")
+SPEEDS_FUNCTIONS = ("critical_speeds", "critical_speeds_one", "critical_speeds_chosen",
+                    "double_root_polynomial", "quartic_roots", "canonical_checked",
+                    "physical")
 
 #: Every batch loop, by name, in the order of the binding's table.
 BATCHES = ("canonical_rows", *SPEEDS_FUNCTIONS)

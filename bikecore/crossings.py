@@ -285,6 +285,22 @@ def function_one() -> ca.Function:
 
 
 @functools.cache
+def chosen_function() -> ca.Function:
+    """CasADi Function ``p -> [chosen, checked]``: the speeds of :data:`CHOSEN` only.
+
+    What a batch of bicycles read as arrays needs (sweeps, designs,
+    :func:`bikecore.speeds.critical_speeds_batch`): the same computation as
+    :func:`function`, with ``checked`` read with the tolerances, and six
+    numbers out per bicycle instead of every crossing.
+    """
+    p = ca.SX.sym("p", len(PARAMETERS))
+    out = expressions(p)
+    return ca.Function("critical_speeds_chosen", [p], [ca.vertcat(*out["chosen"],
+                                                                  *out["checked"])],
+                       ["p"], ["out"])
+
+
+@functools.cache
 def double_root_polynomial() -> ca.Function:
     """CasADi Function ``p -> d``: the discriminant's 7 coefficients in ``V = v**2``.
 
@@ -302,7 +318,7 @@ def double_root_polynomial() -> ca.Function:
 #: The functions of this module by name (as compiled into C), each built on first call.
 BUILDERS: dict[str, Callable[[], ca.Function]] = {
     "critical_speeds": function, "critical_speeds_one": function_one,
-    "double_root_polynomial": double_root_polynomial}
+    "critical_speeds_chosen": chosen_function, "double_root_polynomial": double_root_polynomial}
 
 
 def functions() -> dict[str, ca.Function]:
@@ -326,4 +342,5 @@ N_OUTPUTS = sum(size for _, size in OUTPUTS)
 #: The output length of each function of :func:`functions` (the discriminant
 #: has degree 6 in ``V``).
 OUTPUT_LENGTHS: dict[str, int] = {"critical_speeds": N_OUTPUTS, "critical_speeds_one": N_OUTPUTS,
+                                  "critical_speeds_chosen": len(CHOSEN) + 1,
                                   "double_root_polynomial": 7}

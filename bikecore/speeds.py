@@ -44,12 +44,10 @@ from bikecore import compiled, crossings, polynomial
 from bikecore.crossings import MAX_SPEED
 from bikecore.errors import ParameterTypeError
 from bikecore.model import (
-    Linearized,
     ParameterInput,
     check,
     converted,
     overflow_error,
-    parameter_vector,
 )
 
 
@@ -371,8 +369,16 @@ def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:
     >>> print(f"{out['weave'][2]:.10f} {out['capsize'][2]:.10f}")
     4.2923825363 6.0242620154
     """
-    vec = p.vector if isinstance(p, Linearized) else parameter_vector(p)
-    return critical_speeds(vec if vec.ndim == 2 else vec[None, :]).as_arrays()
+    vec, checked = converted(p, copy=False)
+    rows = vec.reshape(-1, vec.shape[-1])
+    # The chosen speeds alone, and whether each bicycle passes the rules
+    # (with their tolerances) with a finite polynomial.
+    out = evaluate(rows, function="critical_speeds_chosen")
+    if not (out[:, -1] != 0).all():
+        # The full path says why; a set checked when it was made is not checked again.
+        full = critical_speeds(p if checked else rows).as_arrays()
+        return {name: np.atleast_1d(value) for name, value in full.items()}
+    return {name: out[:, i].copy() for i, name in enumerate(crossings.CHOSEN)}
 
 
 __all__ = [

@@ -161,3 +161,23 @@ def test_an_operation_without_c_is_named():
     f = ca.Function("f", [x], [ca.erf(x)])
     with pytest.raises(ValueError, match="CasADi operation ERF of function f has no C"):
         csource.source({"f": f})
+
+
+def test_batch_arrays_are_the_full_results_bit_for_bit(strained):
+    from bikecore.speeds import critical_speeds, critical_speeds_batch
+
+    with np.errstate(all="ignore"):
+        good = strained[rules.rule_mask(strained)]
+    assert len(good) > 500
+    fast, full = critical_speeds_batch(good), critical_speeds(good).as_arrays()
+    assert fast.keys() == full.keys()
+    for key in fast:
+        assert _same(fast[key], full[key]), key
+    # A bicycle that breaks a rule: the same error either way.
+    bad = good[:10].copy()
+    bad[7, COLUMN["lam"]] = 2.0
+    with pytest.raises(bikecore.ParameterError, match="bicycle 7: parameter lam = 2.0") as one:
+        critical_speeds_batch(bad)
+    with pytest.raises(bikecore.ParameterError) as other:
+        critical_speeds(bad)
+    assert str(one.value) == str(other.value)

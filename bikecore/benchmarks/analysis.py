@@ -22,7 +22,7 @@ NumPy user writes, ``np.linalg.eigvals`` of the stacked state matrices
 
 Prints medians over repeated runs, the ratios and the ratio each
 performance target asks for, and the time per bicycle of 100,000 bicycles'
-critical speeds in one call. Needs the
+critical speeds in one call (as arrays, and as one ``CriticalSpeeds``). Needs the
 ``bicycleparameters`` package (``pip install bicycleparameters``).
 
 Run: ``make bench-analysis`` or ``python -m bikecore.benchmarks.analysis``.
@@ -50,7 +50,7 @@ import bikecore
 from bikecore.eig import modes
 from bikecore.parameters import ParameterSet
 from bikecore.parameters.rules import physical_mask
-from bikecore.speeds import critical_speeds
+from bikecore.speeds import critical_speeds, critical_speeds_batch
 
 #: A measured task: its name, bikecore's time, the peer's time, the peer, and
 #: the ratio the performance targets ask for (None: no target).
@@ -230,12 +230,16 @@ def main(argv: list[str] | None = None) -> int:
             "met" if b / a >= target else "NOT")
         print(f"{name:<58}{a * 1e3:11.5f} ms{b * 1e3:11.5f} ms{b / a:8.2f}x  {goal:<13}"
               f"{peer}{note}")
-    t, _ = _median_time(lambda: critical_speeds(batch), args.repeat, 1)
     n = batch.shape[0]
-    per_bike = t / n
-    print(f"critical speeds of {n} bicycles in one call (each checked for physical sense): "
-          f"{t * 1e3:.1f} ms, {per_bike * 1e6:.3f} us a bicycle on one core (target <= 0.3 us: "
-          f"{'met' if per_bike <= 0.3e-6 else 'NOT met'})")
+    t, _ = _median_time(lambda: critical_speeds_batch(batch), args.repeat, 1)
+    print(f"critical speeds of {n} bicycles in one call, as arrays (critical_speeds_batch: "
+          f"weave, frequency, capsize, stable range; each bicycle checked for physical "
+          f"sense): {t * 1e3:.1f} ms, {t / n * 1e6:.3f} us a bicycle on one core (target <= "
+          f"0.3 us: {'met' if t / n <= 0.3e-6 else 'NOT met'})")
+    t, _ = _median_time(lambda: critical_speeds(batch), args.repeat, 1)
+    print(f"the same as one CriticalSpeeds (critical_speeds: also every crossing, its "
+          f"direction, the polynomial and a copy of the parameters): {t * 1e3:.1f} ms, "
+          f"{t / n * 1e6:.3f} us a bicycle")
     per = [a for name, a, _, _, _ in rows if "(c)" in name]
     if per:
         print(f"batched canonical matrices (c): {1 / per[0]:,.0f} bicycles per second")

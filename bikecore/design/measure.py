@@ -84,10 +84,11 @@ def pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | No
 
 @functools.cache
 def _chosen_columns() -> list[int]:
-    """Where the weave speed, its frequency and the capsize speed are in the outputs."""
-    start = crossings.output_slices()["chosen"].start
-    return [start + crossings.CHOSEN.index(name)
-            for name in ("weave", "weave_frequency", "capsize")]
+    """Where the weave speed, its frequency and the capsize speed are in the outputs.
+
+    Of ``critical_speeds_chosen`` (:func:`bikecore.crossings.chosen_function`).
+    """
+    return [crossings.CHOSEN.index(name) for name in ("weave", "weave_frequency", "capsize")]
 
 
 def critical_values(vecs: NDArray) -> list[dict[tuple, Any]]:
@@ -99,7 +100,8 @@ def critical_values(vecs: NDArray) -> list[dict[tuple, Any]]:
     gives, read from the compiled evaluation of every row at once
     (:func:`bikecore.speeds.evaluate`, the chosen speeds only).
     """
-    outputs = speeds.evaluate(np.asarray(vecs, dtype=float).reshape(-1, len(PARAMETERS)))
+    outputs = speeds.evaluate(np.asarray(vecs, dtype=float).reshape(-1, len(PARAMETERS)),
+                              function="critical_speeds_chosen")
     out = []
     for row in outputs[:, _chosen_columns()].tolist():
         weave, frequency, capsize = (None if math.isnan(a) else a for a in row)

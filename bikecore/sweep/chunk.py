@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore.crossings import CHOSEN, output_slices
+from bikecore.crossings import CHOSEN
 from bikecore.model import PARAMETERS
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
@@ -54,13 +54,13 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     flat = np.arange(first, last, dtype=np.int64)
     out: dict[str, NDArray] = {}
     P = _chunk_parameters(plan, flat, out)
-    evaluated = evaluate(P)
-    # Physical (the rules of physical_mask, with their tolerances) and a
-    # finite model: points whose model overflows are not physical either.
-    valid = evaluated[:, output_slices()["checked"]][:, 0] != 0
-    chosen = evaluated[:, output_slices()["chosen"]]
+    # The chosen speeds, and whether each point is physical (the rules of
+    # physical_mask, with their tolerances) with a finite model: points whose
+    # model overflows are not physical either.
+    evaluated = evaluate(P, function="critical_speeds_chosen")
+    valid = evaluated[:, len(RESULTS)] != 0
     for i, key in enumerate(RESULTS):
-        out[key] = np.where(valid, chosen[:, i], np.nan)
+        out[key] = np.where(valid, evaluated[:, i], np.nan)
     out["valid"] = valid
     return out
 
