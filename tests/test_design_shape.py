@@ -132,8 +132,8 @@ def test_direct_evaluations_compute_all_configurations_in_one_call(midracer_data
     measure.reference_values(s)  # the reference's, once per study
     calls = []
     evaluate = speeds.evaluate
-    monkeypatch.setattr(speeds, "evaluate", lambda vec, *a: calls.append(len(vec))
-                        or evaluate(vec, *a))
+    monkeypatch.setattr(speeds, "evaluate", lambda vec, *a, **k: calls.append(len(vec))
+                        or evaluate(vec, *a, **k))
     at = measure.state(s, np.array([74.0, 0.06]))
     assert calls == [2]
     design.nelder_mead(s, maxfev=20)
