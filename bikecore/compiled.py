@@ -387,17 +387,19 @@ def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64
     return out
 
 
-def one(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
-    """Batch loop ``name`` on one row, a C-contiguous float64 vector: shape (n_out,).
+def one(name: str, vec: NDArray[np.float64],
+        shape: int | tuple[int, ...]) -> NDArray[np.float64] | None:
+    """Batch loop ``name`` on one row, a C-contiguous float64 vector.
 
-    :func:`batch` without its conversions, for one bicycle; None when the
+    :func:`batch` without its conversions, for one bicycle: the outputs in
+    an array of ``shape`` (its size the number of outputs); None when the
     compiled path is not available.
     """
     lib = _library()
     if lib is None:
         return None
-    out = np.empty(n_out)
-    if lib.call(_INDEX[name], vec, out, vec.shape[0], n_out) != 0:
+    out = np.empty(shape)
+    if lib.call(_INDEX[name], vec, out, vec.shape[0], out.size) != 0:
         return None
     return out
 

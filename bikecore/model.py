@@ -291,15 +291,16 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
 
 @functools.cache
 def checked_canonical_function() -> ca.Function:
-    """CasADi Function ``p -> [ok, M, C1, K0, K2]``, each matrix row by row.
+    """CasADi Function ``p -> [M, C1, K0, K2, ok, 0, 0]``, each matrix row by row.
 
     ``ok`` is two flags, 1 where the parameters are finite, give finite
     matrices and pass the physical-sense rules
     (:func:`bikecore.parameters.rules.expression`): strictly (so that one
     bicycle has nothing to warn of), and with the tolerances of
     :func:`~bikecore.parameters.rules.physical_mask` (for an array, whose
-    rows are not warned about one by one). Compiled to C as
-    ``canonical_checked``.
+    rows are not warned about one by one). Two zeros make five 2x2 blocks,
+    so that one bicycle's output is read as a (5, 2, 2) array without a
+    reshape. Compiled to C as ``canonical_checked``.
     """
     p = ca.SX.sym("p", len(PARAMETERS))
     entries = [m[i, j] for m in _generated.canonical_expressions(p)
@@ -308,24 +309,28 @@ def checked_canonical_function() -> ca.Function:
     for e in entries:
         finite = ca.logic_and(finite, ca.fabs(e) < ca.inf)
     ok = [ca.logic_and(finite, _rules().expression(p, strict)) for strict in (True, False)]
-    return ca.Function("canonical_checked", [p], [ca.vertcat(*ok, *entries)], ["p"], ["out"])
+    out = ca.vertcat(*entries, *ok, ca.SX(0), ca.SX(0))
+    return ca.Function("canonical_checked", [p], [out], ["p"], ["out"])
+
+
+#: Where the flags of :func:`checked_canonical_function` are (strict, with tolerances).
+_STRICT, _TOLERANT = 16, 17
 
 
 def _compiled_canonical(p: ParameterInput) -> Canonical | None:
     """:func:`canonical_matrices` in one call of the compiled C, or None without it."""
     vec, checked = converted(p, copy=False)
     if vec.ndim == 1:
-        row = compiled.one("canonical_checked", vec, 18)
-        if row is None:
+        blocks = compiled.one("canonical_checked", vec, (5, 2, 2))
+        if blocks is None:
             return None
-        if row[0] != 0:  # nothing to check
-            m = row[2:].reshape(4, 2, 2)
-            return Canonical(m[0], m[1], m[2], m[3])
-    out = compiled.batch("canonical_checked", vec.reshape(-1, len(PARAMETERS)), 18)
+        if blocks[4, 0, 0] != 0:  # nothing to check
+            return Canonical(blocks[0], blocks[1], blocks[2], blocks[3])
+    out = compiled.batch("canonical_checked", vec.reshape(-1, len(PARAMETERS)), 20)
     if out is None:
         return None
-    mats = out[:, 2:].reshape(-1, 4, 2, 2)
-    ok = out[:, 0 if vec.ndim == 1 else 1] != 0
+    mats = out[:, :16].reshape(-1, 4, 2, 2)
+    ok = out[:, _STRICT if vec.ndim == 1 else _TOLERANT] != 0
     if not ok.all():  # a rule broken (an error, or a warning) or an overflow
         if not checked:
             check(vec, ok)

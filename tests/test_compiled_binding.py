@@ -105,11 +105,15 @@ def test_compiled_rules_are_the_rules(strained, strict):
 def test_checked_flags_agree_with_the_library_checks(strained):
     """The flags of one call are what the checks would say, row by row."""
     with np.errstate(all="ignore"):
-        out = compiled.batch("canonical_checked", strained, 18)
-        mats_finite = np.isfinite(model.evaluate_canonical(strained)).all(axis=(1, 2, 3))
-        for k, strict in ((0, True), (1, False)):
+        out = compiled.batch("canonical_checked", strained, 20)
+        mats = model.evaluate_canonical(strained)
+        mats_finite = np.isfinite(mats).all(axis=(1, 2, 3))
+        for k, strict in ((16, True), (17, False)):
             want = rules.rule_mask(strained, strict) & mats_finite
             assert ((out[:, k] != 0) == want).all()
+        # The matrices row by row, then two zeros.
+        assert _same(out[:, :16].reshape(-1, 4, 2, 2), mats)
+        assert (out[:, 18:] == 0).all()
 
 
 def test_dict_values_are_copied_only_when_all_are_floats(benchmark):
