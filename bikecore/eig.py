@@ -140,7 +140,8 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     # |v|, negated, and the modes are those at |v|.
     v = np.abs(v_given)
     crit = critical_speeds(lin)
-    vals = quartic.roots(lin, v)
+    # The polynomial's coefficients as the critical speeds computed them.
+    vals = quartic.quartic_roots(quartic.characteristic_at(crit.coefficients, v))
     events = sorted(d.speed for d in crit.double_roots)
     edges = np.array([-math.inf] + events + [math.inf])
 
@@ -154,9 +155,9 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
     out_labels = np.empty(vals.shape, dtype="<U11")
     which = np.searchsorted(edges, v, side="right") - 1
     for i in np.unique(which):
-        rows = np.flatnonzero(which == i)
+        rows = _rows(np.flatnonzero(which == i))
         order = _canonical_orders(vals[rows], n_pairs[i])
-        out_vals[rows] = np.take_along_axis(vals[rows], order, axis=1)
+        out_vals[rows] = vals[rows][np.arange(order.shape[0])[:, None], order]
         out_labels[rows] = interval_labels[i]
         # Real eigenvalues: drop the round-off imaginary parts.
         n_real = 4 - 2 * n_pairs[i]
@@ -167,6 +168,16 @@ def modes(p: ParameterInput, speeds: ArrayLike) -> Modes:
             out_vals[rows, j], out_vals[rows, j + 1] = z, np.conj(z)
     _mirror(out_vals, out_labels, v_given < 0)
     return Modes(v_given, out_vals, out_labels, crit, lin)
+
+
+def _rows(index: NDArray[np.intp]) -> NDArray[np.intp] | slice:
+    """``index`` as a slice where it is a run of consecutive rows (speeds in order).
+
+    Rows selected by a slice are views, which cost far less than a gather.
+    """
+    if index.size and index[-1] - index[0] + 1 == index.size:
+        return slice(int(index[0]), int(index[-1]) + 1)
+    return index
 
 
 def _mirror(vals: NDArray[np.complex128], labels: NDArray[np.str_],
@@ -203,16 +214,17 @@ def _canonical_orders(rows: NDArray[np.complex128], n_pairs: int) -> NDArray[np.
 
     ``rows`` has shape (m, 4) and ``n_pairs`` complex pairs in every row.
     """
+    # Row r's entries by an index array: what np.take_along_axis(x, i, axis=1)
+    # gives, by plain indexing (which costs less for these small rows).
+    r = np.arange(rows.shape[0])[:, None]
     by_imag = np.argsort(-np.abs(rows.imag), axis=1, kind="stable")
     cplx, real = by_imag[:, :2 * n_pairs], by_imag[:, 2 * n_pairs:]
-    key = np.take_along_axis(rows.real, real, axis=1)
-    real = np.take_along_axis(real, np.argsort(key, axis=1, kind="stable"), axis=1)
+    real = real[r, np.argsort(rows.real[r, real], axis=1, kind="stable")]
     if n_pairs:
         # Pairs by ascending real part (rounded, so a pair stays together),
         # each with its positive imaginary member first.
-        vals = np.take_along_axis(rows, cplx, axis=1)
-        pair_order = np.lexsort((-vals.imag, np.round(vals.real, 9)), axis=1)
-        cplx = np.take_along_axis(cplx, pair_order, axis=1)
+        vals = rows[r, cplx]
+        cplx = cplx[r, np.lexsort((-vals.imag, np.round(vals.real, 9)), axis=1)]
     return np.concatenate([real, cplx], axis=1)
 
 
