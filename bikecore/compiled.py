@@ -36,7 +36,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple, cast
 
@@ -255,12 +255,31 @@ def _key(sources: dict[str, str], cc: str, include: str | None) -> str:
     writers = "".join((here / name).read_text() for name in (
         "compiled.py", "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py",
         "model.py", "parameters/rules.py", "parameters/inertia.py",
-        "parameters/tolerance.py"))
+        "parameters/tolerance.py", "parameters/facts.py"))
     # The expressions start from the generated canonical matrices.
     writers += (_GENERATED / "whipple.py").read_text()
     python = f"{include} {sys.version} {importlib.machinery.EXTENSION_SUFFIXES[0]}"
     text = "".join(sources.values()) + cc + python + writers + ca.CasadiMeta.version()
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def compile_library(cc: str, files: Mapping[str, str], flags: Sequence[str]) -> bytes:
+    """The shared library compiled from the C ``files`` (name -> text) with ``flags``.
+
+    Compiled by ``cc`` in a temporary folder, which is removed; returns the
+    library's bytes. Raises OSError or subprocess.SubprocessError if it
+    cannot be compiled.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for name, text in files.items():
+            (folder / name).write_text(text)
+        built = folder / "lib.so"
+        subprocess.run(
+            [cc, *flags, "-fPIC", "-shared", "-o", str(built)]
+            + [str(folder / n) for n in files if n.endswith(".c")] + ["-lm"],
+            check=True, capture_output=True, timeout=300)
+        return built.read_bytes()
 
 
 def _build(target: Path, sources: dict[str, str], cc: str, include: str | None) -> None:
@@ -270,22 +289,14 @@ def _build(target: Path, sources: dict[str, str], cc: str, include: str | None) 
     Python extension module, the binding; without them, ctypes calls it.
     """
     target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        files = dict(sources, **{"speeds.c": _speeds_source(), "batch.c": _batch_source()})
-        if include is not None:
-            files["binding.c"] = _binding_source()
-        for name, text in files.items():
-            (folder / name).write_text(text)
-        built = folder / "lib.so"
-        extra = ["-I", include] if include is not None else []
-        subprocess.run(
-            [cc, *csource.CFLAGS, "-fPIC", "-shared", *extra, "-o", str(built)]
-            + [str(folder / n) for n in files if n.endswith(".c")] + ["-lm"],
-            check=True, capture_output=True, timeout=300)
-        partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-        shutil.copyfile(built, partial)
-        os.replace(partial, target)
+    files = dict(sources, **{"speeds.c": _speeds_source(), "batch.c": _batch_source()})
+    if include is not None:
+        files["binding.c"] = _binding_source()
+    extra = ["-I", include] if include is not None else []
+    library = compile_library(cc, files, [*csource.CFLAGS, *extra])
+    partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    partial.write_bytes(library)
+    os.replace(partial, target)
 
 
 Call = Callable[[int, NDArray[np.float64], NDArray[np.float64], int, int], int]

@@ -118,8 +118,8 @@ def _statements(f: ca.Function) -> list[str]:
             expr = f"x[{ins[1]}]"
         elif op == "CONST":
             expr = _constant(f.instruction_constant(k))
-        elif op == "ADD" and _selection(defs, *args):
-            expr = str(_selection(defs, *args))
+        elif op == "ADD" and (chosen := _selection(defs, *args)) is not None:
+            expr = chosen
         elif op in _BINARY:
             expr = _BINARY[op].format(*args)
         elif op in _UNARY:

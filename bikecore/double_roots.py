@@ -42,25 +42,10 @@ def _positive_square_roots(coeffs_low_to_high: NDArray) -> list[float]:
     scale = max((abs(x) for x in c), default=0.0)
     if len(c) < 2 or scale == 0.0:
         return []
-    roots = _roots(np.array(c) / scale)
+    roots = quartic.companion_roots(np.array(c)[None, :] / scale)[0]
     out = [math.sqrt(V.real) for V in roots
            if abs(V.imag) <= 1e-7 * max(1.0, abs(V.real)) and V.real > 0]
     return sorted({v for v in out if 0 < v <= MAX_SPEED})
-
-
-def _roots(c: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """Roots of ``c[0] + c[1] x + ...`` (``c[-1]`` nonzero): the companion matrix's eigenvalues.
-
-    What ``numpy.polynomial.polynomial.polyroots`` computes, without its
-    conversions.
-    """
-    n = c.size - 1
-    if n == 1:
-        return np.array([-c[0] / c[1]], dtype=complex)
-    companion = np.zeros((n, n))
-    companion[np.arange(1, n), np.arange(n - 1)] = 1.0
-    companion[:, -1] = -c[:-1] / c[-1]
-    return np.asarray(np.linalg.eigvals(companion), dtype=complex)
 
 
 def _newton_2d(t: polynomial.Terms, s: float, v: float) -> tuple[float, float]:

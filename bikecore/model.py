@@ -276,15 +276,25 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
             f"backend {backend!r} is unknown: use 'auto', 'casadi' or 'c'")
     if isinstance(p, Linearized) and backend == "auto":
         return p.matrices
+    vec, checked = converted(p, copy=False)
+    return _matrices(vec, checked, backend)
+
+
+def _matrices(vec: NDArray[np.float64], checked: bool, backend: str = "auto") -> Canonical:
+    """:func:`canonical_matrices` of a vector or array from :func:`converted`.
+
+    Its rules are checked unless ``checked`` (a set checked when it was made).
+    """
     if backend != "casadi":
-        fast = _compiled_canonical(p)
+        fast = _compiled_canonical(vec, checked)
         if fast is not None:
             return fast
         if backend == "c":
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
-    vec = parameter_vector(p)
+    if not checked:
+        check(vec)
     out = evaluate_canonical(vec if vec.ndim == 2 else vec[None, :], "casadi")
     return _check_finite(out, vec)
 
@@ -317,9 +327,8 @@ def checked_canonical_function() -> ca.Function:
 _STRICT, _TOLERANT = 16, 17
 
 
-def _compiled_canonical(p: ParameterInput) -> Canonical | None:
-    """:func:`canonical_matrices` in one call of the compiled C, or None without it."""
-    vec, checked = converted(p, copy=False)
+def _compiled_canonical(vec: NDArray[np.float64], checked: bool) -> Canonical | None:
+    """:func:`_matrices` in one call of the compiled C, or None without it."""
     if vec.ndim == 1:
         blocks = compiled.one("canonical_checked", vec, (5, 2, 2))
         if blocks is None:
@@ -483,20 +492,7 @@ def linearize(p: ParameterInput) -> Linearized:
     if isinstance(p, Linearized):
         return p
     vec, checked = converted(p)
-    if checked:  # a ParameterSet: its matrices are not checked again
-        return Linearized(vec, canonical_matrices(_Checked(vec)))
-    return Linearized(vec, canonical_matrices(vec))
-
-
-@dataclass(frozen=True)
-class _Checked:
-    """A vector checked already (:class:`Checked`)."""
-
-    values: NDArray[np.float64]
-
-    def vector(self) -> NDArray[np.float64]:
-        """The 26 parameters."""
-        return self.values
+    return Linearized(vec, _matrices(vec, checked))
 
 
 def one_bicycle(p: ParameterInput) -> Linearized:

@@ -97,3 +97,9 @@ def write_atomic(path: str | os.PathLike[str], write: Callable[[BinaryIO], objec
         if os.path.exists(tmp):
             os.unlink(tmp)
     return path
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str, force: bool = False) -> Path:
+    """:func:`write_atomic` of ``text``, encoded as UTF-8."""
+    data = text.encode("utf-8")
+    return write_atomic(path, lambda handle: handle.write(data), force)

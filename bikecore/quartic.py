@@ -47,15 +47,20 @@ def quartic_roots(a: NDArray) -> NDArray[np.complex128]:
     roots = out[:, :4] + 1j * out[:, 4:8]
     bad = out[:, 8] == 0
     if bad.any():
-        roots[bad] = _companion_roots(a[bad])
+        roots[bad] = companion_roots(a[bad])
     return roots
 
 
-def _companion_roots(a: NDArray) -> NDArray[np.complex128]:
-    n = a.shape[0]
-    C = np.zeros((n, 4, 4))
-    C[:, 1:, :3] = np.eye(3)
-    C[:, :, 3] = -a[:, :4] / a[:, 4, None]
+def companion_roots(a: NDArray) -> NDArray[np.complex128]:
+    """Roots of the polynomial of each row of ``a`` (lowest power first), by LAPACK.
+
+    The eigenvalues of the companion matrices; ``a`` has shape (n, d + 1)
+    with ``a[:, d]`` nonzero, the result shape (n, d).
+    """
+    n, d = a.shape[0], a.shape[1] - 1
+    C = np.zeros((n, d, d))
+    C[:, 1:, :-1] = np.eye(d - 1)
+    C[:, :, -1] = -a[:, :-1] / a[:, -1, None]
     return np.asarray(np.linalg.eigvals(C), dtype=complex)
 
 

@@ -282,15 +282,14 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     out = evaluate(vec.reshape(-1, vec.shape[-1]), function=one)
     flags = _flags(out)
     ok = flags["checked"][:, 0]
-    if ok.all():
-        return from_outputs(out if vec.ndim == 2 else out[0], flags)
-    if not checked:  # a rule broken (an error, or a warning) or an overflow
-        check(vec, ok)
-    finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
-    if not finite.all():
-        i = int(np.flatnonzero(~finite)[0])
-        raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
-    return from_outputs(out if vec.ndim == 2 else out[0])
+    if not ok.all():  # a rule broken (an error, or a warning) or an overflow
+        if not checked:
+            check(vec, ok)
+        finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
+        if not finite.all():
+            i = int(np.flatnonzero(~finite)[0])
+            raise overflow_error(vec[i], i) if vec.ndim == 2 else overflow_error(vec)
+    return from_outputs(out if vec.ndim == 2 else out[0], flags)
 
 
 def _flags(out: NDArray[np.float64]) -> dict[str, NDArray[np.bool_]]:
@@ -311,7 +310,8 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
 
     ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings.function`),
     ``"critical_speeds_one"`` (the same, its ``checked`` strict, for one
-    bicycle) or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
+    bicycle), ``"critical_speeds_chosen"`` (:func:`bikecore.crossings.chosen_function`)
+    or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
     ``"casadi"`` CasADi's virtual machine, ``"auto"`` the C where it is
     available; they agree to 1e-13.
     """

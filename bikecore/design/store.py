@@ -32,7 +32,6 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from collections.abc import Mapping, Sequence
 from importlib.util import find_spec
 from pathlib import Path
@@ -42,8 +41,9 @@ import casadi as ca
 
 from bikecore import compiled
 
-#: The compiler's flags (``-O0``: compiling takes a few tenths of a second).
-FLAGS = ("-O0", "-fPIC", "-shared", "-std=c99")
+#: The compiler's flags (``-O0``: compiling takes a few tenths of a second),
+#: beside those of every shared library (:func:`bikecore.compiled.compile_library`).
+FLAGS = ("-O0", "-std=c99")
 
 #: What an entry's C is written from: these modules and packages (all their
 #: Python files) of bikecore.
@@ -140,12 +140,7 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         partial.touch()  # (a folder that cannot be written is found before compiling)
-        with tempfile.TemporaryDirectory() as tmp:
-            folder = Path(tmp)
-            (folder / "design.c").write_text(source)
-            subprocess.run([cc, *FLAGS, "-o", str(folder / "lib.so"), str(folder / "design.c"),
-                            "-lm"], check=True, capture_output=True, timeout=300)
-            library = (folder / "lib.so").read_bytes()
+        library = compiled.compile_library(cc, {"design.c": source}, FLAGS)
         partial.write_bytes(library + _MAGIC + hashlib.sha256(library).digest())
         os.replace(partial, path)
     except (OSError, subprocess.SubprocessError):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from bikecore.errors import ParameterError, ParameterTypeError
 from bikecore.model import PARAMETERS
-from bikecore.output import write_atomic
+from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
@@ -127,8 +127,7 @@ def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
         ``force`` is false (also a FileExistsError), or the file cannot be
         written (missing folder, permissions, ...).
     """
-    text = format_toml(pset).encode("utf-8")
-    return write_atomic(as_path(path), lambda handle: handle.write(text), force)
+    return write_text_atomic(as_path(path), format_toml(pset), force)
 
 
 __all__ = ["format_toml", "write_toml"]

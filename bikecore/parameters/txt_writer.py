@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bikecore.model import PARAMETERS
-from bikecore.output import write_atomic
+from bikecore.output import write_text_atomic
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 from bikecore.parameters.writer_checks import check_set
@@ -83,8 +83,7 @@ def write_bicycleparameters_txt(pset: ParameterSet, path: PathLike, force: bool 
     OutputExistsError, OutputError
         As :func:`bikecore.output.write_atomic`.
     """
-    text = format_bicycleparameters_txt(pset).encode("utf-8")
-    return write_atomic(as_path(path), lambda handle: handle.write(text), force)
+    return write_text_atomic(as_path(path), format_bicycleparameters_txt(pset), force)
 
 
 __all__ = ["format_bicycleparameters_txt", "write_bicycleparameters_txt"]

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from bikecore.model import PARAMETERS
-from bikecore.output import write_atomic
+from bikecore.output import write_text_atomic
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 from bikecore.parameters.writer_checks import check_set, check_text
@@ -96,8 +96,7 @@ def write_bicycleparameters_yaml(pset: ParameterSet, path: PathLike, force: bool
     OutputExistsError, OutputError
         As :func:`bikecore.output.write_atomic`.
     """
-    text = format_bicycleparameters_yaml(pset).encode("utf-8")
-    return write_atomic(as_path(path), lambda handle: handle.write(text), force)
+    return write_text_atomic(as_path(path), format_bicycleparameters_yaml(pset), force)
 
 
 __all__ = ["format_bicycleparameters_yaml", "write_bicycleparameters_yaml"]
