@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import Any, Union
 
 from bikecore import data
+from bikecore.design.solver_options import OPTIONS as SOLVER_OPTIONS
+from bikecore.design.solver_options import check_options
 from bikecore.design.study import QUANTITIES, Constraint, Coupling, Study, Variable
 from bikecore.design.tables import check_keys, fail, finite, member, number, quantity, string
 from bikecore.design.terms import TERMS, Term, read_term
@@ -29,6 +31,7 @@ from bikecore.design.variables import (
 )
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.parameters.checks import show
 from bikecore.parameters.shipped import SHIPPED, load_shipped
 from bikecore.parameters.source import TomlProblem, parse_toml
 
@@ -344,13 +347,12 @@ def _designs(data: Mapping[str, Any], where: str,
 
 
 def _solver(data: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """The ``[solver]`` table, checked against the allowed IPOPT options."""
     solver = data.get("solver", {})
-    if not isinstance(solver, Mapping) or any(
-            isinstance(v, bool) or not isinstance(v, (int, float, str))
-            for v in solver.values()):
-        raise fail(where, "solver must be a table of IPOPT options with number "
-                   "or string values")
-    return dict(solver)
+    if not isinstance(solver, Mapping):
+        raise fail(where, f"solver = {show(solver)} is a {type(solver).__name__}: it must "
+                   f"be a table of IPOPT options, of {', '.join(SOLVER_OPTIONS)}")
+    return check_options(solver, f"{where}: [solver]", FileFormatError)
 
 
 def study_from_dict(data: Mapping[str, Any], bicycles: Bicycles | None = None,

@@ -107,7 +107,8 @@ def solve(study: Study, method: str = "auto", *, start: Mapping[str, float] | No
     start : mapping, optional
         Free-variable key -> start value, replacing the study's.
     options : mapping, optional
-        IPOPT options for the exact-derivative methods (added to
+        IPOPT options for the exact-derivative methods, of
+        :data:`bikecore.design.solver_options.OPTIONS` (added to
         :data:`~bikecore.design.IPOPT_DEFAULTS` and the study's ``[solver]``
         table; ``tol`` and ``max_iter`` apply to Newton's method too);
         ``xatol``, ``fatol``, ``maxfev`` for Nelder-Mead
@@ -123,7 +124,8 @@ def solve(study: Study, method: str = "auto", *, start: Mapping[str, float] | No
     ------
     ParameterError
         If ``method`` is unknown, ``start`` names an unknown variable or (for
-        the exact-derivative methods) is outside the bounds.
+        the exact-derivative methods) is outside the bounds, or an option is
+        not allowed or its value is of the wrong type or out of range.
 
     Examples
     --------

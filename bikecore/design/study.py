@@ -156,7 +156,8 @@ class Study:
     designs : dict
         Named designs (e.g. ``"paper"``): free-variable key -> value.
     solver : dict
-        IPOPT options (added to :data:`~bikecore.design.IPOPT_DEFAULTS`).
+        IPOPT options (added to :data:`~bikecore.design.IPOPT_DEFAULTS`),
+        checked against :data:`bikecore.design.solver_options.OPTIONS`.
     bicycles : dict
         Configuration name (and ``"reference"``) -> the bicycle it was
         built from, for reports.

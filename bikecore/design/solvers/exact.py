@@ -17,10 +17,13 @@ from bikecore.design.checks import Call, failed
 from bikecore.design.measure import missing_reference, reference_values, reference_vector, state
 from bikecore.design.problem import Problem, problem_of, y_vector
 from bikecore.design.results import DesignResult, Status
+from bikecore.design.solver_options import check_options
 from bikecore.design.study import Quantity
 from bikecore.errors import ParameterError
 
-#: Default IPOPT options (a study's ``[solver]`` table adds to them).
+#: Default IPOPT options (a study's ``[solver]`` table adds to them, with
+#: the options of :data:`~bikecore.design.solver_options.OPTIONS`; IPOPT
+#: prints nothing and shows no banner, ``print_level`` and ``sb``).
 #: The solvers start IPOPT at a point inside the bounds that satisfies the
 #: equations defining the auxiliary variables (they are computed there), so
 #: the start is not moved away from the bounds (``bound_push``,
@@ -69,7 +72,9 @@ def prepare(call: Call, options: Mapping[str, Any], solver: str) -> Start | Desi
     """
     check_bounds(call)
     study = call.study
-    opts = {**IPOPT_DEFAULTS, **study.solver, **options}
+    opts = {**IPOPT_DEFAULTS,
+            **check_options(study.solver, f"study {study.name}: [solver]", ParameterError),
+            **check_options(options, "IPOPT options", ParameterError)}
     prob = problem_of(study)
     ref = reference_values(study)
     y0, missing = y_vector(study, state(study, call.x0))
