@@ -626,8 +626,8 @@ def test_yaml_loader_is_safe(tmp_path):
 def test_round_trip(tmp_path):
     ps = bp.ParameterSet(
         dict(EXAMPLE, c=0.1 + 0.2, lam=math.pi / 10, xB=1 / 3, IBxz=-1e-17 + 1),
-        {"c": 1e-5, "w": 0.002}, "round \"trip\" \\ \u00e9\n\t\x7f",
-        "a source", {"v": 5.0, "IRzz": 0.09})
+        {"c": 1e-5, "w": 0.002}, "round \"trip\" \\ \u00e9",
+        "a source\n\t\x7f\u2028[solver]", {"v": 5.0, "IRzz": 0.09})
     path = bp.write_toml(ps, tmp_path / "bike.toml")
     assert path == tmp_path / "bike.toml"
     back = bp.read_toml(path)

@@ -37,6 +37,7 @@ from bikecore.design import (
     study_from_text,
 )
 from bikecore.errors import BikecoreError, FileFormatError, ParameterError
+from bikecore.parameters.toml_writer import toml_string
 from bikecore.reports.design import design_table
 from bikecore.reports.names import bike_label, design_text, num, objective_unit, result_name
 
@@ -171,7 +172,8 @@ def with_current(text: Any, state: Any) -> str:
     name = next(f"current{k or ''}" for k in range(len(taken) + 2)
                 if k != 1 and f"current{k or ''}" not in taken)
     values = ", ".join(f"{n} = {float(v)!r}" for n, v in pset.values.items())
-    return (text.rstrip("\n") + f"\n\n# The page's bicycle, {pset.name or 'unnamed'}.\n"
+    label = toml_string(pset.name or "unnamed")
+    return (text.rstrip("\n") + f"\n\n# The page's bicycle, {label}.\n"
             f"[configurations.{name}]\nparameters = {{ {values} }}\n")
 
 

@@ -32,6 +32,7 @@ from bikecore.design.variables import (
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS, parameter_vector
 from bikecore.parameters.checks import show
+from bikecore.parameters.names import check_name
 from bikecore.parameters.shipped import SHIPPED, load_shipped
 from bikecore.parameters.source import TomlProblem, parse_toml
 
@@ -209,6 +210,7 @@ def _configurations(data: Mapping[str, Any], bicycles: Bicycles | None, where: s
                    "bicycle = \"<name>\"")
     out: dict[str, dict[str, float]] = {}
     for cfg, spec in raw.items():
+        check_name(cfg, f"{where}: configuration name", FileFormatError)
         if "." in cfg:
             raise fail(where, f"configuration name {cfg!r} contains a dot: "
                        f"variables are named <configuration>.<variable>")
@@ -340,6 +342,7 @@ def _designs(data: Mapping[str, Any], where: str,
         raise fail(where, "designs must be a table of named designs")
     out: dict[str, dict[str, float]] = {}
     for dname, values in raw.items():
+        check_name(dname, f"{where}: design name", FileFormatError)
         check_keys(where, f"designs.{dname}", values, tuple(free))
         out[dname] = {k: finite(where, f"designs.{dname}.{k}", v, free[k].unit)
                       for k, v in values.items()}
@@ -379,8 +382,10 @@ def study_from_dict(data: Mapping[str, Any], bicycles: Bicycles | None = None,
         As :func:`load_study`.
     """
     check_keys(where, "the study", data, _TOP_KEYS)
-    name = string(where, "name", data.get("name", Path(where).stem))
-    title = string(where, "title", data.get("title", name))
+    name = check_name(string(where, "name", data.get("name", Path(where).stem)),
+                      f"{where}: study name", FileFormatError)
+    title = check_name(string(where, "title", data.get("title", name)),
+                       f"{where}: title", FileFormatError)
     source = string(where, "source", data.get("source", ""))
     labels: dict[str, str] = {}
     reference = None

@@ -21,9 +21,10 @@ from warnings import warn
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore.errors import BikecoreError, ParameterTypeError, PhysicalSenseWarning
+from bikecore.errors import BikecoreError, ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
 from bikecore.parameters.checks import show
+from bikecore.parameters.names import check_name
 from bikecore.parameters.source import LineOf, relocate
 from bikecore.parameters.validation import checked, validate_extras
 
@@ -42,7 +43,8 @@ class ParameterSet:
         Standard deviations, in each parameter's own unit, of some or all of
         the parameters; absent names have no known uncertainty.
     name : str, optional
-        A short name of the bicycle, e.g. ``"benchmark"``.
+        A short name of the bicycle, e.g. ``"benchmark"``: one line, without
+        control characters (:func:`bikecore.parameters.names.check_name`).
     source : str, optional
         Where the values come from: a publication, a file, a program.
     extras : Mapping[str, float], optional
@@ -99,6 +101,8 @@ class ParameterSet:
                     f"parameter set {field} {show(text)} is a "
                     f"{type(text).__name__}: it must be a string",
                     section=field)
+        check_name(self.name, "parameter set name",
+                   lambda message: ParameterError(message, section="name"))
         # New dicts in PARAMETERS order, and the tolerated breaks of rules.
         values, unc, notes = checked(self.values, self.uncertainties, self.strict)
         vector = np.fromiter(values.values(), dtype=float, count=len(PARAMETERS))

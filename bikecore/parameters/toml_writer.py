@@ -20,14 +20,32 @@ from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 
 
-def _toml_string(text: str) -> str:
-    """Return ``text`` as a TOML basic string."""
+def toml_string(text: str) -> str:
+    r"""Return ``text`` as a TOML basic string, safe on one line.
+
+    Quotes and backslashes are escaped, and so is every character that could
+    end or hide a line: control characters (U+0000-U+001F, U+007F-U+009F)
+    and the line and paragraph separators U+2028, U+2029 (as ``\uXXXX``).
+    A name, a source or a key written with it reads back as the same text,
+    and cannot start another line, table or key of the file; it is also safe
+    inside a comment.
+
+    Raises
+    ------
+    ParameterError
+        If ``text`` holds a lone surrogate (not writable as UTF-8).
+
+    Examples
+    --------
+    >>> print(toml_string('a "b"\n[solver]'))
+    "a \"b\"\u000A[solver]"
+    """
     out = ['"']
     for ch in text:
         code = ord(ch)
         if ch in '"\\':
             out.append("\\" + ch)
-        elif code < 0x20 or code == 0x7F:
+        elif code < 0x20 or 0x7F <= code <= 0x9F or code in (0x2028, 0x2029):
             out.append(f"\\u{code:04X}")
         elif 0xD800 <= code <= 0xDFFF:
             raise ParameterError(
@@ -39,8 +57,15 @@ def _toml_string(text: str) -> str:
     return "".join(out)
 
 
-def _toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else _toml_string(key)
+def toml_key(key: str) -> str:
+    """Return ``key`` as a TOML key: bare if it is ``[A-Za-z0-9_-]+``, else quoted.
+
+    Examples
+    --------
+    >>> toml_key("short"), toml_key("short.head_angle")
+    ('short', '"short.head_angle"')
+    """
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else toml_string(key)
 
 
 def _toml_float(x: float) -> str:
@@ -77,8 +102,8 @@ def format_toml(pset: ParameterSet) -> str:
         "# bikecore parameter set: benchmark parameters of Meijaard et al.",
         "# (2007), doi:10.1098/rspa.2007.1857. SI units and radians; x forward,",
         "# y right, z down, origin at the rear wheel contact point.",
-        f"name = {_toml_string(pset.name)}",
-        f"source = {_toml_string(pset.source)}",
+        f"name = {toml_string(pset.name)}",
+        f"source = {toml_string(pset.source)}",
         "",
         "[parameters]",
     ]
@@ -91,7 +116,7 @@ def format_toml(pset: ParameterSet) -> str:
     if pset.extras:
         lines += ["", "# entries that are not benchmark parameters",
                   "[extras]"]
-        lines += [f"{_toml_key(n)} = {_toml_float(v)}"
+        lines += [f"{toml_key(n)} = {_toml_float(v)}"
                   for n, v in pset.extras.items()]
     return "\n".join(lines) + "\n"
 
@@ -130,4 +155,4 @@ def write_toml(pset: ParameterSet, path: PathLike, force: bool = False
     return write_text_atomic(as_path(path), format_toml(pset), force)
 
 
-__all__ = ["format_toml", "write_toml"]
+__all__ = ["format_toml", "toml_key", "toml_string", "write_toml"]
