@@ -288,3 +288,18 @@ def test_the_pages_bicycle_name_stays_in_its_comment():
 def test_a_study_file_reader_error_is_a_file_format_error(tmp_path):
     with pytest.raises(FileFormatError, match=re.escape(_unknown("sb", "'no'"))):
         design.load_study(_study(tmp_path, 'sb = "no"'))
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"xatol": "small"}, "Nelder-Mead option xatol = 'small': give a finite number >= 0 "
+                         "(absolute tolerance on the simplex's size)"),
+    ({"fatol": math.nan}, "Nelder-Mead option fatol = nan: give a finite number >= 0 "
+                          "(absolute tolerance on the objective's spread)"),
+    ({"maxfev": 0}, "Nelder-Mead option maxfev = 0: give an integer >= 1 and <= 2147483647 "
+                    "(largest number of evaluations)"),
+    ({"maxfev": 10.5}, "Nelder-Mead option maxfev = 10.5: give an integer >= 1 and <= "
+                       "2147483647 (largest number of evaluations)"),
+])
+def test_bad_nelder_mead_options(options, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        design.solve(design.load_study("midracer"), "nelder-mead", options=options)

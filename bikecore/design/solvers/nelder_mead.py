@@ -22,12 +22,20 @@ from bikecore.design.checks import Call, Outcome, finish
 from bikecore.design.evaluation import numeric_objective
 from bikecore.design.measure import reference_values, state
 from bikecore.design.results import METHOD_NELDER_MEAD, DesignResult, Status
+from bikecore.design.solver_options import INT_MAX, Option
 from bikecore.design.study import Study
 from bikecore.errors import ParameterError
+from bikecore.parameters.checks import show
 
 #: Objective value Nelder-Mead sees where the objective is undefined (for
 #: example where a configuration has no weave speed).
 UNDEFINED_PENALTY = 1e10
+
+#: Nelder-Mead's options: type and range.
+_OPTIONS = {"xatol": Option(float, "absolute tolerance on the simplex's size"),
+            "fatol": Option(float, "absolute tolerance on the objective's spread"),
+            "maxfev": Option(int, "largest number of evaluations", low=1, high=INT_MAX,
+                             high_open=False)}
 
 
 @dataclass(frozen=True)
@@ -45,12 +53,23 @@ class NelderMeadOptions:
 
     @classmethod
     def of(cls, options: Mapping[str, Any]) -> NelderMeadOptions:
-        """From a mapping of option names (``xatol``, ``fatol``, ``maxfev``)."""
-        unknown = sorted(set(options) - {"xatol", "fatol", "maxfev"})
+        """From a mapping of option names (``xatol``, ``fatol``, ``maxfev``).
+
+        ParameterError for an unknown name, a wrong type or a value out of
+        range (tolerances ``>= 0``, ``maxfev >= 1`` or None).
+        """
+        unknown = sorted(str(k) for k in options if k not in _OPTIONS)
         if unknown:
             raise ParameterError(f"unknown Nelder-Mead option {', '.join(unknown)}: "
                                  f"allowed are xatol, fatol, maxfev")
-        return cls(**options)
+        for key, value in options.items():
+            if _OPTIONS[key].value(value) is None and not (key == "maxfev" and value is None):
+                raise ParameterError(f"Nelder-Mead option {key} = {show(value)}: give "
+                                     f"{_OPTIONS[key].allowed} ({_OPTIONS[key].doc})")
+        values: dict[str, Any] = {k: _OPTIONS[k].value(v) if v is not None else None
+                                  for k, v in options.items()}
+        return cls(**values)
+
 
 
 def refuse_constraints(study: Study) -> None:
