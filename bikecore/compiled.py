@@ -7,18 +7,20 @@ polynomial, the quartic's roots, the checked canonical matrices and the
 physical-sense rules; :mod:`bikecore.csource`) and a batch loop for each
 (:data:`BATCHES`), all with one interface: ``n`` rows of a C-contiguous
 float64 array in, ``n`` rows out. It is compiled with the system compiler
-on first use and cached under ``$BIKECORE_CACHE`` (default
-``~/.cache/bikecore``), keyed by a hash of everything it is built from (the
-sources, the Python that writes them, the compiler, CasADi's version and
-the interpreter), and written through a temporary file and a rename, so
-concurrent first uses are safe.
+on first use and cached in the folder of :mod:`bikecore.library_cache`
+(``$BIKECORE_CACHE``, default ``~/.cache/bikecore``), named by a hash of
+everything it is built from (the sources, the Python that writes them, the
+compiler, CasADi's version and the interpreter). It is loaded only if its
+SHA-256 is the one recorded when this user compiled it, in a folder only
+this user can write; else it is compiled anew.
 
 Where the interpreter's headers are installed the library is also a Python
 extension module, the one thin binding: :func:`batch` and :func:`one` call
 a batch loop on NumPy buffers in one C call (about 0.3 us, the GIL
 released for large batches), and :func:`floats` checks and copies a
-dict's values. Without the headers the same loops are called through
-ctypes. Where no compiler is found, compilation fails, or
+dict's values. Without the headers, or with ``BIKECORE_BINDING=ctypes``
+set, the same loops are called through ctypes (with the binding's checks
+of the buffers' sizes). Where no compiler is found, compilation fails, or
 ``BIKECORE_COMPILED=0`` is set, the functions here return ``None`` and
 callers use CasADi's virtual machine instead; both give the same numbers
 (to 1e-13, checked in the tests).
@@ -44,7 +46,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import csource
+from bikecore import csource, library_cache
 from bikecore.generated import whipple as _generated
 
 #: The folder of the generated code (``make derive``'s output, shipped in the package).
@@ -218,11 +220,6 @@ def _batch_source() -> str:
     return _BATCH_TEMPLATE.replace("OFFSETS", ", ".join(f"row + {k}" for k in offsets))
 
 
-def _cache_dir() -> Path:
-    root = os.environ.get("BIKECORE_CACHE")
-    return Path(root) if root else Path.home() / ".cache" / "bikecore"
-
-
 def _compiler() -> str | None:
     for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
         if name and shutil.which(name):
@@ -283,20 +280,16 @@ def compile_library(cc: str, files: Mapping[str, str], flags: Sequence[str]) -> 
 
 
 def _build(target: Path, sources: dict[str, str], cc: str, include: str | None) -> None:
-    """Compile the library into ``target`` through a temporary file and a rename.
+    """Compile the library and install it as ``target`` (:func:`bikecore.library_cache.install`).
 
     With the interpreter's headers (``include``) the library is also a
     Python extension module, the binding; without them, ctypes calls it.
     """
-    target.parent.mkdir(parents=True, exist_ok=True)
     files = dict(sources, **{"speeds.c": _speeds_source(), "batch.c": _batch_source()})
     if include is not None:
         files["binding.c"] = _binding_source()
     extra = ["-I", include] if include is not None else []
-    library = compile_library(cc, files, [*csource.CFLAGS, *extra])
-    partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    partial.write_bytes(library)
-    os.replace(partial, target)
+    library_cache.install(target, compile_library(cc, files, [*csource.CFLAGS, *extra]))
 
 
 Call = Callable[[int, NDArray[np.float64], NDArray[np.float64], int, int], int]
@@ -304,10 +297,11 @@ Fill = Callable[[tuple, NDArray[np.float64]], bool]
 
 
 class _Binding(NamedTuple):
-    """The ways into the library: every batch loop, and floats into a buffer (or None)."""
+    """The ways into the library: every batch loop, floats into a buffer (or None); its file."""
 
     call: Call
     fill: Fill | None
+    path: Path
 
 
 def _extension(target: Path) -> _Binding | None:
@@ -321,7 +315,25 @@ def _extension(target: Path) -> _Binding | None:
         loader.exec_module(module)
     except ImportError:
         return None
-    return _Binding(cast(Call, module.call), cast(Fill, module.fill))
+    return _Binding(cast(Call, module.call), cast(Fill, module.fill), target)
+
+
+def _rows(p: NDArray[np.float64], out: NDArray[np.float64], n_in: int, n_out: int) -> int:
+    """The number of rows of ``p`` (n x n_in) and ``out`` (n x n_out), as the binding checks it.
+
+    Both C-contiguous float64 (``out`` writable) with ``n * n_in`` and
+    ``n * n_out`` entries, whatever their shapes; raises ValueError otherwise.
+    """
+    if n_in <= 0 or n_out <= 0:
+        raise ValueError("no such batch loop, or sizes not positive")
+    n = p.size // n_in
+    for a, size in ((p, n * n_in), (out, n * n_out)):
+        if not (isinstance(a, np.ndarray) and a.dtype == np.float64
+                and a.flags.c_contiguous and a.size == size):
+            raise ValueError("buffers are not float64 of the given sizes")
+    if not out.flags.writeable:
+        raise ValueError("buffers are not float64 of the given sizes")
+    return n
 
 
 def _ctypes_call(target: Path) -> _Binding:
@@ -336,24 +348,35 @@ def _ctypes_call(target: Path) -> _Binding:
 
     def call(k: int, p: NDArray[np.float64], out: NDArray[np.float64], n_in: int,
              n_out: int) -> int:
-        return int(loops[k](p.ctypes.data, out.ctypes.data, p.shape[0], n_in, n_out))
-    return _Binding(call, None)
+        if not 0 <= k < len(loops):
+            raise ValueError("no such batch loop, or sizes not positive")
+        n = _rows(p, out, n_in, n_out)
+        return int(loops[k](p.ctypes.data, out.ctypes.data, n, n_in, n_out))
+    return _Binding(call, None, target)
 
 
 @functools.cache
 def _library() -> _Binding | None:
-    """The one call into the compiled batch loops, or None without a compiler."""
+    """The one call into the compiled batch loops, or None without a compiler.
+
+    The library in the cache folder is loaded only if it is one this user
+    compiled there, whole and unchanged (:func:`bikecore.library_cache.trusted`);
+    else it is compiled anew.
+    """
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
         return None
     cc = _compiler()
-    if cc is None:
+    folder = library_cache.folder() if cc is not None else None
+    if cc is None or folder is None:
         return None
     sources = {name: (_GENERATED / name).read_text() for name in ("whipple.c", "whipple.h")}
-    include = _python_include()
-    target = _cache_dir() / f"whipple-{_key(sources, cc, include)}.so"
+    include = None if os.environ.get("BIKECORE_BINDING") == "ctypes" else _python_include()
+    target = folder / f"whipple-{_key(sources, cc, include)}.so"
     try:
-        if not target.exists():
+        if not library_cache.trusted(target):
             _build(target, sources, cc, include)
+            if not library_cache.trusted(target):
+                return None
         binding = _extension(target) if include is not None else None
         return binding if binding is not None else _ctypes_call(target)
     except (OSError, subprocess.SubprocessError):
@@ -385,13 +408,15 @@ def canonical_batch(vec: NDArray[np.float64]) -> NDArray[np.float64] | None:
 def batch(name: str, vec: NDArray[np.float64], n_out: int) -> NDArray[np.float64] | None:
     """Batch loop ``name`` (:data:`BATCHES`) on the rows of ``vec`` (n x its input length).
 
-    Returns an (n, n_out) array of its stacked outputs, or ``None`` when the
+    A vector is one row. Returns an (n, n_out) array of its stacked outputs, or ``None`` when the
     compiled path is not available.
     """
     lib = _library()
     if lib is None:
         return None
     p = np.ascontiguousarray(vec, dtype=np.float64)
+    if p.ndim == 1:  # one row
+        p = p.reshape(1, -1)
     out = np.empty((p.shape[0], n_out))
     if lib.call(_INDEX[name], p, out, p.shape[1], n_out) != 0:
         return None
@@ -410,7 +435,7 @@ def one(name: str, vec: NDArray[np.float64],
     if lib is None:
         return None
     out = np.empty(shape)
-    if lib.call(_INDEX[name], vec, out, vec.shape[0], out.size) != 0:
+    if lib.call(_INDEX[name], vec, out, vec.size, out.size) != 0:  # one row
         return None
     return out
 

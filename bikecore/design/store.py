@@ -8,23 +8,24 @@ system compiler, :func:`bikecore.compiled._compiler`, at ``-O0``: the C
 evaluates the same operations in the same order as CasADi's virtual
 machine, and its call costs about the same at any optimization level) with
 a description of the functions' inputs and outputs as JSON text in it
-(``bikecore_design_layout``), followed by the library's SHA-256 digest,
-checked before the library is loaded (the dynamic loader may crash on a
-library that is not whole). It lives in the folder of the compiled
-critical speeds (``$BIKECORE_CACHE``, default ``~/.cache/bikecore``,
-:func:`bikecore.compiled._cache_dir`), named by a hash of the shape and of
-everything the functions are built from: the bikecore sources that write
-them (:data:`SOURCES`, each by its path, size and modification time),
-CasADi's version, the compiler and its flags. It is
-written through a temporary file and a rename, so concurrent first uses
-are safe. Nothing is stored or read where no compiler is found or
-``BIKECORE_COMPILED=0`` is set; an entry that cannot be loaded, or whose
-description does not match, is ignored (and written anew by the caller).
+(``bikecore_design_layout``). It lives in the folder of the compiled
+critical speeds (:func:`bikecore.library_cache.folder`: ``$BIKECORE_CACHE``,
+default ``~/.cache/bikecore``, if only this user can write it), named by a
+hash of the shape and of everything the functions are built from: the
+bikecore sources that write them (:data:`SOURCES`, each by its path, size
+and modification time), CasADi's version, the compiler and its flags. It
+is loaded only if its SHA-256 is the one recorded when this user compiled
+it (:func:`bikecore.library_cache.trusted`: the dynamic loader runs a
+library's code, and may crash on one that is not whole), and written
+through a temporary file and a rename (:func:`bikecore.library_cache.install`),
+so concurrent first uses are safe. Nothing is stored or read where no
+compiler is found or ``BIKECORE_COMPILED=0`` is set; an entry that is not
+trusted, cannot be loaded, or whose description does not match, is ignored
+(and written anew by the caller).
 """
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
 import functools
 import hashlib
@@ -39,7 +40,7 @@ from typing import Any
 
 import casadi as ca
 
-from bikecore import compiled
+from bikecore import compiled, library_cache
 
 #: The compiler's flags (``-O0``: compiling takes a few tenths of a second),
 #: beside those of every shared library (:func:`bikecore.compiled.compile_library`).
@@ -51,12 +52,9 @@ SOURCES = ("bikecore.design", "bikecore.handling", "bikecore.polynomial", "bikec
            "bikecore.generated.whipple")
 
 #: The version of an entry's layout; a change makes new entries.
-FORMAT = 1
+FORMAT = 2
 
 _LAYOUT_SYMBOL = "bikecore_design_layout"
-
-#: After the library in an entry: this, then the SHA-256 digest of the library.
-_MAGIC = b"bikecore-design-entry"
 
 _LAYOUT_C = """
 const char* bikecore_design_layout(void) {
@@ -109,10 +107,11 @@ def entry(shape_text: str) -> Path | None:
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
         return None
     cc = compiled._compiler()
-    if cc is None:
+    folder = library_cache.folder() if cc is not None else None
+    if folder is None:
         return None
     h = hashlib.sha256(f"{_sources_digest()} {cc}\n{shape_text}".encode())
-    return compiled._cache_dir() / f"design-{h.hexdigest()[:24]}.so"
+    return folder / f"design-{h.hexdigest()[:24]}.so"
 
 
 def _c_string(text: str) -> str:
@@ -136,16 +135,11 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     for f in functions:
         gen.add(f)
     source = gen.dump() + _LAYOUT_C.replace("TEXT", _c_string(text))
-    partial = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    if not os.access(path.parent, os.W_OK):  # (found before compiling)
+        return False
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        partial.touch()  # (a folder that cannot be written is found before compiling)
-        library = compiled.compile_library(cc, {"design.c": source}, FLAGS)
-        partial.write_bytes(library + _MAGIC + hashlib.sha256(library).digest())
-        os.replace(partial, path)
+        library_cache.install(path, compiled.compile_library(cc, {"design.c": source}, FLAGS))
     except (OSError, subprocess.SubprocessError):
-        with contextlib.suppress(OSError):
-            partial.unlink(missing_ok=True)
         return False
     return True
 
@@ -153,17 +147,12 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
 def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
     """The functions (by name) and the layout of the entry ``path``; None if unusable.
 
-    None where there is no entry, it cannot be loaded, or its layout is not
-    a JSON object naming the functions it holds and the entry itself.
+    None where there is no entry this user compiled there, whole and
+    unchanged (:func:`bikecore.library_cache.trusted`), it cannot be loaded,
+    or its layout is not a JSON object naming the functions it holds and the
+    entry itself.
     """
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    # A library that is not whole would crash the loader: check its digest first.
-    end = len(data) - len(_MAGIC) - 32
-    if end <= 0 or data[end:end + len(_MAGIC)] != _MAGIC \
-            or hashlib.sha256(data[:end]).digest() != data[-32:]:
+    if not library_cache.trusted(path):
         return None
     try:
         lib = ctypes.CDLL(str(path))
