@@ -1,10 +1,12 @@
 """The straight-line C, the compiled rules and the binding, against CasADi and NumPy.
 
-Every function compiled from :func:`bikecore.compiled.functions` is checked
-bit for bit against CasADi's virtual machine on the same rows; the compiled
-physical-sense rules against the rules evaluated in NumPy
-(:func:`bikecore.parameters.rules.rule_mask`) on bicycles made to break
-them; and the ctypes path (no interpreter headers) against the binding.
+Every batch loop of the library (:data:`bikecore.compiled.BATCHES`) is
+checked bit for bit against CasADi's virtual machine on the same rows, many
+rows at once and one row (a vector), through both ways into the library:
+the Python extension module and ctypes (``BIKECORE_BINDING=ctypes``, the
+path where the interpreter's headers are not installed). The compiled
+physical-sense rules are checked against the rules evaluated in NumPy
+(:func:`bikecore.parameters.rules.rule_mask`) on bicycles made to break them.
 """
 
 from __future__ import annotations
@@ -66,18 +68,75 @@ def strained() -> np.ndarray:
     return np.concatenate(out)
 
 
-@pytest.mark.parametrize("name", compiled.SPEEDS_FUNCTIONS)
-def test_each_function_is_the_virtual_machine_bit_for_bit(name, strained):
-    f = compiled.functions()[name]
-    if name == "quartic_roots":
-        rows = np.random.default_rng(3).standard_normal((3000, 5))
-        rows[::7, 4] = 0.0  # degenerate leading coefficients
-    else:
-        rows = strained
+@pytest.fixture(scope="module", params=["extension", "ctypes"])
+def binding(request):
+    """The library loaded as a Python extension module, then called through ctypes."""
+    with pytest.MonkeyPatch.context() as mp:
+        if request.param == "ctypes":
+            mp.setenv("BIKECORE_BINDING", "ctypes")
+        else:
+            mp.delenv("BIKECORE_BINDING", raising=False)
+        compiled._library.cache_clear()
+        lib = compiled._library()
+        assert lib is not None
+        if request.param == "extension" and lib.fill is None:
+            pytest.skip("no binding (no interpreter headers)")
+        assert (lib.fill is None) == (request.param == "ctypes")
+        yield request.param
+    compiled._library.cache_clear()
+
+
+@pytest.fixture(scope="module")
+def expected(strained):
+    """Rows and the virtual machine's outputs of each batch loop, computed once."""
+    found = {}
+
+    def of(name: str) -> tuple[np.ndarray, np.ndarray]:
+        if name not in found:
+            if name == "quartic_roots":
+                rows = np.random.default_rng(3).standard_normal((3000, 5))
+                rows[::7, 4] = 0.0  # degenerate leading coefficients
+            else:
+                rows = strained
+            with np.errstate(all="ignore"):
+                if name == "canonical_rows":  # each 2x2 block column by column
+                    vm = model.evaluate_canonical(rows, backend="casadi")
+                    vm = vm.swapaxes(-1, -2).reshape(rows.shape[0], -1)
+                else:
+                    vm = _vm(compiled.functions()[name], rows)
+            found[name] = rows, vm
+        return found[name]
+    return of
+
+
+@pytest.mark.parametrize("name", compiled.BATCHES)
+def test_each_function_is_the_virtual_machine_bit_for_bit(name, expected, binding):
+    rows, vm = expected(name)
+    n_out = vm.shape[1]
     with np.errstate(all="ignore"):
-        vm = _vm(f, rows)
-        assert _same(compiled.batch(name, rows, f.nnz_out(0)), vm)
-        assert _same(compiled.one(name, rows[5], f.nnz_out(0)), vm[5])
+        assert _same(compiled.batch(name, rows, n_out), vm)
+        for k in (0, 5, rows.shape[0] - 1):  # a vector is one row
+            assert _same(compiled.one(name, rows[k].copy(), n_out), vm[k])
+            assert _same(compiled.one(name, rows[k].copy(), (1, n_out)), vm[k:k + 1])
+            assert _same(compiled.batch(name, rows[k], n_out), vm[k:k + 1])
+
+
+def test_a_vector_is_one_row_read_and_written(binding, benchmark):
+    """Nothing past the input vector is read, nothing past the output is written."""
+    n_in, n_out = len(PARAMETERS), 20
+    given = np.full(n_in * 30, np.nan)
+    given[:n_in] = model.parameter_vector(benchmark)
+    written = np.full(n_out * 30, 7.0)
+    lib = compiled._library()
+    assert lib is not None
+    status = lib.call(compiled._INDEX["canonical_checked"], given[:n_in], written[:n_out],
+                      n_in, n_out)
+    assert status == 0
+    assert (written[n_out:] == 7.0).all()
+    assert np.isfinite(written[:n_out]).all()
+    vec = given[:n_in].copy()
+    for _ in range(50):
+        assert compiled.one("canonical_checked", vec, (5, 2, 2)) is not None
 
 
 def test_the_generated_canonical_batch_is_the_virtual_machine(strained):
@@ -116,10 +175,13 @@ def test_checked_flags_agree_with_the_library_checks(strained):
         assert (out[:, 18:] == 0).all()
 
 
-def test_dict_values_are_copied_only_when_all_are_floats(benchmark):
+def test_dict_values_are_copied_only_when_all_are_floats(benchmark, binding):
     values = tuple(benchmark[n] for n in PARAMETERS)
     vec = compiled.floats(values)
-    assert vec is not None and vec.tolist() == list(values)
+    if binding == "ctypes":  # no check in C: the values go through the Python checks
+        assert vec is None
+    else:
+        assert vec is not None and vec.tolist() == list(values)
     for odd in (True, 1, np.float64(1.0), "1.0", None):
         assert compiled.floats((odd,) + values[1:]) is None
     # Refused here, the values go through the Python checks, which say why.
@@ -130,32 +192,26 @@ def test_dict_values_are_copied_only_when_all_are_floats(benchmark):
         bikecore.canonical_matrices(dict(benchmark, g=10.0)).K0[0, 0], rel=0, abs=0)
 
 
-def test_binding_refuses_buffers_of_other_sizes():
+def test_both_bindings_refuse_buffers_of_other_sizes(binding):
     lib = compiled._library()
-    if lib is None or lib.fill is None:
-        pytest.skip("no binding (no interpreter headers)")
-    with pytest.raises(ValueError, match="float64 of the given sizes"):
-        lib.call(0, np.zeros((2, 26)), np.zeros((2, 15)), 26, 16)
-    with pytest.raises(ValueError, match="float64 of the given sizes"):
-        lib.call(0, np.zeros((2, 26), dtype=np.float32), np.zeros((2, 16)), 26, 16)
-    with pytest.raises(ValueError, match="no such batch loop"):
-        lib.call(99, np.zeros((2, 26)), np.zeros((2, 16)), 26, 16)
-
-
-def test_ctypes_path_gives_the_same_numbers(strained, monkeypatch, tmp_path):
-    want = {name: compiled.batch(name, strained, compiled.functions()[name].nnz_out(0))
-            for name in ("critical_speeds", "canonical_checked", "physical")}
-    monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
-    monkeypatch.setattr(compiled, "_python_include", lambda: None)
-    compiled._library.cache_clear()
-    try:
-        lib = compiled._library()
-        assert lib is not None and lib.fill is None
-        for name, values in want.items():
-            assert _same(compiled.batch(name, strained, values.shape[1]), values)
-        assert compiled.floats((1.0, 2.0)) is None
-    finally:
-        compiled._library.cache_clear()
+    assert lib is not None
+    for p, out in ((np.zeros((2, 26)), np.zeros((2, 15))),
+                   (np.zeros((2, 26), dtype=np.float32), np.zeros((2, 16))),
+                   (np.zeros((2, 26)), np.zeros((2, 16), dtype=np.float32)),
+                   (np.zeros((2, 25)), np.zeros((2, 16)))):
+        with pytest.raises(ValueError, match="float64 of the given sizes"):
+            lib.call(0, p, out, 26, 16)
+    with pytest.raises(ValueError):  # (NumPy's message, through the binding)
+        lib.call(0, np.zeros((26, 2)).T, np.zeros((2, 16)), 26, 16)
+    for k, n_in in ((99, 26), (-1, 26), (0, 0)):
+        with pytest.raises(ValueError, match="no such batch loop, or sizes not positive"):
+            lib.call(k, np.zeros((2, 26)), np.zeros((2, 16)), n_in, 16)
+    read_only = np.zeros((2, 16))
+    read_only.flags.writeable = False
+    with pytest.raises(ValueError):
+        lib.call(0, np.zeros((2, 26)), read_only, 26, 16)
+    # The loop itself refuses lengths that are not its own.
+    assert lib.call(0, np.zeros((2, 13)), np.zeros((2, 16)), 13, 16) == 1
 
 
 def test_an_operation_without_c_is_named():
