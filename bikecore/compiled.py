@@ -355,13 +355,20 @@ def _ctypes_call(target: Path) -> _Binding:
     return _Binding(call, None, target)
 
 
-@functools.cache
-def _library() -> _Binding | None:
-    """The one call into the compiled batch loops, or None without a compiler.
+class _Where(NamedTuple):
+    """The library's file in the cache folder, and what it is compiled from and by."""
 
-    The library in the cache folder is loaded only if it is one this user
-    compiled there, whole and unchanged (:func:`bikecore.library_cache.trusted`);
-    else it is compiled anew.
+    target: Path
+    sources: dict[str, str]
+    cc: str
+    include: str | None
+
+
+def _where() -> _Where | None:
+    """Where the library is (its name the hash of what it is built from), or None without one.
+
+    None where ``BIKECORE_COMPILED=0`` is set, no compiler is found or no
+    cache folder can be had (:func:`bikecore.library_cache.folder`).
     """
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
         return None
@@ -371,7 +378,21 @@ def _library() -> _Binding | None:
         return None
     sources = {name: (_GENERATED / name).read_text() for name in ("whipple.c", "whipple.h")}
     include = None if os.environ.get("BIKECORE_BINDING") == "ctypes" else _python_include()
-    target = folder / f"whipple-{_key(sources, cc, include)}.so"
+    return _Where(folder / f"whipple-{_key(sources, cc, include)}.so", sources, cc, include)
+
+
+@functools.cache
+def _library() -> _Binding | None:
+    """The one call into the compiled batch loops, or None without a compiler.
+
+    The library in the cache folder is loaded only if it is one this user
+    compiled there, whole and unchanged (:func:`bikecore.library_cache.trusted`);
+    else it is compiled anew.
+    """
+    found = _where()
+    if found is None:
+        return None
+    target, sources, cc, include = found
     try:
         if not library_cache.trusted(target):
             _build(target, sources, cc, include)

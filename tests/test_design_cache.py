@@ -8,6 +8,7 @@ corrupt entry is written anew.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -135,13 +136,14 @@ def test_an_entry_of_another_shape_is_not_used(cache):
     (other_entry,) = cache.glob("design-*.so")
     path = store.entry(repr(sh))
     assert path is not None and path != other_entry
-    path.write_bytes(other_entry.read_bytes())  # loads, but is the other shape's
+    path.write_bytes(other_entry.read_bytes())  # a library, but not recorded under this name
     assert store.read(path) is None
     fns = problem.load_functions(sh)
     assert fns.reduced.class_name() == "SXFunction"
     r = design.run_study(study)
     assert r.status == "success"
-    assert store.read(path) is None  # (this process keeps the library it loaded first)
+    # Written anew; the copy was refused by the record before it was loaded.
+    assert store.read(path) is not None
 
 
 @pytest.mark.parametrize("how", ["disabled", "no compiler"])
@@ -237,16 +239,53 @@ def test_a_cache_folder_that_cannot_be_written_builds(tmp_path, monkeypatch):
     blocked = tmp_path / "a file"
     blocked.write_text("")
     monkeypatch.setenv("BIKECORE_CACHE", str(blocked / "cache"))
+    monkeypatch.setenv("HOME", str(blocked))  # and no private folder to fall back on
     problem.functions_of.cache_clear()
     try:
         sh = _midracer_shape()
-        fns = problem.load_functions(sh)
+        with pytest.warns(UserWarning, match="cannot be created.*nothing is compiled"):
+            fns = problem.load_functions(sh)
         assert fns.reduced.class_name() == "SXFunction"
-        path = store.entry(repr(sh))
-        assert path is not None and not store.write(path, [fns.reduced], {})
+        assert store.entry(repr(sh)) is None
+        assert not store.write(blocked / "cache" / "design-0.so", [fns.reduced], {})
         assert design.run_study(design.load_study("midracer")).status == "success"
     finally:
         problem.functions_of.cache_clear()
+
+
+_FOREIGN = r"""
+#include <stdio.h>
+__attribute__((constructor)) static void ran(void) {
+    FILE* f = fopen("MARKER", "w");
+    if (f) { fputs("the constructor ran\n", f); fclose(f); }
+}
+const char* bikecore_design_layout(void) { return "{}"; }
+"""
+
+
+@pytest.mark.parametrize("digest", ["rewritten", "none"])
+def test_a_tampered_entry_is_not_loaded(cache, tmp_path_factory, digest):
+    """The record of what this user compiled decides, not a digest in the entry."""
+    sh = _midracer_shape()
+    problem.load_functions(sh)
+    (entry,) = cache.glob("design-*.so")
+    work = tmp_path_factory.mktemp("foreign")
+    marker = work / "constructor-ran"
+    (work / "foreign.c").write_text(_FOREIGN.replace("MARKER", str(marker)))
+    cc = compiled._compiler()
+    assert cc is not None
+    subprocess.run([cc, "-shared", "-fPIC", "-o", str(work / "foreign.so"),
+                    str(work / "foreign.c")], check=True)
+    foreign = (work / "foreign.so").read_bytes()
+    if digest == "rewritten":  # as the entry's own digest was written
+        foreign += b"bikecore-design-entry" + hashlib.sha256(foreign).digest()
+    entry.write_bytes(foreign)
+    assert store.read(entry) is None
+    assert not marker.exists()
+    again = problem.load_functions(sh)  # built, and written anew
+    assert again.reduced.class_name() == "SXFunction"
+    assert not marker.exists()
+    assert store.read(entry) is not None
 
 
 def test_the_entry_of_a_shape_is_named_by_its_text_alone():
