@@ -400,7 +400,7 @@ def _library() -> _Binding | None:
                 return None
         binding = _extension(target) if include is not None else None
         return binding if binding is not None else _ctypes_call(target)
-    except (OSError, subprocess.SubprocessError):
+    except (OSError, subprocess.SubprocessError, AttributeError):  # (a loop missing)
         return None
 
 
