@@ -90,13 +90,14 @@ def folder() -> Path | None:
     """
     try:
         wanted = _configured()
-        why = _why_not(wanted)
+        resolved = Path(os.path.realpath(wanted))  # checked and used from here on
+        why = _why_not(resolved)
         if why is None:
-            return Path(os.path.realpath(wanted))
+            return resolved
         spare = fallback()
     except RuntimeError:  # no home folder
         return None
-    spare_why = _why_not(spare) if spare != wanted else why
+    spare_why = _why_not(Path(os.path.realpath(spare))) if spare != wanted else why
     if spare_why is None:
         where = f"compiled libraries go to {spare} instead"
     else:
