@@ -3,16 +3,21 @@
 :func:`from_mapping` and :func:`from_array` turn a mapping of the 26
 benchmark parameters or an array of them (26, or n x 26) into a new float
 array, refusing a missing or unknown name, a value that is not a real
-number and a wrong shape with a message that names them; whether the
-values make physical sense is :mod:`bikecore.model`'s check
+number, a number beyond double precision (such as the integer ``10**400``)
+and a wrong shape with a message that names them. An array must hold real
+numbers: a float or integer dtype (or a sequence that NumPy makes one);
+complex, boolean, string and object arrays and masked arrays (``numpy.ma``)
+are refused, never cut to their real part or stripped of their mask.
+Whether the values make physical sense is :mod:`bikecore.model`'s check
 (:func:`bikecore.model.parameter_vector`). :func:`speed_vector` checks
-forward speeds.
+forward speeds, with the same rules for arrays.
 """
 
 from __future__ import annotations
 
 import operator
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,19 +73,63 @@ def _checked_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
             raise ParameterTypeError(
                 f"parameter {name} = {value!r} is a "
                 f"{type(value).__name__}: it must be a real number", parameter=name)
-        values.append(float(value))
+        values.append(_float(name, value))
     return np.array(values)
+
+
+def _float(name: str, value: Any) -> float:
+    """A real ``value`` of parameter ``name`` as a float, refused beyond double precision."""
+    from bikecore.parameters import checks  # the package imports this module
+
+    if checks.beyond_double(value):
+        raise checks.overflow(f"parameter {name}", value, parameter=name)
+    return float(value)
+
+
+def real_array(x: Any, what: str, allowed: str) -> NDArray[np.float64]:
+    """``x`` as a new float64 array, refused unless it holds real numbers.
+
+    A float or integer dtype, or a sequence NumPy makes one; complex,
+    boolean, string, object and masked arrays raise ParameterTypeError
+    naming ``what``, the dtype or type, and ``allowed``; a longdouble
+    value beyond double precision raises ParameterError.
+    """
+    if isinstance(x, np.ma.MaskedArray):
+        raise ParameterTypeError(
+            f"{what} is a masked array (numpy.ma.MaskedArray): masks are not kept; "
+            f"give a plain array of {allowed} (fill or drop the masked values first)")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as err:  # ragged nested sequences
+        raise ParameterTypeError(f"{what} is not an array of real numbers ({err}): "
+                                 f"give {allowed}") from err
+    if arr.dtype.kind not in "fiu":
+        kind = "" if isinstance(x, np.ndarray) else f" (a {type(x).__name__})"
+        raise ParameterTypeError(
+            f"{what}{kind} has dtype {arr.dtype} ({_KINDS.get(arr.dtype.kind, 'other values')}), "
+            f"not real numbers: give {allowed} as a float or integer array")
+    with np.errstate(over="ignore"):
+        vec = np.array(arr, dtype=np.float64)
+    if arr.dtype.itemsize > 8 and arr.dtype.kind == "f":  # longdouble
+        lost = np.isinf(vec) & np.isfinite(arr)
+        if lost.any():
+            from bikecore.parameters import checks
+
+            index = tuple(int(i) for i in np.argwhere(lost)[0])
+            raise checks.overflow(f"{what} entry {index if len(index) > 1 else index[0]}",
+                                  arr[index])
+    return vec
+
+
+# What the refused dtypes' kinds are, in messages.
+_KINDS = {"c": "complex numbers", "b": "booleans", "O": "Python objects",
+          "U": "strings", "S": "bytes", "M": "dates", "m": "time spans", "V": "records"}
 
 
 def from_array(p: ArrayLike) -> NDArray[np.float64]:
     """A new float array of shape (26,) or (n, 26) of ``p``."""
-    try:
-        vec = np.array(p, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise ParameterTypeError(
-            f"parameter vector {p!r} is not an array of real numbers: "
-            f"expected {len(PARAMETERS)} values in the order "
-            f"{', '.join(PARAMETERS)}") from err
+    vec = real_array(p, "parameter vector",
+                     f"{len(PARAMETERS)} real numbers in the order {', '.join(PARAMETERS)}")
     if vec.ndim not in (1, 2) or vec.shape[-1] != len(PARAMETERS):
         raise ParameterTypeError(
             f"parameter vector has shape {vec.shape}: expected "
@@ -92,11 +141,9 @@ def from_array(p: ArrayLike) -> NDArray[np.float64]:
 def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
     """Return ``speeds`` as a 1-D float array, checked finite and non-empty."""
     try:
-        arr = np.atleast_1d(np.array(speeds, dtype=float))
-    except (TypeError, ValueError) as err:
-        raise SpeedError(
-            f"speeds {speeds!r} are not real numbers: give forward speeds "
-            f"in m/s") from err
+        arr = np.atleast_1d(real_array(speeds, "speed grid", "forward speeds in m/s"))
+    except (ParameterTypeError, ParameterError) as err:
+        raise SpeedError(str(err)) from None
     if arr.ndim != 1:
         raise SpeedError(
             f"speeds have shape {arr.shape}: give a single speed or a 1-D "
@@ -121,4 +168,5 @@ def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
 SPEED_LIMIT = 1e4
 
 
-__all__ = ["PARAMETERS", "SPEED_LIMIT", "from_array", "from_mapping", "speed_vector"]
+__all__ = ["PARAMETERS", "SPEED_LIMIT", "from_array", "from_mapping", "real_array",
+           "speed_vector"]

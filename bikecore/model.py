@@ -18,7 +18,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol, Union, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, Union, cast
 
 import casadi as ca
 import numpy as np
@@ -35,21 +35,16 @@ from bikecore.inputs import (  # noqa: F401 (SPEED_LIMIT: a public name here too
     speed_vector,
 )
 
+if TYPE_CHECKING:
+    from bikecore.parameters.parameter_set import ParameterSet
+
 # PARAMETERS, the benchmark parameter names in the order of every parameter
 # vector, are the generated code's (kept in bikecore.inputs).
 
 #: Position of gravity in the parameter vector (it multiplies K0).
 GRAVITY = PARAMETERS.index("g")
 
-class Checked(Protocol):
-    """Parameters checked when they were made, as a vector: a ParameterSet."""
-
-    def vector(self) -> NDArray[np.float64]:
-        """The 26 parameters in :data:`PARAMETERS` order."""
-        ...
-
-
-ParameterInput = Union[Mapping[str, float], ArrayLike, "Linearized", Checked]
+ParameterInput = Union[Mapping[str, float], ArrayLike, "Linearized", "ParameterSet"]
 
 
 class Canonical(NamedTuple):
@@ -111,13 +106,24 @@ def _rules() -> Any:
     return importlib.import_module("bikecore.parameters.rules")
 
 
+@functools.cache
+def _parameter_set() -> type[ParameterSet]:
+    """The class :class:`~bikecore.parameters.ParameterSet` (imported late, as :func:`_rules`)."""
+    import importlib
+
+    module = importlib.import_module("bikecore.parameters.parameter_set")
+    return cast("type[ParameterSet]", module.ParameterSet)
+
+
 def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     """Return the parameter vector (or an n x 26 array) of ``p``.
 
     Every input is checked as :func:`bikecore.parameters.validate` checks
     it (the rules of :mod:`bikecore.parameters.rules` with their
     tolerances), except a :class:`~bikecore.parameters.ParameterSet` or a
-    :class:`Linearized`, which were checked when they were made.
+    :class:`Linearized`, which were checked when they were made (instances
+    of those classes only: another object with a ``vector`` method is an
+    array like any other, converted and checked).
 
     Parameters
     ----------
@@ -170,17 +176,15 @@ def converted(p: ParameterInput, copy: bool = True) -> tuple[NDArray[np.float64]
     false and ``p`` is a C-contiguous float64 array of the right shape
     (which the caller then must not change).
     """
-    if isinstance(p, np.ndarray):
+    if isinstance(p, np.ndarray) and not isinstance(p, np.ma.MaskedArray):
         if (not copy and p.dtype == np.float64 and p.flags.c_contiguous
                 and p.ndim in (1, 2) and p.shape[-1] == len(PARAMETERS)):
             return p, False
         return from_array(p), False
     if isinstance(p, Linearized):
         return p.vector.copy(), True
-    vector = None if isinstance(p, Mapping) else getattr(p, "vector", None)
-    if callable(vector):  # a ParameterSet, checked when it was made
-        vec = np.asarray(vector(), dtype=np.float64)
-        return (vec.copy() if copy else vec), True
+    if isinstance(p, _parameter_set()):  # checked when it was made; nothing else is trusted
+        return p.vector(), True
     vec = from_mapping(p) if isinstance(p, Mapping) else from_array(cast(ArrayLike, p))
     return vec, False
 

@@ -47,7 +47,8 @@ def test_missing_and_unknown_names(benchmark):
 def test_wrong_type_value(benchmark):
     with pytest.raises(ParameterTypeError, match=r"parameter c = '0.08' is a str"):
         bikecore.canonical_matrices(dict(benchmark, c="0.08"))
-    with pytest.raises(ParameterTypeError, match="not an array of real numbers"):
+    with pytest.raises(ParameterTypeError,
+                       match=r"vector \(a list\) has dtype <U1 \(strings\), not real numbers"):
         bikecore.canonical_matrices(["a"] * 26)
 
 
@@ -65,7 +66,7 @@ def test_input_is_not_changed(benchmark):
     ([], "speed grid is empty"),
     ([1.0, math.nan], "speed nan is not finite"),
     ([[1.0, 2.0]], r"speeds have shape \(1, 2\)"),
-    (["fast"], "are not real numbers"),
+    (["fast"], r"speed grid \(a list\) has dtype <U4 \(strings\), not real numbers: give forward"),
 ])
 def test_bad_speeds(benchmark, speeds, message):
     with pytest.raises(SpeedError, match=message):

@@ -40,7 +40,11 @@ def test_finite_real_messages_and_fields():
     with pytest.raises(ParameterError, match=r"^w = nan: it must be a finite number$"):
         checks.finite_real(math.nan, "w", "m")
     with pytest.raises(ParameterError, match=r"^w = inf: it must be a finite number \(m\)$"):
-        checks.finite_real(10 ** 400, "w", "m", unit_if_infinite=True)
+        checks.finite_real(math.inf, "w", "m", unit_if_infinite=True)
+    with pytest.raises(ParameterError, match=r"^w = <integer of 1329 bits> is beyond double "
+                                             r"precision: it must be a finite number within "
+                                             r"\+-1.798e\+308 \(m\)$"):
+        checks.finite_real(10 ** 400, "w", "m")
 
 
 # --------------------------------------------------------------------------

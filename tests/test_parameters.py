@@ -142,7 +142,8 @@ CATALOGUE = [
     ({"xB": -math.inf}, ParameterError,
      "parameter xB = -inf: it must be a finite number"),
     ({"w": 10 ** 400}, ParameterError,
-     "parameter w = inf: it must be a finite number"),
+     "parameter w = <integer of 1329 bits> is beyond double precision: it must be a "
+     "finite number within +-1.798e+308 (m)"),
     # wrong types
     ({"c": "0.08"}, ParameterTypeError,
      "parameter c = '0.08' is a str: it must be a real number (m)"),

@@ -42,7 +42,8 @@ def show(value: Any) -> str:
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, np.generic):  # the same on every numpy version
-        return show(value.item())
+        item = value.item()  # a longdouble stays one: shown by its str
+        return str(value) if type(item) is type(value) else show(item)
     try:
         return _repr.repr(value)
     except Exception:  # noqa: BLE001 - a repr that fails must not hide the error
@@ -81,6 +82,42 @@ def real(value: Any) -> float | None:
         return float(value)
     except OverflowError:
         return math.inf if cast(Any, value) > 0 else -math.inf
+
+
+def beyond_double(value: Any) -> bool:
+    """Whether the real number ``value`` is finite but too large for a float.
+
+    Examples
+    --------
+    >>> beyond_double(10 ** 400), beyond_double(1e308), beyond_double(math.inf)
+    (True, False, False)
+    """
+    try:
+        x = float(value)
+    except OverflowError:  # an integer or fraction beyond 2**1024
+        return True
+    try:
+        return math.isinf(x) and bool(np.isfinite(value))  # a longdouble such as 1e400
+    except TypeError:
+        return False
+
+
+_DOUBLE_MAX = float(np.finfo(np.float64).max)
+
+
+def overflow(what: str, value: Any, unit: str = "", *, parameter: str | None = None,
+             section: str | None = None) -> ParameterError:
+    """The error for a number beyond double precision (:func:`beyond_double`).
+
+    Examples
+    --------
+    >>> str(overflow("parameter c", 10 ** 400, "m"))[:55]
+    'parameter c = <integer of 1329 bits> is beyond double p'
+    """
+    suffix = f" ({unit})" if unit else ""
+    return ParameterError(
+        f"{what} = {show(value)} is beyond double precision: it must be a finite number "
+        f"within +-{_DOUBLE_MAX:.4g}{suffix}", parameter=parameter, section=section)
 
 
 def finite_real(value: Any, what: str, unit: str = "", *, unit_if_infinite: bool = False,
@@ -124,10 +161,12 @@ def finite_real(value: Any, what: str, unit: str = "", *, unit_if_infinite: bool
             f"{what} = {show(value)} is a {type(value).__name__}: it must be a "
             f"real number{suffix}", parameter=parameter, section=section)
     if not math.isfinite(x):
+        if beyond_double(value):
+            raise overflow(what, value, unit, parameter=parameter, section=section)
         raise ParameterError(
             f"{what} = {x!r}: it must be a finite number"
             f"{suffix if unit_if_infinite else ''}", parameter=parameter, section=section)
     return x
 
 
-__all__ = ["finite_real", "real", "show", "suggest"]
+__all__ = ["beyond_double", "finite_real", "overflow", "real", "show", "suggest"]

@@ -49,11 +49,17 @@ def _parse_value(text: str, key: str, where: str) -> tuple[float, float | None]:
         raise FileFormatError(
             f"{where}: {key} lists values with and without +/- "
             f"uncertainties: give an uncertainty for each or for none")
-    mean = math.fsum(nominals) / len(nominals)
+    try:
+        mean = math.fsum(nominals) / len(nominals)
+    except OverflowError:  # values near the largest double: each divided first
+        mean = math.fsum(n / len(nominals) for n in nominals)
     if sds[0] is None:
         return mean, None
     # Standard deviation of the mean of independent values.
-    return mean, math.sqrt(math.fsum(s * s for s in sds if s is not None)) / len(sds)
+    given = [s for s in sds if s is not None]
+    squares = math.fsum(s * s for s in given)
+    root = math.sqrt(squares) if math.isfinite(squares) else math.hypot(*given)
+    return mean, root / len(sds)
 
 
 def _entries(text: str, path: Path
