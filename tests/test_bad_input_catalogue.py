@@ -56,17 +56,16 @@ FILE_CASES = [
     ("duplicated name", ("c = 0.08", "c = 0.08\nc = 0.09"),
      "invalid TOML: key c is defined twice in table [parameters], on lines 9 and 10"),
     ("syntax", ("c = 0.08", "c = = 0.08"), "invalid TOML: Invalid value (at line 9, column 5)"),
-    # Values that overflow the model in double precision.
+    # Values whose terms would overflow the model in double precision: the rule of scale.
     ("huge trail", ("c = 0.08", "c = 1e308"),
-     "parameters overflow the model in double precision (its matrices are not finite): the "
-     "largest value is c = 1e+308, the smallest nonzero one IHzz = 0.00708; give SI units "
-     "(m, kg, kg m**2) and physical magnitudes"),
+     "line 9: parameter c = 1e+308: a length must lie within 100 wheelbases of zero, "
+     "|c| <= 102 m, or the model's terms overflow or underflow in double precision"),
     ("huge mass", ("mB = 85.0", "mB = 1e308"),
-     "parameters overflow the model in double precision (its matrices are not finite): the "
-     "largest value is mB = 1e+308, the smallest nonzero one IHzz = 0.00708"),
+     "line 18: parameter mB = 1e+308: the rear frame's mass must lie between 1e-06 and "
+     "1e+06 kg, or the model's terms overflow or underflow in double precision"),
     ("tiny wheelbase", ("w = 1.02", "w = 1e-300"),
-     "parameters overflow the model in double precision (its matrices are not finite): the "
-     "largest value is mB = 85.0, the smallest nonzero one w = 1e-300"),
+     "line 8: parameter w = 1e-300: the wheelbase must lie between 0.001 and 1000 m, or "
+     "the model's terms overflow or underflow in double precision"),
 ]
 
 

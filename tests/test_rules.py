@@ -23,7 +23,7 @@ from strategies import bicycles, random_bicycle
 import bikecore
 from bikecore import sweep
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.parameters import rules, validate
+from bikecore.parameters import rules, scale, validate
 
 NAMES = bikecore.PARAMETERS
 
@@ -44,6 +44,10 @@ def _broken_bicycles(seed: int, count: int) -> np.ndarray:
             row[cols] = rng.choice([0.0, math.nan, math.inf, -math.inf], len(cols))
         else:
             row[cols] *= rng.uniform(0, 5, len(cols))
+    # A tenth with one value of any magnitude, for the rule of scale.
+    for row in rows[-count // 10:]:
+        col = rng.integers(len(NAMES))
+        row[col] = math.copysign(10.0 ** rng.uniform(-300, 300), row[col])
     i = {n: NAMES.index(n) for n in NAMES}
     rows[1, i["IRyy"]] = 2 * rows[1, i["IRxx"]]  # a thin ring: on the edge, allowed
     rows[2, i["IFyy"]] = 2 * rows[2, i["IFxx"]] * (1 + 1e-9)  # beyond the edge
@@ -73,7 +77,26 @@ def _signs_ok(p: dict) -> bool:
         return False
     if (p["rR"] == 0 and p["IRyy"] != 0) or (p["rF"] == 0 and p["IFyy"] != 0):
         return False
-    return p["zB"] < 0 and p["zH"] < 0
+    return p["zB"] < 0 and p["zH"] < 0 and _scale_ok(p)
+
+
+def _scale_ok(p: dict) -> bool:
+    """The rule of scale stated again: scales in range, ratios bounded, M[0, 0] not tiny."""
+    m = p["mR"] + p["mB"] + p["mH"] + p["mF"]
+    w, r = p["w"], scale.RATIO
+    if not (1e-3 <= w <= 1e3 and 1e-3 <= p["g"] <= 1e3 and 1e-6 <= p["mB"]):
+        return False
+    if max(p[n] for n in ("mR", "mB", "mH", "mF")) > 1e6:
+        return False
+    if any(abs(p[n]) > r * w for n in ("c", "rR", "xB", "zB", "xH", "zH", "rF")):
+        return False
+    if any(abs(x) > r * m * w * w for n, x in p.items() if n.startswith("I")):
+        return False
+    if any(p[f"I{b}yy"] > r * m * w * p[f"r{b}"] for b in "RF"):
+        return False
+    with np.errstate(all="ignore"):
+        lean = closed_form.canonical(p)[0][0, 0]  # the paper's T_xx
+    return bool(lean >= scale.LEAN * m * w * w)
 
 
 def _by_eigenvalues(row: np.ndarray) -> bool:
@@ -95,9 +118,7 @@ def _mass_matrix_definite(p: dict) -> bool:
     """M of the paper's closed form (Appendix A) has eigenvalues of one sign."""
     with np.errstate(all="ignore"):
         M = closed_form.canonical(p)[0]
-    if not np.isfinite(M).all():
-        return True  # overflow: refused by the model, not by the rules
-    e = np.linalg.eigvalsh(M)
+    e = np.linalg.eigvalsh(M)  # finite: the rule of scale holds
     return bool(e[0] > 1e-9 * e[1])
 
 

@@ -26,6 +26,7 @@ One idea per module:
 ``facts``                 per-parameter facts: unit, long name, kind, body
 ``checks``                is it a finite real number; showing values in messages
 ``rules``                 the physical-sense rules as data; scalar and vectorized
+``scale``                 the rule of scale: terms within double precision
 ``validation``            checking mappings of parameters, uncertainties, extras
 ``parameter_set``         :class:`ParameterSet`
 ``source``                reading text, TOML and its errors, file lines

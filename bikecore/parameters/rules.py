@@ -6,7 +6,9 @@ in the order :func:`check_physical` tries them: a positive rear-frame mass,
 wheelbase and gravity, non-negative other masses, radii and moments (skates
 and point masses are allowed); a steer axis tilt strictly inside +-90
 degrees; mass centres above the ground (each in parameter-vector order);
-no spin moment on a wheel of zero radius; then, per body, the triangle
+no spin moment on a wheel of zero radius; the rule of scale, which keeps
+every term of the model within double precision
+(:mod:`bikecore.parameters.scale`); then, per body, the triangle
 inequality of the wheels' principal moments and the rear frame's and front
 assembly's positive semi-definite tensors with their triangle inequality
 (to the relative tolerance :data:`TRIANGLE_RTOL`); last, the whole
@@ -41,7 +43,7 @@ from numpy.typing import NDArray
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.generated import whipple as _generated
 from bikecore.model import PARAMETERS, evaluate_canonical
-from bikecore.parameters import tolerance
+from bikecore.parameters import scale, tolerance
 from bikecore.parameters.facts import BODIES, names_of_kind
 from bikecore.parameters.inertia import principal, tensor
 from bikecore.polynomial import both, either
@@ -186,10 +188,7 @@ MASS_MATRIX_RTOL = 1e-12
 
 
 def _mass_matrix(p: Columns) -> Any:
-    """M[0, 0], M[0, 1], M[1, 1] and whether the matrices are finite.
-
-    Finite, for one bicycle: all four matrices, and ``(M[0, 0] + M[1, 1])**2``;
-    for many, M's entries and that square.
+    """M[0, 0], M[0, 1], M[1, 1].
 
     Floats for one bicycle, arrays for many, CasADi expressions for
     :class:`Symbols`. From the compiled generated C where it is available
@@ -197,52 +196,40 @@ def _mass_matrix(p: Columns) -> Any:
     """
     if isinstance(p, Symbols):  # as for many rows
         m = _generated.canonical_expressions(p.vector)[0]
-        trace = m[0, 0] + m[1, 1]
-        return m[0, 0], m[0, 1], m[1, 1], both(ca.fabs(trace * trace) < math.inf,
-                                               ca.fabs(m[0, 1]) < math.inf)
+        return m[0, 0], m[0, 1], m[1, 1]
     if not isinstance(p["w"], np.ndarray):  # one bicycle: Python floats throughout
         row = np.fromiter((p[n] for n in PARAMETERS), np.float64, len(PARAMETERS))
         flat = evaluate_canonical(row.reshape(1, -1))[0].ravel().tolist()  # M first
-        m00, m01, m11 = flat[0], flat[1], flat[3]
-        trace = m00 + m11
-        return m00, m01, m11, all(map(math.isfinite, flat)) and math.isfinite(trace * trace)
+        return flat[0], flat[1], flat[3]
     rows = p.rows if isinstance(p, ColumnsOfRows) else np.ascontiguousarray(
         np.stack([p[n] for n in PARAMETERS], axis=1), dtype=np.float64)
     m = evaluate_canonical(rows)[:, 0]  # M of each row
-    m00, m01, m11 = m[:, 0, 0], m[:, 0, 1], m[:, 1, 1]
-    # Many rows (the mask): only M's overflow is this rule's to pass; the
-    # other matrices' is the model's (and the sweep's) to refuse.
-    with np.errstate(over="ignore", invalid="ignore"):
-        trace = m00 + m11
-        finite = np.isfinite(trace * trace) & np.isfinite(m01)
-    return m00, m01, m11, finite
+    return m[:, 0, 0], m[:, 0, 1], m[:, 1, 1]
 
 
 def _mass_matrix_rule() -> Rule:
     """The whole bicycle's mass matrix M (lean, steer) is positive definite.
 
-    Without it the equations of motion are singular. Parameters whose
-    matrices (or the square of M's trace) overflow in double precision pass
-    here and are refused by the model (:func:`bikecore.model.overflow_error`).
+    Without it the equations of motion are singular. It follows the rule of
+    scale (:mod:`bikecore.parameters.scale`), which keeps M finite; a
+    bicycle that breaks that rule breaks this one too where M is not finite
+    (a comparison with NaN is false), so the masks need no exception.
     """
     def scaled_det(m00: Any, m01: Any, m11: Any) -> Any:
         scale = m00 + m11
         return (m00 / scale) * (m11 / scale) - (m01 / scale) * (m01 / scale)
 
     def holds(p: Columns) -> Any:
-        m00, m01, m11, finite = _mass_matrix(p)
+        m00, m01, m11 = _mass_matrix(p)
         if isinstance(m00, ca.SX):
-            return either(ca.logic_not(finite), both(both(m00 > 0, m11 > 0), scaled_det(
-                m00, m01, m11) > MASS_MATRIX_RTOL))
+            return both(both(m00 > 0, m11 > 0), scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
         if not isinstance(m00, np.ndarray):  # floats: no division unless both are positive
-            return (not finite) or (m00 > 0 and m11 > 0
-                                    and scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
+            return m00 > 0 and m11 > 0 and scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL
         with np.errstate(all="ignore"):
-            return np.logical_not(finite) | ((m00 > 0) & (m11 > 0)
-                                             & (scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL))
+            return (m00 > 0) & (m11 > 0) & (scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
 
     def message(p: Mapping[str, float]) -> str:
-        m00, m01, m11, _ = _mass_matrix(p)
+        m00, m01, m11 = _mass_matrix(p)
         small = MASS_MATRIX_RTOL * max(abs(m00), abs(m11))
         if m11 <= small:
             what = ("the steer has no inertia: give the front assembly or the front "
@@ -263,6 +250,7 @@ def _mass_matrix_rule() -> Rule:
 RULES: tuple[Rule, ...] = (
     *_one_parameter_rules(),
     _skate_rule("R"), _skate_rule("F"),
+    *(Rule(*triple) for triple in scale.rules()),
     _tolerant(_wheel_rule("R"), tolerance.wheel("R")),
     _tolerant(_wheel_rule("F"), tolerance.wheel("F")),
     _tolerant(_definite_rule("B"), tolerance.definite("B")),

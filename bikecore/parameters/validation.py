@@ -15,9 +15,13 @@ positive; the other masses ``mR mH mF``, the radii ``rR rF`` and every
 moment of inertia must not be negative; a wheel of zero radius (a skate)
 must have no spin moment (its gyroscopic terms are then zero); ``lam`` must
 lie strictly between -pi/2 and pi/2; the mass centres must be above the
-ground (``zB < 0``, ``zH < 0``); the wheels need ``IRyy <= 2 IRxx`` and
-``IFyy <= 2 IFxx``; the rear frame's and front assembly's tensors
-``[[Ixx, 0, Ixz], [0, Iyy, 0], [Ixz, 0, Izz]]`` must be positive
+ground (``zB < 0``, ``zH < 0``); the rule of scale
+(:mod:`bikecore.parameters.scale`) bounds the wheelbase, gravity and the
+masses and, relative to them, every length, moment and spin moment, so that
+no term of the model overflows or underflows in double precision; the
+wheels need ``IRyy <= 2 IRxx`` and ``IFyy <= 2 IFxx``; the rear frame's and
+front assembly's tensors ``[[Ixx, 0, Ixz], [0, Iyy, 0], [Ixz, 0, Izz]]``
+must be positive
 semi-definite with principal moments satisfying the triangle inequality (to
 a relative tolerance of :data:`TRIANGLE_RTOL`); and the whole bicycle's
 mass matrix of lean and steer must be positive definite (above
