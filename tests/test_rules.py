@@ -202,3 +202,79 @@ def test_mask_refuses_other_shapes():
     with pytest.raises(ParameterTypeError, match=r"parameters have shape \(26,\): give \(n, 26\)"):
         rules.physical_mask(np.ones(26))
     assert rules.physical_mask(np.empty((0, 26))).shape == (0,)
+
+
+# --------------------------------------------------------------------------
+# The rule of scale: its derivation, checked on the model itself.
+
+_LENGTHS = ("c", "rR", "xB", "zB", "xH", "zH", "rF")
+
+
+def _at_the_ratio_bound(rng: np.random.Generator, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows with every ratio at +-RATIO or inside, any scales; and each row's m, w."""
+    r = scale.RATIO
+    rows = np.empty((count, len(NAMES)))
+    col = {n: NAMES.index(n) for n in NAMES}
+    m_parts = rng.uniform(0, 1, (count, 4))
+    m_parts[:, 1] += 1e-3
+    m = 10.0 ** rng.uniform(-6, 6, count)
+    w = 10.0 ** rng.uniform(-3, 3, count)
+    rows[:, col["w"]], rows[:, col["g"]] = w, 10.0 ** rng.uniform(-3, 3, count)
+    rows[:, col["lam"]] = rng.uniform(-1.5, 1.5, count)
+    total = m_parts.sum(axis=1)
+    for i, n in enumerate(("mR", "mB", "mH", "mF")):
+        rows[:, col[n]] = m * m_parts[:, i] / total
+    edge = rng.choice([-1.0, 1.0], (count, len(NAMES))) * np.where(
+        rng.uniform(size=(count, len(NAMES))) < 0.7, 1.0, rng.uniform(-1, 1, (count, len(NAMES))))
+    for n in _LENGTHS:
+        rows[:, col[n]] = r * w * edge[:, col[n]]
+    for n in NAMES:
+        if n.startswith("I"):
+            rows[:, col[n]] = r * m * w * w * edge[:, col[n]]
+    for b in "RF":  # the spin moment per unit radius at its bound too
+        spin = np.abs(edge[:, col[f"I{b}yy"]])
+        rows[:, col[f"I{b}yy"]] = r * m * w * rows[:, col[f"r{b}"]] * spin
+    return rows, np.stack([m, w], axis=1)
+
+
+def test_matrix_entries_stay_within_the_derived_bound():
+    from bikecore.model import evaluate_canonical
+
+    rows, mw = _at_the_ratio_bound(np.random.default_rng(5), 20000)
+    mats = evaluate_canonical(rows)  # (n, 4, 2, 2): M, C1, K0, K2
+    m, w = mw[:, 0], mw[:, 1]
+    units = np.stack([m * w * w, m * w, m * w, m], axis=1)[:, :, None, None]
+    ratio = np.abs(mats) / units
+    bound = scale.ENTRY_COEFFICIENTS * scale.RATIO ** scale.ENTRY_DEGREE
+    assert ratio.max() <= bound
+    assert ratio.max() > bound / 100  # and the degree is reached: the bound is not loose
+
+
+@pytest.mark.parametrize("w, g, mass", [
+    (1e-3, 1e-3, 1e-6), (1e3, 1e3, 1e6), (1e-3, 1e3, 1e6), (1e3, 1e-3, 1e-6)])
+def test_the_benchmark_at_the_bounds_of_scale_gives_the_same_speeds(w, g, mass):
+    """The benchmark in other units: the speeds scale as sqrt(g w), nothing overflows."""
+    from bikecore.speeds import critical_speeds, evaluate
+
+    p = bikecore.benchmark_parameters()
+    length, mass_unit = w / p["w"], mass / p["mB"]
+    q = {}
+    for n, x in p.items():
+        kind = bikecore.parameters.facts.FACTS[n].kind
+        q[n] = x * {"length": length, "radius": length, "mass": mass_unit,
+                    "moment": mass_unit * length ** 2, "product": mass_unit * length ** 2,
+                    "gravity": g / p["g"], "angle": 1.0}[kind]
+    d = evaluate(np.array([[q[n] for n in NAMES]]), function="double_root_polynomial")
+    assert np.isfinite(d).all() and (d != 0).any()
+    factor = math.sqrt(g * w / (p["g"] * p["w"]))
+    base, got = critical_speeds(p), critical_speeds(q)
+    for name in ("weave", "capsize"):
+        want = getattr(base, name) * factor
+        if want <= 1000.0:  # speeds above MAX_SPEED are not reported
+            assert getattr(got, name) == pytest.approx(want, rel=1e-9)
+    eig = bikecore.eigenvalues(q, [0.0, 5.0 * factor])
+    assert np.isfinite(eig).all()
+
+
+def test_the_rule_of_scale_is_derived_with_a_margin():
+    assert scale.largest_term() < np.finfo(np.float64).max / 1e20
