@@ -37,12 +37,18 @@ def double_roots(P: NDArray[np.float64],
 def _positive_square_roots(coeffs_low_to_high: NDArray) -> list[float]:
     """Positive real v with V = v**2 a root of the polynomial in V."""
     c = [float(x) for x in coeffs_low_to_high]
-    while c and c[-1] == 0.0:
-        c.pop()
     scale = max((abs(x) for x in c), default=0.0)
-    if len(c) < 2 or scale == 0.0:
+    if scale == 0.0:
         return []
-    roots = quartic.companion_roots(np.array(c)[None, :] / scale)[0]
+    # Scaled first: a leading coefficient lost beside the others (zero but for
+    # round-off, as where the trail is 1e-245 m) is dropped; its roots, beyond
+    # 1e300, are no speeds, and dividing by it would overflow.
+    c = [x / scale for x in c]
+    while c and abs(c[-1]) < 1e-300:
+        c.pop()
+    if len(c) < 2:
+        return []
+    roots = quartic.companion_roots(np.array(c)[None, :])[0]
     out = [math.sqrt(V.real) for V in roots
            if abs(V.imag) <= 1e-7 * max(1.0, abs(V.real)) and V.real > 0]
     return sorted({v for v in out if 0 < v <= MAX_SPEED})

@@ -274,3 +274,11 @@ def test_extreme_floats_give_finite_results_or_name_a_parameter(changes):
     assert np.isfinite(m.eigenvalues).all()
     for speed in (s.weave, s.capsize, s.weave_frequency):
         assert speed is None or math.isfinite(speed)
+
+
+def test_a_leading_coefficient_lost_to_round_off_gives_finite_results():
+    """A trail of 1e-245 m and a spinless front wheel: the discriminant's lead underflows."""
+    p = dict(_benchmark(), c=2e-245, IFyy=4e-165)
+    result = modes(p, [0.0, 1.0, 5.0])
+    assert np.isfinite(result.eigenvalues).all()
+    assert all(math.isfinite(d.speed) for d in critical_speeds(p).double_roots)
