@@ -202,6 +202,11 @@ def test_mask_refuses_other_shapes():
     with pytest.raises(ParameterTypeError, match=r"parameters have shape \(26,\): give \(n, 26\)"):
         rules.physical_mask(np.ones(26))
     assert rules.physical_mask(np.empty((0, 26))).shape == (0,)
+    rows = np.tile(bikecore.parameter_vector(bikecore.benchmark_parameters()), (2, 1))
+    with pytest.raises(ParameterTypeError, match=r"^parameters has dtype complex128"):
+        rules.physical_mask(rows + 0j)
+    with pytest.raises(ParameterTypeError, match=r"^parameters is a masked array"):
+        rules.physical_mask(np.ma.masked_array(rows, mask=rows < 0))
 
 
 # --------------------------------------------------------------------------

@@ -516,10 +516,9 @@ def test_add_parsers_uses_the_subparsers_parser_class(capsys):
 
 
 def test_points_that_overflow_are_not_physical(tmp_path):
-    """A trail of 1e308 m passes the rules but overflows the model: marked not physical."""
+    """A trail of 1e308 m breaks the rule of scale: a range ending there is refused."""
     out = tmp_path / "huge.nc"
-    S.sweep("benchmark", vary={"c": (0.0, 1e308, 3)}, out=out, workers=1)
-    with xr.open_dataset(out) as ds:
-        assert ds["valid"].values.tolist() == [1, 0, 0]
-        assert np.isfinite(ds["weave"].values[0])
-        assert np.isnan(ds["weave"].values[1:]).all()
+    with pytest.raises(ParameterError, match=r"the stop is not physical: parameter c = "
+                                             r"1e\+308: a length must lie within 100"):
+        S.sweep("benchmark", vary={"c": (0.0, 1e308, 3)}, out=out, workers=1)
+    assert not out.exists()

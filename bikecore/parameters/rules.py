@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.generated import whipple as _generated
+from bikecore.inputs import real_array
 from bikecore.model import PARAMETERS, evaluate_canonical
 from bikecore.parameters import scale, tolerance
 from bikecore.parameters.facts import BODIES, names_of_kind
@@ -400,7 +401,8 @@ def physical_mask(p: Any, strict: bool = False) -> NDArray[np.bool_]:
     Raises
     ------
     ParameterTypeError
-        If ``p`` is not of shape (n, 26).
+        If ``p`` is not of shape (n, 26), or does not hold real numbers
+        (complex, masked and object arrays are refused).
 
     Examples
     --------
@@ -411,7 +413,7 @@ def physical_mask(p: Any, strict: bool = False) -> NDArray[np.bool_]:
     >>> physical_mask(np.stack([good, tilted])).tolist()
     [True, False]
     """
-    P = np.asarray(p, dtype=np.float64)
+    P = real_array(p, "parameters", "an (n, 26) array of real numbers")
     if P.ndim != 2 or P.shape[1] != len(PARAMETERS):
         raise ParameterTypeError(f"parameters have shape {P.shape}: give (n, 26)")
     ok = compiled_mask(P, strict)
