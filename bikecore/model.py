@@ -218,7 +218,9 @@ def overflow_error(vec: NDArray[np.float64], index: int | None = None) -> Parame
     """The error for parameters whose matrices are not finite in double precision.
 
     Names the largest and the smallest nonzero values, the usual cause
-    (a unit slip, a value like 1e308 or 1e-300).
+    (a unit slip, a value like 1e308 or 1e-300). A checked set cannot get
+    here: the rule of scale (:mod:`bikecore.parameters.scale`) refuses such
+    values first, by name; this is the last line behind it.
     """
     where = f" of bicycle {index}" if index is not None else ""
     sizes = [(abs(float(x)), n, float(x)) for n, x in zip(PARAMETERS, vec) if x != 0]
@@ -264,9 +266,10 @@ def canonical_matrices(p: ParameterInput, backend: str = "auto") -> Canonical:
     Raises
     ------
     ParameterError
-        If a parameter is missing, unknown or not finite, or the matrices of a
-        bicycle are not finite in double precision (values such as 1e308 or
-        1e-300 that overflow the model).
+        If a parameter is missing, unknown or not finite, or breaks a
+        physical-sense rule; values such as 1e308 or 1e-300, whose terms
+        would overflow the model in double precision, break the rule of
+        scale (:mod:`bikecore.parameters.scale`).
 
     Examples
     --------
