@@ -283,3 +283,12 @@ def test_the_benchmark_at_the_bounds_of_scale_gives_the_same_speeds(w, g, mass):
 
 def test_the_rule_of_scale_is_derived_with_a_margin():
     assert scale.largest_term() < np.finfo(np.float64).max / 1e20
+
+
+def test_the_lean_inertia_of_the_rule_is_the_mass_matrix_entry():
+    rows, _ = _at_the_ratio_bound(np.random.default_rng(8), 500)
+    from bikecore.model import evaluate_canonical
+
+    columns = {n: rows[:, i] for i, n in enumerate(NAMES)}
+    np.testing.assert_allclose(scale.lean_inertia(columns),
+                               evaluate_canonical(rows)[:, 0, 0, 0], rtol=1e-12)

@@ -34,7 +34,7 @@ the mass-matrix rule keeps above ``1e-12 M[0, 0]**2``; ``M[0, 0]`` is the
 bicycle's moment of inertia about the ground line,
 ``T_xx = IRxx + IBxx + IHxx + IFxx + mR rR**2 + mB zB**2 + mH zH**2 +
 mF rF**2``, which the rule keeps above :data:`LEAN` ``m w**2``. With the
-smallest scales ``det M`` is then at least about ``1e-60``, far from the
+smallest scales ``det M`` is then at least ``1e-48`` kg**2 m**4, far from the
 smallest double, ``2.2e-308``.
 
 Real bicycles lie far inside these bounds: their lengths are below 3
