@@ -252,7 +252,7 @@ def _key(sources: dict[str, str], cc: str, include: str | None) -> str:
     writers = "".join((here / name).read_text() for name in (
         "compiled.py", "crossings.py", "polynomial.py", "quartic_expr.py", "csource.py",
         "model.py", "parameters/rules.py", "parameters/inertia.py",
-        "parameters/tolerance.py", "parameters/facts.py"))
+        "parameters/tolerance.py", "parameters/facts.py", "parameters/scale.py"))
     # The expressions start from the generated canonical matrices.
     writers += (_GENERATED / "whipple.py").read_text()
     python = f"{include} {sys.version} {importlib.machinery.EXTENSION_SUFFIXES[0]}"
