@@ -62,7 +62,8 @@ def test_read_toml_text_gives_data_and_lines(tmp_path):
                        r"on lines 1 and 2 \(Cannot overwrite a value"),
     ("a = [1,\n", r"^f\.toml: invalid TOML: .*\(at end of document, line 1\)$"),
     ("a = \n", r"^f\.toml: invalid TOML: Invalid value \(at line 1, column 5\)$"),
-    ("a = " + "[" * 3000 + "\n", r"^f\.toml: invalid TOML: nested too deeply$"),
+    ("a = " + "[" * 3000 + "\n", r"^f\.toml, line 1: invalid TOML: nested too deeply \(more "
+                               r"than 32 levels of tables, dotted keys and arrays\)$"),
 ])
 def test_parse_toml_errors(text, message):
     with pytest.raises(FileFormatError, match=message):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 import tomllib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -31,9 +32,16 @@ PathLike = Union[str, "os.PathLike[str]"]
 #: (name, section) -> the line of that entry in the file, or None.
 LineOf = Callable[[Union[str, None], str], Union[int, None]]
 
-#: The largest file a reader reads, in bytes.
-MAX_FILE_BYTES = 16 * 2 ** 20
-
+#: The largest file a reader reads, in bytes: parameter files, measured sets,
+#: study files and a sweep's manifest (real ones have a few KiB).
+MAX_FILE_BYTES = 256 * 1024
+#: The most levels of nesting in a TOML, YAML or JSON text: the parts of a
+#: dotted key or table header, and arrays and tables inside one another (real
+#: files have two or three).
+MAX_DEPTH = 32
+#: The most keys, tables and values in a TOML or YAML text (real parameter
+#: files have about 30, study files tens to a few hundred).
+MAX_ENTRIES = 10_000
 
 def as_path(path: PathLike) -> Path:
     """Return ``path`` as a Path, or raise ParameterTypeError for a non-path."""
@@ -44,13 +52,79 @@ def as_path(path: PathLike) -> Path:
     return Path(path)
 
 
-def _read_bytes(path: Path, subject: str, noun: str) -> bytes:
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+          (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+          (stat.S_ISSOCK, "a socket"))
+
+
+def _kind(mode: int) -> str:
+    """What a file of ``mode`` is, in words: ``"a FIFO (named pipe)"``."""
+    return next((words for test, words in _KINDS if test(mode)), "not a regular file")
+
+
+def _not_regular(subject: str, mode: int) -> FileFormatError:
+    if stat.S_ISDIR(mode):
+        return FileFormatError(f"{subject} is a directory: give the path of a file")
+    return FileFormatError(f"{subject} is {_kind(mode)}, not a regular file: give the "
+                           f"path of a file")
+
+
+def _open_regular(path: Path, subject: str) -> int:
+    """A descriptor of the regular file ``path``; nothing else is opened."""
+    if not stat.S_ISREG(mode := os.stat(path).st_mode):
+        raise _not_regular(subject, mode)
+    # O_NONBLOCK: a FIFO put in its place after the stat must not block the open.
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise _not_regular(subject, mode)
+    return fd
+
+
+def _read_at_most(fd: int, subject: str, noun: str, cap: int) -> bytes:
+    """At most ``cap`` bytes of ``fd``; FileFormatError if there are more."""
+    with os.fdopen(fd, "rb") as handle:
+        size = os.fstat(fd).st_size  # 0 for some files that are not empty, as in /proc
+        data = b"" if size > cap else handle.read(cap + 1)
+    if size > cap or len(data) > cap:
+        has = f"{size}" if size > cap else f"more than {cap}"
+        raise FileFormatError(f"{subject} has {has} bytes: a {noun} has at most {cap} bytes")
+    return data
+
+
+def read_bytes(path: PathLike, *, noun: str = "parameter file", subject: str | None = None,
+               cap: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of the regular file ``path``, at most ``cap`` of them.
+
+    Every reader of a user's file reads it with this function. A symbolic
+    link is followed; a directory, FIFO, device or socket is refused without
+    being read (and a FIFO is opened without blocking), and so is a file of
+    more than ``cap`` bytes, after reading at most ``cap + 1``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    noun : str, optional
+        What the file is, for messages ("parameter file").
+    subject : str, optional
+        How messages start; default ``f"{noun} {path}"``.
+    cap : int, optional
+        The most bytes accepted; default :data:`MAX_FILE_BYTES`.
+
+    Raises
+    ------
+    FileFormatError
+        If the file is missing, not a regular file, unreadable or too large;
+        the message names it and, for a file that is not regular, what it is.
+    """
+    path = as_path(path)
+    subject = subject or f"{noun} {path}"
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise FileFormatError(
-                f"{subject} has {size} bytes: a {noun} has at most {MAX_FILE_BYTES} bytes")
-        data = path.read_bytes()
+        return _read_at_most(_open_regular(path, subject), subject, noun, cap)
+    except FileFormatError:
+        raise
     except FileNotFoundError:
         raise FileFormatError(f"{subject} does not exist") from None
     except IsADirectoryError:
@@ -61,9 +135,6 @@ def _read_bytes(path: Path, subject: str, noun: str) -> bytes:
         raise FileFormatError(f"{subject} cannot be read: {err.strerror or err}") from None
     except ValueError as err:  # e.g. an embedded NUL character
         raise FileFormatError(f"{noun} path {str(path)!r} is not valid: {err}") from None
-    if path.is_dir():  # some systems read directories as empty files
-        raise FileFormatError(f"{subject} is a directory: give the path of a file")
-    return data
 
 
 def read_text(path: Path, expected: str, *, noun: str = "parameter file",
@@ -88,7 +159,7 @@ def read_text(path: Path, expected: str, *, noun: str = "parameter file",
         If the file is missing, a directory, unreadable, larger than
         :data:`MAX_FILE_BYTES`, not UTF-8 (naming the line) or empty.
     """
-    data = _read_bytes(path, subject or f"{noun} {path}", noun)
+    data = read_bytes(path, noun=noun, subject=subject)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
@@ -212,6 +283,78 @@ def describe_toml_problem_with_line(problem: TomlProblem) -> str:
     return f"invalid TOML: {msg}"
 
 
+# --------------------------------------------------------------------------
+# Limits checked on the text before a parser sees it
+
+
+# Strings and comments, which may hold any character: blanked before counting.
+_TOML_QUOTED = re.compile(r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"'
+                          r"|'[^'\n]*'|#[^\n]*", re.S)
+_JSON_QUOTED = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
+_BRACKET = re.compile(r"[\[\]{}]")
+_TOML_ENTRY = re.compile(r"[=,]|^[ \t]*\[", re.M)
+_JSON_ENTRY = re.compile(r"[:,]")
+_PART = r'(?:[A-Za-z0-9_-]++|"")'
+_DOTTED = re.compile(rf'(?<![A-Za-z0-9_".-]){_PART}(?:[ \t]*+\.[ \t]*+{_PART}){{{MAX_DEPTH}}}')
+
+
+def _blank(quoted: re.Pattern[str], text: str) -> str:
+    """``text`` with each string ``""`` and each comment removed, lines kept."""
+    def blank(match: re.Match[str]) -> str:
+        found = match.group()
+        return ("" if found.startswith("#") else '""') + "\n" * found.count("\n")
+    return quoted.sub(blank, text)
+
+
+def _line(text: str, at: int) -> int:
+    return text.count("\n", 0, at) + 1
+
+
+def _too_deep(text: str) -> int | None:
+    """The first offset in ``text`` nested more than :data:`MAX_DEPTH` levels, or None."""
+    depth = 0
+    for match in _BRACKET.finditer(text):
+        depth = depth + 1 if match.group() in "[{" else max(depth - 1, 0)
+        if depth > MAX_DEPTH:
+            return match.start()
+    dotted = _DOTTED.search(text) if text.count(".") > MAX_DEPTH else None
+    return dotted.start() if dotted else None
+
+
+def check_limits(text: str, where: Path | str, language: str = "TOML") -> None:
+    """Refuse ``text`` that a parser would take long to read, before it reads it.
+
+    A ``language`` (``"TOML"`` or ``"JSON"``) text of more than
+    :data:`MAX_FILE_BYTES` characters, nested more than :data:`MAX_DEPTH`
+    levels (arrays and tables; for TOML also the parts of a dotted key or
+    table header), or with more than :data:`MAX_ENTRIES` keys, tables and
+    array values is refused with a FileFormatError naming ``where``, the
+    line and the limit. Strings and comments are not counted.
+    """
+    if len(text) > MAX_FILE_BYTES:
+        raise FileFormatError(f"{where}: the text has {len(text)} characters: bikecore reads "
+                              f"at most {MAX_FILE_BYTES}")
+    toml = language == "TOML"
+    bare = _blank(_TOML_QUOTED if toml else _JSON_QUOTED, text)
+    deep = _too_deep(bare)
+    if deep is not None:
+        raise FileFormatError(
+            f"{where}, line {_line(bare, deep)}: invalid {language}: nested too deeply (more "
+            f"than {MAX_DEPTH} levels of {'tables, dotted keys' if toml else 'objects'} "
+            f"and arrays)")
+    check_entries(bare, where, _TOML_ENTRY if toml else _JSON_ENTRY)
+
+
+def check_entries(text: str, where: Path | str, entry: re.Pattern[str]) -> None:
+    """Refuse ``text`` with more than :data:`MAX_ENTRIES` matches of ``entry``, naming the line."""
+    for count, match in enumerate(entry.finditer(text), 1):
+        if count > MAX_ENTRIES:
+            raise FileFormatError(
+                f"{where}, line {_line(text, match.start())}: more than {MAX_ENTRIES} keys, "
+                f"tables and array values: bikecore reads at most {MAX_ENTRIES} (a "
+                f"parameter or study file has tens)")
+
+
 def parse_toml(text: str, where: Path | str,
                describe: Callable[[TomlProblem], str] = describe_toml_problem
                ) -> dict[str, Any]:
@@ -231,9 +374,11 @@ def parse_toml(text: str, where: Path | str,
     Raises
     ------
     FileFormatError
-        If the text is not TOML 1.0, is nested too deeply, or holds a number
+        If the text is not TOML 1.0, is beyond the limits of :func:`check_limits`
+        (too large, nested too deeply, too many entries), or holds a number
         Python refuses (e.g. a 5000-digit integer).
     """
+    check_limits(text, where)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -279,7 +424,8 @@ def read_toml_text(path: PathLike, expected: str,
 
 
 __all__ = [
-    "LineOf", "MAX_FILE_BYTES", "PathLike", "TomlProblem", "as_path",
+    "LineOf", "MAX_DEPTH", "MAX_ENTRIES", "MAX_FILE_BYTES", "PathLike", "TomlProblem", "as_path",
+    "check_entries", "check_limits", "read_bytes",
     "describe_toml_problem", "describe_toml_problem_with_line", "no_lines",
     "parse_toml", "read_text", "read_toml_text", "relocate", "toml_keys", "toml_line_of",
 ]

@@ -17,9 +17,10 @@ from bikecore.errors import FileFormatError
 from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
 from bikecore.parameters.checks import show
 from bikecore.parameters.parameter_set import ParameterSet, build
-from bikecore.parameters.source import PathLike, as_path, read_text
+from bikecore.parameters.source import PathLike, as_path, check_entries, read_text
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*", re.ASCII)
+_ENTRY = re.compile(r"[=,]")
 _FORM = "expected 'name = value' or 'name = value+/-uncertainty'"
 
 
@@ -62,6 +63,7 @@ def _entries(text: str, path: Path
     entries: dict[str, float] = {}
     sds: dict[str, float] = {}
     lines: dict[str, int] = {}
+    check_entries(text, path, _ENTRY)
     for number, raw in enumerate(text.split("\n"), 1):
         line = raw.split("#", 1)[0].strip()
         if not line:

@@ -73,8 +73,11 @@ def _check_complete(values: Any) -> None:
     """Raise unless ``values`` maps exactly the 26 names (strings) to something."""
     _check_names(values, "parameters")
     unknown = [k for k in values if k not in PARAMETERS]
-    if unknown:
-        listed = ", ".join(f"{k!r}{suggest(k, PARAMETERS)}" for k in unknown)
+    if unknown:  # one suggestion, for the first: a file may hold thousands
+        listed = ", ".join([f"{unknown[0]!r}{suggest(unknown[0], PARAMETERS)}",
+                            *map(repr, unknown[1:5])])
+        if len(unknown) > 5:
+            listed += f" and {len(unknown) - 5} more"
         plural = "s" if len(unknown) > 1 else ""
         raise ParameterError(
             f"unknown parameter name{plural} {listed}: allowed names are {_ALL}",

@@ -21,15 +21,63 @@ from bikecore.model import PARAMETERS
 from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
 from bikecore.parameters.checks import show, suggest
 from bikecore.parameters.parameter_set import ParameterSet, build
-from bikecore.parameters.source import LineOf, PathLike, as_path, read_text
+from bikecore.parameters.source import (
+    MAX_DEPTH,
+    MAX_ENTRIES,
+    LineOf,
+    PathLike,
+    as_path,
+    read_text,
+)
 
 
 class _YamlLoader(yaml.SafeLoader):
     """A SafeLoader that refuses duplicate keys and reads ``1e-3`` as a float.
 
     PyYAML follows YAML 1.1, where a float needs a decimal point; numbers
-    like ``1e-3`` would otherwise be read as strings.
+    like ``1e-3`` would otherwise be read as strings. While the document is
+    composed, nesting deeper than :data:`~bikecore.parameters.source.MAX_DEPTH`
+    and more than :data:`~bikecore.parameters.source.MAX_ENTRIES` nodes,
+    counting each alias as the nodes it stands for, are refused, and so is
+    an alias inside the node it names: a few lines of aliases may otherwise
+    stand for billions of values.
     """
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0
+        self._sizes: dict[int, int] = {}  # id(node) -> nodes, aliases expanded
+
+    def _count(self, nodes: int, mark: Any) -> None:
+        self._nodes += nodes
+        if self._nodes > MAX_ENTRIES:
+            raise yaml.composer.ComposerError(
+                None, None, f"more than {MAX_ENTRIES} keys and values (an alias counts "
+                f"as the values it names): bikecore reads at most {MAX_ENTRIES} (a "
+                f"parameter file has tens)", mark)
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            node = super().compose_node(parent, index)
+            if id(node) not in self._sizes:
+                raise yaml.composer.ComposerError(
+                    None, None, f"alias *{event.anchor} is inside the node it names",
+                    event.start_mark)
+            self._count(self._sizes[id(node)], event.start_mark)
+            return node
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise yaml.composer.ComposerError(
+                None, None, f"nested too deeply (more than {MAX_DEPTH} levels of "
+                f"mappings and sequences)", event.start_mark)
+        before = self._nodes
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        self._count(1, event.start_mark)
+        self._sizes[id(node)] = self._nodes - before
+        return node
 
     def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict:
         if isinstance(node, yaml.MappingNode):
