@@ -246,10 +246,10 @@ def _uploads(page, tmp_path):
     page.screenshot(path=tmp_path / "uploaded.png", full_page=True)
 
     big = tmp_path / "big.toml"
-    big.write_text("# " + "x" * (3 << 19) + "\n")  # 1.5 MiB
+    big.write_text("# " + "x" * (1 << 19) + "\n")  # 512 KiB
     page.set_input_files("#upload input[type=file]", str(big))
     page.wait_for_selector("#error", timeout=20000)
-    assert "'big.toml' is larger than 1024 KiB" in page.inner_text("#error")
+    assert "'big.toml' is larger than 256 KiB" in page.inner_text("#error")
     assert page.inner_text("#speed-weave") == f"{critical_speeds(uploaded).weave:.4f}"
 
 

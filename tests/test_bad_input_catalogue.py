@@ -355,8 +355,8 @@ def test_sweep_parts_without_manifest(interrupted_parts, tmp_path, capsys):
     line = _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
     assert line == (
         f"bikecore sweep: error: sweep parts folder {parts} has no readable manifest.json "
-        f"([Errno 2] No such file or directory: '{parts}/manifest.json'): remove the "
-        f"folder, or pass force=True (--force) to start the sweep over")
+        f"(the file does not exist): remove the folder, or pass force=True (--force) to "
+        f"start the sweep over")
     assert sorted(p.name for p in parts.iterdir()) == ["chunk-000000.npz",
                                                        "chunk-000001.npz"]
 

@@ -20,15 +20,15 @@ import binascii
 import re
 import shutil
 import tempfile
-import tomllib
 from pathlib import Path, PurePath
 
 from bikecore.errors import BikecoreError, FileFormatError
 from bikecore.parameters import ParameterSet, read_parameter_file
 from bikecore.parameters.measured_format import read_measured
+from bikecore.parameters.source import MAX_FILE_BYTES, parse_toml, read_text
 
-#: The largest upload accepted, bytes.
-MAX_UPLOAD_BYTES = 1 << 20
+#: The largest upload accepted, bytes: an upload is read as a file, within the readers' cap.
+MAX_UPLOAD_BYTES = MAX_FILE_BYTES
 #: The largest file the browser sends at all: larger than :data:`MAX_UPLOAD_BYTES`,
 #: so that a file a little too large is answered with a message, not ignored.
 BROWSER_MAX_BYTES = 4 * MAX_UPLOAD_BYTES
@@ -109,9 +109,9 @@ def _is_measured(path: Path) -> bool:
     """A TOML file of the measured format: top-level ``wheelbase``, no ``[parameters]``."""
     if path.suffix != ".toml":
         return False
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+    try:  # read and parsed within the readers' limits
+        data = parse_toml(read_text(path, "a parameter set"), path)
+    except FileFormatError:
         return False  # bikecore's reader says what is wrong
     return "parameters" not in data and "wheelbase" in data
 

@@ -30,7 +30,7 @@ from bikecore.design.variables import (
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS, parameter_vector
 from bikecore.parameters.shipped import SHIPPED, load_shipped
-from bikecore.parameters.source import TomlProblem, parse_toml
+from bikecore.parameters.source import TomlProblem, as_path, parse_toml, read_text
 
 PathLike = Union[str, "os.PathLike[str]"]
 Bicycles = Mapping[str, Mapping[str, float]]
@@ -120,11 +120,9 @@ def _read_study(name_or_path: PathLike) -> tuple[str, str]:
                 f"{', '.join(names)}; or give the path of a .toml file")
         res = data.FOLDER / _STUDY_DIR / f"{name_or_path}.toml"
         return res.read_text(encoding="utf-8"), f"study {name_or_path}"
-    path = Path(name_or_path)
-    try:
-        return path.read_text(encoding="utf-8"), str(path)
-    except (OSError, UnicodeDecodeError) as err:
-        raise FileFormatError(f"cannot read study {str(path)!r}: {err}") from err
+    path = as_path(name_or_path)
+    return read_text(path, "a design study", noun="study file",
+                     subject=f"cannot read study {str(path)!r}: the file"), str(path)
 
 
 def _named_bicycle(name: str, bicycles: Bicycles | None, where: str,

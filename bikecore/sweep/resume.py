@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import io
 import json
+import math
 import os
 import re
 import shutil
@@ -34,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import FileFormatError, OutputError, OutputExistsError
+from bikecore.parameters.source import check_limits, read_bytes
 from bikecore.sweep.chunk import RESULTS, chunk_keys
 from bikecore.sweep.plan import SweepPlan
 
@@ -88,11 +91,14 @@ def _short(x: Any) -> str:
 
 def _read_manifest(parts: Path, force: bool) -> dict[str, Any] | None:
     """The definition in ``parts``; None if it is unreadable and ``force``."""
+    path = parts / MANIFEST
     try:
-        old = json.loads((parts / MANIFEST).read_text(encoding="utf-8"))
+        text = read_bytes(path, noun="sweep manifest", subject="the file").decode("utf-8")
+        check_limits(text, path, "JSON")
+        old = json.loads(text)
         if not isinstance(old, dict):
             raise ValueError("not a JSON object")
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, RecursionError) as err:
         if not force:
             raise FileFormatError(
                 f"sweep parts folder {parts} has no readable {MANIFEST} "
@@ -212,25 +218,58 @@ class _Damaged(Exception):
     """What is wrong with a part, as the end of a sentence about it."""
 
 
-def _read_archive(path: Path) -> dict[str, Any]:
-    """Every entry of the .npz archive ``path``, its checksums checked."""
+def _part_bytes(plan: SweepPlan, points: int) -> int:
+    """The most bytes a part of ``points`` points of ``plan`` holds, with room to spare."""
+    return (len(chunk_keys(plan)) + 1) * (8 * points + 4096) + 65536
+
+
+def _check_sizes(archive: zipfile.ZipFile, cap: int) -> None:
+    """Each entry is at most ``cap`` bytes (before anything is decompressed)."""
+    for info in archive.infolist():
+        if info.file_size > cap:
+            raise _Damaged(f"is damaged: its entry {info.filename} has {info.file_size} "
+                           f"bytes, more than a part of this sweep holds ({cap})")
+
+
+def _check_headers(archive: zipfile.ZipFile) -> None:
+    """Each entry holds the data its header says (before an array is made for it)."""
+    for info in archive.infolist():
+        with archive.open(info) as entry:
+            version = np.lib.format.read_magic(entry)
+            header = {(1, 0): np.lib.format.read_array_header_1_0,
+                      (2, 0): np.lib.format.read_array_header_2_0}.get(version)
+            if header is None:
+                raise _Damaged(f"is not a part bikecore wrote: its entry {info.filename} "
+                               f"is of .npy format {version}")
+            shape, _, dtype = header(entry)
+        if math.prod(shape) * dtype.itemsize > info.file_size:
+            raise _Damaged(f"is damaged: its entry {info.filename} is shorter than its "
+                           f"shape {shape} says")
+
+
+def _read_archive(path: Path, cap: int) -> dict[str, Any]:
+    """Every entry of the .npz archive ``path`` (at most ``cap`` bytes), checksums checked."""
     if not path.is_file():
         raise _Damaged("is damaged: it is not a file")
+    if (size := path.stat().st_size) > cap:
+        raise _Damaged(f"is not a part of this sweep: it has {size} bytes, and a part of "
+                       f"this sweep at most {cap}")
     try:
-        with path.open("rb") as f:
-            head = f.read(len(_ZIP_MAGIC))
-    except OSError as err:
-        raise _Damaged(f"cannot be read ({err.strerror or err})") from None
-    if not head:
+        data = read_bytes(path, noun="sweep part", subject="it", cap=cap)
+    except FileFormatError as err:
+        raise _Damaged(str(err).removeprefix("it ")) from None
+    if not data:
         raise _Damaged("is damaged: it is empty (0 bytes)")
-    if head != _ZIP_MAGIC:
+    if (head := data[:len(_ZIP_MAGIC)]) != _ZIP_MAGIC:
         raise _Damaged(f"is damaged: it is not a NumPy .npz archive (it begins {head!r})")
     try:
-        with zipfile.ZipFile(path) as archive:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            _check_sizes(archive, cap)
             bad = archive.testzip()
-        if bad is not None:
-            raise _Damaged(f"is damaged: its entry {bad} fails its checksum")
-        with np.load(path, allow_pickle=False) as npz:
+            if bad is not None:
+                raise _Damaged(f"is damaged: its entry {bad} fails its checksum")
+            _check_headers(archive)
+        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
             return {key: npz[key] for key in npz.files}
     except _READ_ERRORS as err:
         raise _Damaged(f"is damaged: it is truncated or corrupt "
@@ -313,7 +352,7 @@ def load_chunk(parts: Path, plan: SweepPlan, index: int, digest: str) -> dict[st
     path = _chunk_path(parts, index)
     first, last = plan.bounds(index)
     try:
-        arrays = _read_archive(path)
+        arrays = _read_archive(path, _part_bytes(plan, last - first))
         _check_stamp(arrays.pop(STAMP, None), index, digest)
         _check_layout(arrays, plan, last - first)
         _check_values(arrays, plan, first)
