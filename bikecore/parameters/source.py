@@ -1,13 +1,17 @@
-"""Reading a text file for a parser: size, decoding, TOML, and where an error is.
+"""Reading a user's file for a parser: size, decoding, limits, TOML, and where an error is.
 
-Every file reader of :mod:`bikecore.parameters` (and any other bikecore
-reader of TOML) goes through this module. :func:`read_text` reads a file of
-at most :data:`MAX_FILE_BYTES` bytes as UTF-8 (a byte order mark is
-dropped), refusing missing, unreadable, undecodable and empty files with a
+Every reader of a user's file goes through this module.
+:func:`read_bytes` reads a regular file only (a FIFO, device or directory
+is refused without being read), at most its cap (:data:`MAX_FILE_BYTES`);
+:func:`read_text` decodes it as UTF-8 (a byte order mark is dropped),
+refusing missing, unreadable, undecodable and empty files with a
 :class:`~bikecore.errors.FileFormatError` that names the file and, for
-decoding, the line. :func:`parse_toml` parses TOML text and turns every
-parse failure into a ``FileFormatError`` ("file: invalid TOML: ...", with
-the line and column, and for a key given twice both of its lines);
+decoding, the line. :func:`check_limits` refuses TOML or JSON text nested
+deeper than :data:`MAX_DEPTH` or holding more than :data:`MAX_ENTRIES`
+entries before a parser sees it. :func:`parse_toml` checks the limits,
+parses TOML text and turns every parse failure into a ``FileFormatError``
+("file: invalid TOML: ...", with the line and column, and for a key given
+twice both of its lines);
 :func:`read_toml_text` does both and also returns a :data:`LineOf`
 function, which :func:`relocate` uses to move an error about a named entry
 to "file, line N: ...".
