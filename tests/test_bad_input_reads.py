@@ -316,6 +316,15 @@ def test_a_deeply_nested_manifest_is_refused(parts, tmp_path, capsys):
         f"than {MAX_DEPTH} levels of objects and arrays)")
 
 
+def test_a_manifest_over_its_cap_is_refused(parts, tmp_path, capsys):
+    from bikecore.sweep.resume import MANIFEST_BYTES
+
+    (parts / "manifest.json").write_text(" " * (MANIFEST_BYTES + 1))
+    assert _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == _no_manifest(
+        parts, f"the file has {MANIFEST_BYTES + 1} bytes: a sweep manifest has at most "
+        f"{MANIFEST_BYTES} bytes")
+
+
 def _rewrite(part: Path, **entries: bytes) -> None:
     """Replace entries of the archive ``part`` by raw bytes (deflated)."""
     with zipfile.ZipFile(part) as archive:

@@ -325,19 +325,20 @@ def _too_deep(text: str) -> int | None:
     return dotted.start() if dotted else None
 
 
-def check_limits(text: str, where: Path | str, language: str = "TOML") -> None:
+def check_limits(text: str, where: Path | str, language: str = "TOML",
+                 cap: int = MAX_FILE_BYTES) -> None:
     """Refuse ``text`` that a parser would take long to read, before it reads it.
 
-    A ``language`` (``"TOML"`` or ``"JSON"``) text of more than
-    :data:`MAX_FILE_BYTES` characters, nested more than :data:`MAX_DEPTH`
+    A ``language`` (``"TOML"`` or ``"JSON"``) text of more than ``cap``
+    characters (default :data:`MAX_FILE_BYTES`), nested more than :data:`MAX_DEPTH`
     levels (arrays and tables; for TOML also the parts of a dotted key or
     table header), or with more than :data:`MAX_ENTRIES` keys, tables and
     array values is refused with a FileFormatError naming ``where``, the
     line and the limit. Strings and comments are not counted.
     """
-    if len(text) > MAX_FILE_BYTES:
+    if len(text) > cap:
         raise FileFormatError(f"{where}: the text has {len(text)} characters: bikecore reads "
-                              f"at most {MAX_FILE_BYTES}")
+                              f"at most {cap}")
     toml = language == "TOML"
     bare = _blank(_TOML_QUOTED if toml else _JSON_QUOTED, text)
     deep = _too_deep(bare)

@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import FileFormatError, OutputError, OutputExistsError
-from bikecore.parameters.source import check_limits, read_bytes
+from bikecore.parameters.source import MAX_FILE_BYTES, check_limits, read_bytes
 from bikecore.sweep.chunk import RESULTS, chunk_keys
 from bikecore.sweep.plan import SweepPlan
 
@@ -45,6 +45,9 @@ MANIFEST = "manifest.json"
 #: The entry of a part that says what it is, and its ``format``.
 STAMP = "bikecore_part"
 PART_FORMAT = "bikecore-sweep-part/1"
+#: The largest manifest read, bytes: it holds a parameter set's name and source, each
+#: read from a file of at most MAX_FILE_BYTES, which JSON escapes in up to 6 bytes a character.
+MANIFEST_BYTES = 16 * MAX_FILE_BYTES
 _CHUNK_RE = re.compile(r"^chunk-(\d+)\.npz$")
 _ZIP_MAGIC = b"PK\x03\x04"
 #: What reading a damaged archive may raise.
@@ -93,8 +96,9 @@ def _read_manifest(parts: Path, force: bool) -> dict[str, Any] | None:
     """The definition in ``parts``; None if it is unreadable and ``force``."""
     path = parts / MANIFEST
     try:
-        text = read_bytes(path, noun="sweep manifest", subject="the file").decode("utf-8")
-        check_limits(text, path, "JSON")
+        text = read_bytes(path, noun="sweep manifest", subject="the file",
+                          cap=MANIFEST_BYTES).decode("utf-8")
+        check_limits(text, path, "JSON", MANIFEST_BYTES)
         old = json.loads(text)
         if not isinstance(old, dict):
             raise ValueError("not a JSON object")
@@ -363,5 +367,5 @@ def load_chunk(parts: Path, plan: SweepPlan, index: int, digest: str) -> dict[st
     return arrays
 
 
-__all__ = ["MANIFEST", "PART_FORMAT", "STAMP", "Resume", "inspect_parts", "load_chunk",
-           "parts_dir", "prepare_parts", "save_chunk", "sweep_digest"]
+__all__ = ["MANIFEST", "MANIFEST_BYTES", "PART_FORMAT", "STAMP", "Resume", "inspect_parts",
+           "load_chunk", "parts_dir", "prepare_parts", "save_chunk", "sweep_digest"]
