@@ -9,7 +9,7 @@ export PYTHONHASHSEED := 0
 
 .PHONY: demo app test test-fast lint derive bench-derive bench-analysis bench-design bench-sweep bench-cli bench-handling bench-app bench clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
