@@ -1,25 +1,24 @@
 """Recorded command-line outputs for the shipped bicycles and studies.
 
 Each case runs ``bikecore`` in a subprocess and records its exit status,
-standard output, standard error and the files it writes (text files whole,
-other files by SHA-256). Wall-clock times are the only thing masked. The
-recordings in ``tests/data/golden/`` were made before the package was
-reshaped; ``tests/test_golden.py`` checks that the outputs stay the same.
-They were recorded once more when the characteristic polynomial got its
-one home (``bikecore.polynomial``), for the cases whose last digits moved
-with the order of its floating-point operations: every number in them
-agreed with the first recording to 2e-13 relative (the sweeps' arrays to
-3e-16), and every word and every other digit was unchanged.
+standard output, standard error and the files it writes: text files whole,
+NetCDF files as text (attributes, and every variable's values in full
+precision, :func:`describe_netcdf`), figures by name only. Wall-clock
+times are the only thing masked. ``tests/test_golden.py`` checks that the
+outputs stay as recorded in ``tests/data/golden/``.
+
+Another CPU, or another kernel of the same linear algebra, rounds
+differently and moves the last digits of numbers printed in full. So
+:func:`differences` compares words, spaces and lines exactly, and numbers
+with a tolerance: they agree if they differ by at most 1e-9 relative to the
+larger (:data:`RELATIVE`), or by at most 1e-12 absolutely
+(:data:`ABSOLUTE`, for numbers that are round-off themselves, such as
+differences from published values), and are printed the same way. A
+NetCDF file's arrays are compared the same way, number by number.
 
 Record again (only when an output is meant to change) with
-``python tests/golden.py record``. When a change of numerics moves only the
-last digits of full-precision numbers, ``python tests/golden.py roundoff``
-records again exactly the cases whose words and layout are unchanged and
-whose numbers agree with the recording to 1e-11 relative (numbers below
-1e-11 on both sides, such as the printed differences from published values
-and zero objectives, are round-off noise and count as equal), prints the
-largest difference of each, and refuses the rest.
-"""
+``python tests/golden.py record [CASE ...]``, naming the cases that
+changed, and read the diff."""
 
 from __future__ import annotations
 
@@ -132,53 +131,89 @@ def describe_netcdf(path: Path) -> str:
     return "\n".join(lines)
 
 
-_NUMBER = re.compile(r"-?\d+\.\d+(?:e[-+]?\d+)?|-?\d+e[-+]?\d+")
+#: Numbers agree if they differ by at most this, relative to the larger...
+RELATIVE = 1e-9
+#: ... or by at most this, absolutely: the printed differences from
+#: published values (about 1e-14) and objectives at round-off (about 1e-29)
+#: are round-off, whatever their digits.
+ABSOLUTE = 1e-12
+#: Significant digits from which a number is taken as printed in full
+#: (``repr``), whose length may change with its last digit.
+FULL = 12
+
+_NUMBER = re.compile(r"(-?\d+\.\d+(?:e[-+]?\d+)?|-?\d+e[-+]?\d+)")
 
 
-def roundoff_difference(old: str, new: str) -> float | None:
-    """Largest relative difference of the numbers, or None if anything else differs."""
-    if _NUMBER.sub("#", old) != _NUMBER.sub("#", new):
+def _shape(token: str) -> str:
+    """``d.dde-dd`` for ``7.89e-30``; the exponent's sign is part of the value."""
+    return re.sub(r"\d", "d", token.replace("e-", "e").replace("e+", "e"))
+
+
+def _full(token: str) -> bool:
+    return len(re.sub(r"\D", "", token.partition("e")[0]).lstrip("0")) >= FULL
+
+
+def _number_difference(a: str, b: str) -> str | None:
+    """Why two number tokens differ beyond the tolerance, or None if they agree."""
+    if _shape(a) != _shape(b) and not (_full(a) and _full(b)):
+        return f"{a!r} is printed as {b!r}"
+    x, y = float(a), float(b)
+    diff = abs(x - y)
+    if diff <= ABSOLUTE or diff <= RELATIVE * max(abs(x), abs(y)):
         return None
-    worst = 0.0
-    for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new)):
-        x, y = float(a), float(b)
-        if abs(x) < 1e-11 and abs(y) < 1e-11:
-            continue  # round-off noise: a difference from a published value, a zero J
-        worst = max(worst, abs(x - y) / max(abs(x), abs(y)))
-    return worst
+    return f"{a!r} is now {b!r} (relative difference {diff / max(abs(x), abs(y)):.1e})"
 
 
-def roundoff() -> int:
-    """Record again the cases that moved by round-off only; refuse the others."""
-    refused = 0
-    for name, argv in cases().items():
-        path = GOLDEN / f"{name}.txt"
-        old, new = path.read_text(), run_case(argv)
-        if old == new:
-            continue
-        worst = roundoff_difference(old, new)
-        if worst is None or worst > 1e-11:
-            refused += 1
-            print(f"{name}: differs beyond round-off, not recorded")
-            continue
-        path.write_text(new)
-        print(f"{name}: recorded again, numbers moved by at most {worst:.1e} relative")
-    return 1 if refused else 0
+def _line_difference(old: str, new: str) -> str | None:
+    """Why two lines differ beyond the tolerance, or None if they agree."""
+    a, b = _NUMBER.split(old), _NUMBER.split(new)
+    if len(a) != len(b) or a[::2] != b[::2]:
+        return "words or layout differ"
+    for x, y in zip(a[1::2], b[1::2]):
+        why = _number_difference(x, y)
+        if why is not None:
+            return why
+    return None
 
 
-def record() -> None:
-    """Record every case into tests/data/golden/."""
+def differences(old: str, new: str) -> list[str]:
+    """Where a recording ``new`` differs from ``old`` beyond the tolerance.
+
+    Words, spaces and lines must be the same; numbers (those with a decimal
+    point or an exponent: counts are words) must agree to :data:`RELATIVE`
+    relative or :data:`ABSOLUTE` absolute and be printed the same way (the
+    same digits before and after the point, the same exponent's width),
+    unless both are printed in full (:data:`FULL` digits or more). Each
+    difference names the line, both lines and the token.
+    """
+    if old == new:
+        return []
+    olds, news = old.splitlines(), new.splitlines()
+    out = []
+    for k, (a, b) in enumerate(zip(olds, news), 1):
+        why = _line_difference(a, b)
+        if why is not None:
+            out.append(f"line {k}: {why}\n  recorded: {a}\n  now:      {b}")
+    if len(olds) != len(news):
+        out.append(f"{len(olds)} lines recorded, {len(news)} now")
+    return out
+
+
+def record(names: list[str]) -> None:
+    """Record the named cases (all if none are named) into tests/data/golden/."""
     GOLDEN.mkdir(parents=True, exist_ok=True)
-    for name, argv in cases().items():
-        (GOLDEN / f"{name}.txt").write_text(run_case(argv))
+    every = cases()
+    unknown = sorted(set(names) - set(every))
+    if unknown:
+        sys.exit(f"no such case: {', '.join(unknown)}")
+    for name in names or every:
+        (GOLDEN / f"{name}.txt").write_text(run_case(every[name]))
         print(name)
-    (GOLDEN / "cases.json").write_text(json.dumps(cases(), indent=1) + "\n")
+    (GOLDEN / "cases.json").write_text(json.dumps(every, indent=1) + "\n")
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["record"]:
-        record()
-    elif sys.argv[1:] == ["roundoff"]:
-        sys.exit(roundoff())
+    if sys.argv[1:2] == ["record"]:
+        record(sys.argv[2:])
     else:
-        sys.exit("usage: python tests/golden.py record | roundoff")
+        sys.exit("usage: python tests/golden.py record [CASE ...]")
