@@ -3,7 +3,8 @@
 :func:`benchmark_report` prints the canonical matrices, the eigenvalues
 labelled by mode and the critical speeds of the benchmark bicycle of
 Meijaard et al. (2007), doi:10.1098/rspa.2007.1857, each beside the value
-the paper publishes and the difference; :func:`raptobike_report` the
+the paper publishes and the difference (``< 1e-11`` where it is round-off,
+:data:`~bikecore.reports.names.ROUND_OFF_PUBLISHED`); :func:`raptobike_report` the
 critical speeds of the Raptobike recumbents beside those their paper
 reports.
 """
@@ -15,11 +16,18 @@ import numpy as np
 from bikecore.data import load_reference
 from bikecore.eig import modes
 from bikecore.model import canonical_matrices
+from bikecore.reports.names import ROUND_OFF_PUBLISHED, below
 from bikecore.speeds import critical_speeds
 
 #: Speeds the paper reports (m/s): weave and capsize of each bicycle.
 PAPER_SPEEDS = {"lowracer": (4.5, 9.6), "midracer-short": (4.5, 7.3),
                 "midracer-long": (4.5, 7.5)}
+
+
+def _equals(dev: float) -> str:
+    """``= 2.5e-03``, or ``< 1e-11`` for a difference at round-off."""
+    text = below(dev, ROUND_OFF_PUBLISHED)
+    return text if text.startswith("<") else f"= {text}"
 
 
 def _matrices(ref: dict, lines: list[str]) -> float:
@@ -32,7 +40,7 @@ def _matrices(ref: dict, lines: list[str]) -> float:
         for i in range(2):
             label = f"  {name:>2} " if i == 0 else "     "
             lines.append(label + "  ".join(f"{x:20.14f}" for x in mat[i])
-                         + (f"    max |computed - published| = {dev:.1e}" if i == 0 else ""))
+                         + (f"    max |computed - published| {_equals(dev)}" if i == 0 else ""))
     return worst
 
 
@@ -54,7 +62,7 @@ def _eigenvalues(ref: dict, lines: list[str]) -> float:
                  if np.all(wv.imag == 0) else
                  f"{wv[0].real:16.12f} +/- {abs(wv[0].imag):14.12f}j")
         lines.append(f"  {v:5.1f}  {cap[0].real:17.12f}  {weave:>34}  "
-                     f"{cas[0].real:17.12f}  {dev:8.1e}")
+                     f"{cas[0].real:17.12f}  {below(dev, ROUND_OFF_PUBLISHED):>8}")
     return worst
 
 
@@ -72,7 +80,7 @@ def _speeds(ref: dict, lines: list[str]) -> float:
         dev = abs(got - pub[key])
         worst = max(worst, dev)
         lines.append(f"  {label:<20}{got:18.14f} {unit:<6} published "
-                     f"{pub[key]:.14f}  difference {dev:.1e}")
+                     f"{pub[key]:.14f}  difference {_equals(dev)}")
     assert s.stable_range is not None
     lo, hi = s.stable_range
     lines.append(f"  {'self-stable range':<20}{lo:.6f} to {hi:.6f} m/s")
@@ -90,7 +98,10 @@ def benchmark_report() -> str:
     worst = max(worst, _eigenvalues(ref, lines))
     lines += ["", "Critical speeds (Table 2):"]
     worst = max(worst, _speeds(ref, lines))
-    lines += ["", f"Largest difference from the published values: {worst:.1e}"]
+    lines += ["", "Largest difference from the published values: "
+              f"{below(worst, ROUND_OFF_PUBLISHED)}"
+              + (" (round-off: the paper prints 14 decimals)"
+                 if worst < ROUND_OFF_PUBLISHED else "")]
     return "\n".join(lines)
 
 

@@ -37,7 +37,16 @@ from bikecore.reports.figures import (
     design_figure_paths,
     write_design_figures,
 )
-from bikecore.reports.names import design_text, moved, num, result_name, solver_name
+from bikecore.reports.names import (
+    ROUND_OFF_OBJECTIVE,
+    design_text,
+    moved,
+    num,
+    objective_phrase,
+    objective_value,
+    result_name,
+    solver_name,
+)
 from bikecore.speeds import critical_speeds
 
 #: Nelder-Mead runs beside the exact-derivative solve by default for studies
@@ -72,7 +81,7 @@ def _rows(study: Study, result: DesignResult, designs: Mapping[str, Any] | None
         for k, cfg in enumerate(study.configurations):
             rows.append((f"{label}: {cfg}", ev.parameters[cfg], ev.weave_speeds.get(cfg),
                          ev.capsize_speeds.get(cfg),
-                         num(ev.objective, ".2e") if k == 0 else ""))
+                         objective_value(ev.objective) if k == 0 else ""))
     return rows
 
 
@@ -127,7 +136,7 @@ def solver_comparison(result: DesignResult, nm: DesignResult | None = None,
              f"{'solver time':>13}{'whole call':>12}  evaluations"]
     for label, r, call in rows:
         whole = "" if call is None else f"{call * 1e3:.1f} ms"
-        lines.append(f"  {label:<38}{r.status:>15}{num(r.objective, '.2e'):>13}"
+        lines.append(f"  {label:<38}{r.status:>15}{objective_value(r.objective):>13}"
                      f"{r.iterations:>12}{r.solve_time * 1e3:>10.1f} ms{whole:>12}  "
                      f"{_counts(r)}")
     notes = []
@@ -196,14 +205,24 @@ def _crossing_lines(study: Study, curves: design.WeaveCurves | None) -> list[str
         return []
     return ["", "Designs meeting every weave target exactly (where the "
             "curves of matching designs cross):"] + [
-        f"  {design_text(study, c.variables)}, J = {c.objective:.1e}" for c in curves.crossings]
+        f"  {design_text(study, c.variables)}, {objective_phrase(c.objective)}"
+        for c in curves.crossings]
+
+
+def _round_off_note(result: DesignResult, designs: Mapping[str, Evaluation]) -> list[str]:
+    """A note under the table if an objective there is printed as round-off."""
+    values = [result.objective] + [ev.objective for ev in designs.values()]
+    if not any(objective_value(j).startswith("<") for j in values):
+        return []
+    return [f"  J < {ROUND_OFF_OBJECTIVE:.0e}: zero to round-off (each of its differences "
+            "below about 1e-10 of its unit)."]
 
 
 def _report(study: Study, result: DesignResult, designs: Mapping[str, Evaluation],
             compared: tuple[bool, float, DesignResult | None, float | None]) -> list[str]:
     compare, exact_call, nm, nm_call = compared
     lines = _header(study, result) + [
-        design_table(study, result, designs), "",
+        design_table(study, result, designs), *_round_off_note(result, designs), "",
         "Solved from the start " + ", ".join(
             f"{v.key} = {v.start:g} {v.unit}" for v in study.variables) + ":",
         solver_comparison(result, nm, exact_call, nm_call)]

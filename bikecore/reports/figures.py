@@ -31,7 +31,7 @@ from bikecore.reports.names import (
     cap,
     design_name,
     design_text,
-    num,
+    objective_phrase,
     objective_unit,
     result_name,
 )
@@ -102,13 +102,13 @@ def _eigenvalue_figures(study: Study, result: DesignResult,
     figures = [("optimum", design_eigenvalue_figure(
         study, result.parameters,
         f"{cap(result_name(result))}: {design_text(study, result.variables)}; "
-        f"J = {num(result.objective, '.1e')} {unit}"),
+        f"{objective_phrase(result.objective, unit)}"),
         f"eigenvalues against speed at the {result_name(result)} (Figure 5 redrawn)")]
     for name, ev in designs.items():
         figures.append((name, design_eigenvalue_figure(
             study, ev.parameters,
             f"{cap(design_name(name))}: {design_text(study, ev.variables)}; "
-            f"J = {num(ev.objective, '.1e')} {unit}"),
+            f"{objective_phrase(ev.objective, unit)}"),
             f"eigenvalues against speed at {design_name(name)} (Figure 5 redrawn)"))
     return figures
 

@@ -2,8 +2,15 @@
 
 ``75.83°`` and ``59.3 mm`` for the head angle and trail, ``optimum
 (Newton)`` for a result, ``the paper's design`` for the Midracer paper's
-named design; shared by :mod:`bikecore.reports.design` and the design
-figures (:mod:`bikecore.plots.design`).
+named design, ``< 1e-20`` for an objective at round-off; shared by
+:mod:`bikecore.reports.design` and the design figures
+(:mod:`bikecore.plots.design`).
+
+A number that is round-off is printed as the bound it is below, never as
+its digits, which change with the CPU and the order of operations: an
+objective below :data:`ROUND_OFF_OBJECTIVE` (:func:`objective_value`), a
+difference from a published value below :data:`ROUND_OFF_PUBLISHED`
+(:func:`below`). The JSON outputs keep the numbers.
 """
 
 from __future__ import annotations
@@ -18,6 +25,50 @@ from bikecore.design.variables import unit
 #: Short names of the solvers (``DesignResult.solver``).
 SOLVER_NAMES = {"ipopt": "IPOPT", "least squares (IPOPT)": "IPOPT",
                 "square system (Newton)": "Newton", "nelder-mead": "Nelder-Mead"}
+
+
+#: An objective below this is zero to round-off: a sum of squared
+#: differences of about 1e-10 of their unit (1e-10 m/s between weave
+#: speeds), while the computed speeds themselves round off at about 1e-15.
+ROUND_OFF_OBJECTIVE = 1e-20
+
+#: A difference from a value the benchmark paper prints to 14 decimals is
+#: round-off below this (the largest, of the eigenvalues near 18 1/s, is
+#: about 7e-13).
+ROUND_OFF_PUBLISHED = 1e-11
+
+
+def below(x: float, bound: float, spec: str = ".1e") -> str:
+    """``x`` in ``spec``, or ``< bound`` if it is smaller in size: round-off.
+
+    >>> below(1.4e-14, ROUND_OFF_PUBLISHED), below(2.5e-3, ROUND_OFF_PUBLISHED)
+    ('< 1e-11', '2.5e-03')
+    """
+    return f"< {bound:.0e}" if abs(x) < bound else format(x, spec)
+
+
+def objective_value(j: float | None, spec: str = ".2e") -> str:
+    """An objective J for a table: ``2.18e-03``, ``< 1e-20`` at round-off, ``none``.
+
+    >>> objective_value(7.89e-30), objective_value(2.18e-3), objective_value(None)
+    ('< 1e-20', '2.18e-03', 'none')
+    """
+    if j is None or not math.isfinite(j):
+        return "none"
+    return below(j, ROUND_OFF_OBJECTIVE, spec)
+
+
+def objective_phrase(j: float | None, unit: str = "", spec: str = ".1e") -> str:
+    """``J = 2.2e-03 (m/s)²``, or ``J < 1e-20 (m/s)² (round-off)``.
+
+    >>> objective_phrase(7.9e-31, "(m/s)²")
+    'J < 1e-20 (m/s)² (round-off)'
+    """
+    text = objective_value(j, spec)
+    units = f" {unit}" if unit else ""
+    if text.startswith("<"):
+        return f"J {text}{units} (round-off)"
+    return f"J = {text}{units}"
 
 
 def num(x: float | None, spec: str = ".4f") -> str:
