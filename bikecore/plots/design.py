@@ -40,6 +40,7 @@ from bikecore.reports.names import (
     bike_label,
     fmt_variable,
     moved,
+    objective_phrase,
     objective_unit,
     result_name,
 )
@@ -82,7 +83,8 @@ def _curves_and_designs(ax: Any, study: Study, curves: WeaveCurves,
                 label="curves cross: weave targets met" if k == 0 else None)
     if result is not None:
         ax.plot(result.variables[v1.key], result.variables[v2.key], "*", color="gold",
-                mec="black", ms=16, label=f"optimum ({result.solver}), J = {result.objective:.1e}")
+                mec="black", ms=16,
+                label=f"optimum ({result.solver}), {objective_phrase(result.objective)}")
     for name, design in study.designs.items():
         a = design.get(v1.key, v1.start)
         b = design.get(v2.key, v2.start)
