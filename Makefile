@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 
-.PHONY: demo app test test-fast lint derive bench-derive bench-analysis bench-design bench-sweep bench-cli bench-handling bench-app bench clean
+.PHONY: demo app test test-fast test-old-kernels lint derive bench-derive bench-analysis bench-design bench-sweep bench-cli bench-handling bench-app bench clean
 
 $(STAMP): pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -24,12 +24,28 @@ demo: $(STAMP)
 app: $(STAMP)
 	$(PY) -m bikecore app
 
+# PYTEST_ARGS: more arguments for pytest, e.g. PYTEST_ARGS="-x -k golden".
+PYTEST_ARGS ?=
+
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest $(PYTEST_ARGS)
 
 # Everything but the tests marked slow (those that take seconds).
 test-fast: $(STAMP)
-	$(PY) -m pytest -m "not slow"
+	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
+
+# The fast tests with older kernels, which round differently, as another CPU
+# does: OpenBLAS's Prescott kernels, and NumPy's baseline code only (every
+# SIMD extension it dispatches to on this CPU, AVX2 and AVX-512, disabled);
+# then, the same way, the two slow files whose results round-off moves most:
+# the recorded outputs and the handling optimum (about a minute).
+NPY_DISPATCHED := import numpy as n; m = (n._core if hasattr(n, "_core") else n.core)._multiarray_umath; print(" ".join(x for x in m.__cpu_dispatch__ if m.__cpu_features__.get(x)))
+test-old-kernels: $(STAMP)
+	features="$$($(PY) -c '$(NPY_DISPATCHED)')"; \
+	echo "OPENBLAS_CORETYPE=Prescott NPY_DISABLE_CPU_FEATURES=\"$$features\""; \
+	export OPENBLAS_CORETYPE=Prescott NPY_DISABLE_CPU_FEATURES="$$features"; \
+	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS) && \
+	$(PY) -m pytest tests/test_golden.py tests/test_handling_optimal.py $(PYTEST_ARGS)
 
 # Reports only; changes nothing.
 lint: $(STAMP)
