@@ -155,7 +155,7 @@ def _full(token: str) -> bool:
 
 def _number_difference(a: str, b: str) -> str | None:
     """Why two number tokens differ beyond the tolerance, or None if they agree."""
-    if _shape(a) != _shape(b) and not (_full(a) and _full(b)):
+    if _shape(a) != _shape(b) and not (_full(a) or _full(b)):
         return f"{a!r} is printed as {b!r}"
     x, y = float(a), float(b)
     diff = abs(x - y)

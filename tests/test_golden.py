@@ -22,6 +22,7 @@ def test_recorded_cases_are_the_cases():
     ("J = 7.89e-30 (m/s)²", "J = 1.26e-29 (m/s)²"),
     ("max dev  4.9e-15\n", "max dev  0.0e+00\n"),
     ("0.807740275199j", "0.807740275198j"),
+    ("lam 0.1 0.35", "lam 0.09999999999999999 0.35"),
     ("same", "same"),
 ])
 def test_round_off_is_not_a_difference(old, new):
