@@ -183,7 +183,8 @@ def differences(old: str, new: str) -> list[str]:
     point or an exponent: counts are words) must agree to :data:`RELATIVE`
     relative or :data:`ABSOLUTE` absolute and be printed the same way (the
     same digits before and after the point, the same exponent's width),
-    unless both are printed in full (:data:`FULL` digits or more). Each
+    unless one is printed in full (:data:`FULL` digits or more; ``repr``
+    may print ``0.1`` where another CPU gives ``0.09999999999999999``). Each
     difference names the line, both lines and the token.
     """
     if old == new:
