@@ -23,7 +23,9 @@ from bikecore.app.uploads import UploadFolder
 from bikecore.design import list_studies
 from bikecore.errors import BikecoreError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
-from bikecore.parameters import ParameterSet, load
+from bikecore.parameters import ParameterSet
+from bikecore.parameters.shipped import SHIPPED
+from bikecore.parameters.shipped import load_shipped as shipped_set
 
 
 @dataclass(frozen=True)
@@ -52,12 +54,18 @@ def _loaded(pset: Any, how: str, shipped: str = "") -> Update:
     return Update(state, Message(warnings=notes, note=f"{how} {pset.name}{source}"))
 
 
-def load_shipped(name: str) -> Update:
-    """Load the shipped bicycle ``name`` (:data:`bikecore.parameters.SHIPPED`)."""
+def load_shipped(name: Any) -> Update:
+    """Load the shipped bicycle ``name`` (:data:`bikecore.parameters.SHIPPED`).
+
+    Only a shipped bicycle's exact name is taken, never a path.
+    """
+    if not isinstance(name, str) or name not in SHIPPED:
+        return Update(None, Message(error=f"bicycle {session.shown(name)}: choose a shipped "
+                                          f"bicycle: {', '.join(SHIPPED)}"))
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalSenseWarning)
-            pset = load(str(name))
+            pset = shipped_set(name)
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     return _loaded(pset, "shipped bicycle", str(name))
@@ -195,9 +203,12 @@ def triggered(trigger: Any, value: Any, where: Context) -> Update:
         return load_upload(where.folder, value, where.filename or "upload")
     if isinstance(trigger, Mapping) and trigger.get("type") == "optimum":
         return load_optimum(where.study, trigger.get("name")) if value else Update(None)
-    state = where.state
-    if state is None:
+    if where.state is None:
         return Update(None, Message(error="load a bicycle first"))
+    try:
+        state = session.from_browser(where.state)
+    except BikecoreError as err:
+        return Update(None, Message(error=str(err)))
     if isinstance(trigger, Mapping) and trigger.get("type") in ("slider", "number"):
         return edit(state, str(trigger.get("name")), value)
     if isinstance(trigger, Mapping) and trigger.get("type") in ("paper-slider", "paper-number"):

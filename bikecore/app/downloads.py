@@ -160,7 +160,7 @@ def send(button: Any, state: SessionState, view: View) -> tuple[Any, Any]:
     if make is None:
         return no_update, no_update
     try:
-        return make(state, view), None
+        return make(session.from_browser(state), view), None
     except BikecoreError as err:
         return no_update, html.Div(str(err), className="error")
 

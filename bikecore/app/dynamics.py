@@ -26,10 +26,10 @@ from dash import Input, Output, html, no_update
 from bikecore.app import figures, layout, session
 from bikecore.app.session import State
 from bikecore.eig import Modes, modes
-from bikecore.errors import BikecoreError, SpeedError
+from bikecore.errors import BikecoreError, ParameterError, SpeedError
 from bikecore.model import PARAMETERS, linearize
-from bikecore.parameters import load
 from bikecore.parameters.facts import unit
+from bikecore.parameters.shipped import SHIPPED, load_shipped
 from bikecore.sensitivity import speed_sensitivities
 from bikecore.speeds import CriticalSpeeds, critical_speeds
 
@@ -100,17 +100,28 @@ def _analysed(vector: tuple[float, ...], label: str, top: float) -> Analysis:
 
 @functools.lru_cache(maxsize=16)
 def _shipped(name: str) -> Mapping[str, float]:
-    return dict(load(name).values)
+    return dict(load_shipped(name).values)
 
 
-def reference(state: State, choice: str | None, top: float = TOP_SPEED) -> Analysis | None:
-    """The reference bicycle: as loaded, a shipped one by name, or None."""
+def reference(state: State, choice: Any, top: float = TOP_SPEED) -> Analysis | None:
+    """The reference bicycle: as loaded, a shipped one by name, or None.
+
+    Raises
+    ------
+    ParameterError
+        If ``choice`` is none of these (only a shipped bicycle's exact name is
+        taken, never a path).
+    """
     if choice in (None, layout.NO_REFERENCE):
         return None
     if choice == layout.AS_LOADED:
         loaded = session.loaded_values(state)
         return analyse(session.checked(loaded, state)[0].values, "as loaded", top)
-    return analyse(_shipped(str(choice)), str(choice), top)
+    if not isinstance(choice, str) or choice not in SHIPPED:
+        raise ParameterError(f"reference {session.shown(choice)}: choose {layout.AS_LOADED}, "
+                             f"{layout.NO_REFERENCE} or a shipped bicycle: "
+                             f"{', '.join(SHIPPED)}")
+    return analyse(_shipped(choice), choice, top)
 
 
 def _num(x: float | None, decimals: int = DECIMALS) -> str:
@@ -226,6 +237,7 @@ def update(state: State, choice: str | None, top: Any = None) -> tuple[Any, ...]
     """The callback: eigenvalue figure, side view, speeds, sensitivities, differences."""
     try:
         speed = top_speed(top)
+        state = session.from_browser(state)
         pset = session.parameter_set(state)
         bike = analyse(pset.values, label(state, pset.name), speed)
         ref = reference(state, choice, speed)

@@ -9,10 +9,13 @@ the server stops. It binds to the loopback address unless told otherwise.
 from __future__ import annotations
 
 import atexit
+import re
 import socket
 from typing import Any
 
 import dash
+import flask
+import numpy as np
 from werkzeug.serving import make_server
 
 from bikecore.app import bicycle, design_map, downloads, dynamics, layout, study, study_form
@@ -23,6 +26,29 @@ from bikecore.errors import OutputError
 DEFAULT_HOST = "127.0.0.1"
 #: Its default port.
 DEFAULT_PORT = 8050
+#: The deepest nesting of JSON a request may have (the page's go about 8 deep).
+MAX_DEPTH = 64
+_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+_BRACKETS = bytes(range(256)).translate(None, b"[]{}")
+
+
+def nesting_depth(body: bytes) -> int:
+    """How deep the arrays and objects of a JSON text nest, without parsing it."""
+    brackets = _STRING.sub(b"", body).translate(None, _BRACKETS)
+    if not brackets:
+        return 0
+    steps = np.frombuffer(brackets, dtype=np.uint8)
+    return int(np.cumsum(np.where((steps == ord("[")) | (steps == ord("{")), 1, -1)).max())
+
+
+def _refuse_deep() -> Any:
+    """Answer 400 to a request nested deeper than :data:`MAX_DEPTH`, before it is parsed."""
+    if flask.request.method == "POST" and flask.request.is_json:
+        depth = nesting_depth(flask.request.get_data(cache=True))
+        if depth > MAX_DEPTH:
+            return (f"request nested {depth} levels deep: at most {MAX_DEPTH} are read",
+                    400, {"Content-Type": "text/plain"})
+    return None
 
 
 def create_app(folder: UploadFolder | None = None) -> Any:
@@ -34,6 +60,7 @@ def create_app(folder: UploadFolder | None = None) -> Any:
     app.layout = layout.page()
     # An upload arrives base64-encoded inside a JSON request: a third larger.
     app.server.config["MAX_CONTENT_LENGTH"] = 2 * BROWSER_MAX_BYTES
+    app.server.before_request(_refuse_deep)
     bicycle.register(app, folder)
     dynamics.register(app)
     downloads.register(app)

@@ -11,6 +11,13 @@ changes are shown. :func:`state_of` makes one from a
 :class:`~bikecore.parameters.ParameterSet`; :func:`parameter_set` checks one
 coming back from the browser, so that a changed or forged state is checked
 like any other input.
+
+Nothing from the browser is trusted: :func:`from_browser` is the one check
+of the state's shape (its keys, the types of its fields, their sizes), made
+by every callback that reads the state before anything else; what the
+numbers mean is then :class:`~bikecore.parameters.ParameterSet`'s to check.
+An uploaded bicycle is carried in the state as its parameters, never as a
+path on the server.
 """
 
 from __future__ import annotations
@@ -25,6 +32,87 @@ from bikecore.parameters import ParameterSet
 
 #: The state of one session (see the module docstring).
 State = dict[str, Any]
+#: The fields of the rider in a state (:mod:`bikecore.app.rider`).
+RIDER_FIELDS = ("x", "y", "mass", "I11", "I22", "Izz", "alpha_1")
+#: The longest name or source a state holds, characters.
+MAX_CHARS = 2000
+#: The most extras a state holds.
+MAX_EXTRAS = 100
+_MAPPINGS = ("values", "uncertainties", "extras", "loaded", "rider", "rider_loaded")
+
+
+def shown(x: Any) -> str:
+    """A short account of a value from the browser (never its whole repr)."""
+    if isinstance(x, str):
+        return repr(x[:40]) + ("..." if len(x) > 40 else "")
+    if x is None or isinstance(x, bool | int | float):
+        return repr(x) if not isinstance(x, int) or abs(x) < 10**20 else "a huge integer"
+    return f"a {type(x).__name__}"
+
+
+def _refused(what: str, x: Any, allowed: str) -> ParameterTypeError:
+    return ParameterTypeError(f"the page's bicycle: {what} = {shown(x)}: {allowed}; "
+                              f"load a bicycle again")
+
+
+def _number(what: str, x: Any) -> float:
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        raise _refused(what, x, "it must be a number")
+    try:
+        return float(x)
+    except OverflowError:
+        raise _refused(what, x, "it must be a number a float can hold") from None
+
+
+def _numbers(what: str, x: Any, names: tuple[str, ...] | None, every: bool = False
+             ) -> dict[str, float]:
+    """A mapping of numbers by name, ``names`` the names allowed (None: any short name)."""
+    if not isinstance(x, Mapping) or len(x) > max(len(names or ()), MAX_EXTRAS):
+        raise _refused(what, x, "it must be a mapping of names to numbers")
+    missing = [n for n in names or () if every and n not in x]
+    wrong = [k for k in x if not isinstance(k, str) or len(k) > 100
+             or (names is not None and k not in names)]
+    if missing or wrong:
+        raise _refused(what, x, f"it must name {'exactly' if every else 'only'} "
+                                f"{', '.join(names or ())}" if names else
+                       "its names must be short strings")
+    return {k: _number(f"{what}.{k}", v) for k, v in x.items()}
+
+
+def from_browser(data: Any) -> State:
+    """The session state ``data`` sent back by the browser, its shape checked.
+
+    Returns a new state of plain strings and floats. The values are not
+    checked here: :func:`parameter_set` does that, as for any input.
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``data`` is not a state as :func:`state_of` makes them: another
+        type, an unknown key, a field of the wrong type or size.
+    """
+    if not isinstance(data, Mapping):
+        raise ParameterTypeError("the session holds no bicycle: load one")
+    unknown = [k for k in data if k not in ("name", "source", *_MAPPINGS)]
+    if unknown:
+        raise _refused(f"key {shown(unknown[0])}", data[unknown[0]],
+                       f"a state has only name, source, {', '.join(_MAPPINGS)}")
+    state: State = {}
+    for key in ("name", "source"):
+        x = data.get(key, "")
+        if not isinstance(x, str) or len(x) > MAX_CHARS:
+            raise _refused(key, x, f"it must be a text of at most {MAX_CHARS} characters")
+        state[key] = x
+    state["values"] = _numbers("values", data.get("values"), PARAMETERS, every=True)
+    state["loaded"] = _numbers("loaded", data.get("loaded", state["values"]), PARAMETERS,
+                               every=True)
+    state["uncertainties"] = _numbers("uncertainties", data.get("uncertainties", {}),
+                                      PARAMETERS)
+    state["extras"] = _numbers("extras", data.get("extras", {}), None)
+    for key in ("rider", "rider_loaded"):
+        if data.get(key) is not None:
+            state[key] = _numbers(key, data[key], RIDER_FIELDS, every=True)
+    return state
 
 
 def state_of(pset: ParameterSet, loaded: Mapping[str, float] | None = None,
@@ -77,8 +165,7 @@ def parameter_set(state: State) -> ParameterSet:
     ParameterError, ParameterTypeError
         If the state does not hold a valid bicycle.
     """
-    if not isinstance(state, Mapping) or not isinstance(state.get("values"), Mapping):
-        raise ParameterTypeError("the session holds no bicycle: load one")
+    state = from_browser(state)
     return checked(state["values"], state)[0]
 
 
@@ -100,4 +187,5 @@ def with_values(state: State, pset: ParameterSet, rider: Mapping[str, Any] | Non
                     else state.get("rider"), state.get("rider_loaded"))
 
 
-__all__ = ["State", "checked", "loaded_values", "parameter_set", "state_of", "with_values"]
+__all__ = ["MAX_CHARS", "MAX_EXTRAS", "RIDER_FIELDS", "State", "checked", "from_browser",
+           "loaded_values", "parameter_set", "shown", "state_of", "with_values"]

@@ -58,8 +58,9 @@ class StudyRun:
 
 def _known(name: Any) -> str:
     names = list_studies()
-    if name not in names:
-        raise ParameterError(f"unknown study {name!r}: shipped studies are {', '.join(names)}")
+    if not isinstance(name, str) or name not in names:
+        raise ParameterError(f"unknown study {session.shown(name)}: shipped studies are "
+                             f"{', '.join(names)}")
     return str(name)
 
 
@@ -188,7 +189,10 @@ def text_update(trigger: Any, name: Any, text: Any, state: Any) -> Any:
             return with_current(text, state), None
         except BikecoreError as err:
             return no_update, html.Div(str(err), className="error")
-    return study_text(name), None
+    try:
+        return study_text(name), None
+    except BikecoreError as err:
+        return no_update, html.Div(str(err), className="error")
 
 
 def check(text: Any) -> html.Div:
