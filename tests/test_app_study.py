@@ -65,8 +65,10 @@ def test_every_error_on_the_page_is_the_readers(edit, tmp_path):
     shown = study.check(text)
     assert shown.className == "error"
     assert shown.children == _error(text, tmp_path)
-    summary, table, _, style = study.update(1, text)
-    assert summary.children == shown.children and style == {"display": "none"}
+    from bikecore.app.server import study_jobs
+
+    summary, table, _, style, key, _ = study.update("run-study", text, None, study_jobs())
+    assert summary.children == shown.children and style == {"display": "none"} and key is None
     assert study.download(1, text)[1].children == shown.children
 
 
@@ -121,6 +123,7 @@ def test_the_design_map_is_the_reports(tmp_path):
     star = [line for line in fig.axes[0].get_lines() if line.get_marker() == "*"]
     assert [(float(star[0].get_xdata()[0]), float(star[0].get_ydata()[0]))] == [
         (done.result.variables["short.head_angle"], done.result.variables["short.trail"])]
+    study.run_text(MIDRACER)  # the page's text, run from the page
     shown = design_map.show(1, MIDRACER)
     assert base64.b64decode(shown.src.split(",", 1)[1]) == png
     sent, message = design_map.send("download-map-svg", MIDRACER)
@@ -134,6 +137,8 @@ def test_a_study_without_a_map_says_so():
                         '         # m, Tables 2-3\n', "")
     text = text.replace('"short.trail" = 0.049\n', "")
     assert study.read_text(text).keys == ("short.head_angle",)
+    assert "not run yet: press run the study first" in design_map.show(1, text).children
+    study.run_text(text)
     assert "has no design map" in design_map.show(1, text).children
 
 

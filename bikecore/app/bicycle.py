@@ -20,7 +20,6 @@ from dash import ALL, Input, Output, ctx, html, no_update
 from bikecore.app import controls, rider, session, study
 from bikecore.app.session import State
 from bikecore.app.uploads import UploadFolder
-from bikecore.design import list_studies
 from bikecore.errors import BikecoreError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
@@ -98,16 +97,17 @@ def _with(state: State, name: str, value: Any) -> Update:
 def load_optimum(name: Any, configuration: Any) -> Update:
     """Load configuration ``configuration`` of a study at its optimum.
 
-    ``name`` is a shipped study's name, or a study's TOML text (the page's).
+    ``name`` is a shipped study's name, or a study's TOML text (the page's), run
+    from the page (:func:`bikecore.app.study.solved`).
     """
     try:
-        done = study.run(name) if name in list_studies() else study.run_text(name)
+        done = study.solved(name)
         params = done.result.parameters[str(configuration)]
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     except KeyError:
-        return Update(None, Message(error=f"study {name!r} has no configuration "
-                                          f"{configuration!r}"))
+        return Update(None, Message(error=f"study {done.study.name!r} has no configuration "
+                                          f"{session.shown(configuration)}"))
     source = (f"bikecore design {done.study.name}: {done.result.status}, "
               f"{', '.join(f'{k} = {v:.6g}' for k, v in done.result.variables.items())}")
     with warnings.catch_warnings():

@@ -68,7 +68,7 @@ def show(n_clicks: Any, text: Any) -> Any:
     if not n_clicks:
         return no_update
     try:
-        done = study_app.run_text(text)
+        done = study_app.solved(text)
         if not has_map(done):
             return html.Div(f"study {done.study.name} has no design map: it needs two free "
                             f"variables and a weave target", className="note")
@@ -86,7 +86,7 @@ def send(button: Any, text: Any) -> tuple[Any, Any]:
     if fmt is None:
         return no_update, no_update
     try:
-        done = study_app.run_text(text)
+        done = study_app.solved(text)
         if not has_map(done):
             return no_update, html.Div(f"study {done.study.name} has no design map",
                                        className="error")

@@ -136,7 +136,7 @@ def _downloads() -> html.Div:
 
 
 def _study_card() -> html.Div:
-    from bikecore.app.study import study_text  # study imports dynamics, which imports this
+    from bikecore.app.study import POLL_MS, study_text  # study imports dynamics, which imports this
 
     studies = list_studies()
     return html.Div([
@@ -146,6 +146,10 @@ def _study_card() -> html.Div:
                                clearable=False, style={"width": "320px",
                                                        "display": "inline-block"}),
                   html.Button("run the study", id="run-study", style={"marginLeft": "8px"}),
+                  html.Button("cancel the run", id="cancel-study",
+                              style={"marginLeft": "8px"}),
+                  dcc.Store(id="study-job", storage_type="memory"),
+                  dcc.Interval(id="study-poll", interval=POLL_MS, disabled=True),
                   html.Button("study (TOML)", id="download-study",
                               style={"marginLeft": "8px"}),
                   dcc.Download(id="download-study-file")],
@@ -164,8 +168,8 @@ def _study_card() -> html.Div:
                      open=True),
         study_form.form([b.name for b in BICYCLES]),
         html.Div(id="study-check"), html.Div(id="study-download-message"),
-        dcc.Loading(html.Div([html.Div(id="study-summary"), html.Pre(id="study-table"),
-                              dcc.Graph(id="study-figure", style={"display": "none"})])),
+        html.Div([html.Div(id="study-summary"), html.Pre(id="study-table"),
+                  dcc.Graph(id="study-figure", style={"display": "none"})]),
         html.Div([html.Button("draw the design map", id="draw-map"),
                   html.Button("design map PNG", id="download-map-png"),
                   html.Button("design map SVG", id="download-map-svg"),

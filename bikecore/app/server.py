@@ -19,6 +19,7 @@ import numpy as np
 from werkzeug.serving import make_server
 
 from bikecore.app import bicycle, design_map, downloads, dynamics, layout, study, study_form
+from bikecore.app.jobs import Jobs
 from bikecore.app.uploads import BROWSER_MAX_BYTES, UploadFolder
 from bikecore.errors import OutputError
 
@@ -51,8 +52,11 @@ def _refuse_deep() -> Any:
     return None
 
 
-def create_app(folder: UploadFolder | None = None) -> Any:
-    """Return the Dash app, uploads read in ``folder`` (default: a new one)."""
+def create_app(folder: UploadFolder | None = None, jobs: Jobs | None = None) -> Any:
+    """Return the Dash app, uploads read in ``folder`` (default: a new one).
+
+    Studies run from the page are run by ``jobs`` (default: :func:`study_jobs`).
+    """
     folder = UploadFolder() if folder is None else folder
     app = dash.Dash(__name__, title="bikecore designer", serve_locally=True,
                     update_title="")
@@ -64,10 +68,15 @@ def create_app(folder: UploadFolder | None = None) -> Any:
     bicycle.register(app, folder)
     dynamics.register(app)
     downloads.register(app)
-    study.register(app)
+    study.register(app, study_jobs() if jobs is None else jobs)
     design_map.register(app)
     study_form.register(app)
     return app
+
+
+def study_jobs(seconds: float | None = None) -> Jobs:
+    """The runs of studies from the page, limited to ``seconds`` (default the jobs' limit)."""
+    return Jobs(study.solve_text) if seconds is None else Jobs(study.solve_text, seconds)
 
 
 def address(host: str, port: int) -> str:

@@ -7,7 +7,12 @@ own reader (:func:`bikecore.design.study_from_text`, as
 :func:`bikecore.design.load_study` reads a file), so that each error the
 page shows is the library's. A study is solved by
 :func:`bikecore.design.solve` when asked (what is built from a text is
-cached with it). The page shows the solver's status and the optimum, the
+cached with it), in a process of its own (:mod:`bikecore.app.jobs`): the
+page stays usable while it runs, a run can be cancelled, and one is ended
+past :data:`bikecore.app.jobs.MAX_SECONDS`. A study of more than
+:data:`MAX_CONFIGURATIONS` configurations or :data:`MAX_VARIABLES` free
+variables is not run from the page (``bikecore design FILE`` runs it). The
+page shows the solver's status and the optimum, the
 report's table of the reference and each configuration at the named designs
 and the optimum (:func:`bikecore.reports.design.design_table`, as
 ``bikecore design`` prints it), the eigenvalues against speed of the
@@ -21,12 +26,14 @@ from __future__ import annotations
 import functools
 import re
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
 from dash import Input, Output, State, ctx, dcc, html, no_update
 
 from bikecore.app import dynamics, figures, session
+from bikecore.app.jobs import Jobs, Outcome
 from bikecore.data import data_text
 from bikecore.design import (
     DesignResult,
@@ -44,6 +51,10 @@ from bikecore.reports.names import bike_label, design_text, num, objective_unit,
 WHERE = "study on the page"
 #: The largest study text the page reads, characters (the shipped ones are about 2 k).
 MAX_TEXT = 100_000
+#: The most configurations and free variables of a study run from the page.
+MAX_CONFIGURATIONS, MAX_VARIABLES = 20, 20
+#: How often the page asks after a running study, milliseconds.
+POLL_MS = 500
 
 
 @dataclass(frozen=True)
@@ -95,12 +106,43 @@ def shipped_study(name: str) -> Study:
     return read_text(study_text(name), f"study {_known(name)}")
 
 
-@functools.lru_cache(maxsize=8)
+#: Solved studies, the latest last.
+_RUNS: OrderedDict[Study, StudyRun] = OrderedDict()
+
+
+def _remember(done: StudyRun) -> StudyRun:
+    _RUNS[done.study] = done
+    _RUNS.move_to_end(done.study)
+    while len(_RUNS) > 8:
+        _RUNS.popitem(last=False)
+    return done
+
+
 def _solved(study: Study) -> StudyRun:
+    if study in _RUNS:
+        return _RUNS[study]
     start = time.perf_counter()
     result = solve(study)
     table = design_table(study, result, named_designs(study))
-    return StudyRun(study, result, table, time.perf_counter() - start)
+    return _remember(StudyRun(study, result, table, time.perf_counter() - start))
+
+
+def page_study(text: Any) -> Study:
+    """The study of ``text`` (:func:`read_text`), if it is small enough to run from the page.
+
+    Raises
+    ------
+    ParameterError
+        If it has more than :data:`MAX_CONFIGURATIONS` configurations or
+        :data:`MAX_VARIABLES` free variables; the reader's errors otherwise.
+    """
+    s = read_text(text)
+    for what, n, most in (("configurations", len(s.configurations), MAX_CONFIGURATIONS),
+                          ("free variables", len(s.keys), MAX_VARIABLES)):
+        if n > most:
+            raise ParameterError(f"{WHERE}: {n} {what}: the page runs studies of at most "
+                                 f"{most}; run it with bikecore design FILE")
+    return s
 
 
 def run(name: Any) -> StudyRun:
@@ -109,8 +151,30 @@ def run(name: Any) -> StudyRun:
 
 
 def run_text(text: Any) -> StudyRun:
-    """Solve the study written in ``text`` (see :func:`read_text`) and tabulate it."""
-    return _solved(read_text(text))
+    """Solve the study written in ``text`` (see :func:`page_study`) and tabulate it."""
+    return _solved(page_study(text))
+
+
+def solve_text(text: str) -> tuple[str, Any, str, float]:
+    """What a run from the page sends back: the text, result, table and time."""
+    done = run_text(text)
+    return text, done.result, done.table, done.seconds
+
+
+def solved(text: Any) -> StudyRun:
+    """The study of ``text`` as run from the page; shipped studies are solved here.
+
+    Raises
+    ------
+    ParameterError
+        If it has not been run (press run the study first).
+    """
+    if isinstance(text, str) and text in list_studies():
+        return run(text)
+    s = read_text(text)
+    if s not in _RUNS:
+        raise ParameterError(f"{WHERE}: not run yet: press run the study first")
+    return _RUNS[s]
 
 
 def file_name(study: Study) -> str:
@@ -207,15 +271,45 @@ def check(text: Any) -> html.Div:
                     id="study-valid")
 
 
-def update(n_clicks: Any, text: Any) -> tuple[Any, ...]:
-    """The run callback: summary, table, figure, figure style."""
-    if not n_clicks:
-        return no_update, no_update, no_update, no_update
+def _running(seconds: float, jobs: Jobs) -> html.Div:
+    return html.Div(f"running the study: {seconds:.0f} s (at most {jobs.seconds:g} s; the "
+                    f"page can be used meanwhile)", className="note", id="study-running")
+
+
+def _shown(done: StudyRun, key: Any = None) -> tuple[Any, ...]:
+    return (summary(done), done.table, optimum_figure(done), {"height": "520px"}, key, True)
+
+
+def _start(text: Any, jobs: Jobs) -> tuple[Any, ...]:
+    s = page_study(text)
+    if s in _RUNS:
+        return _shown(_RUNS[s])
+    return _running(0.0, jobs), "", no_update, {"display": "none"}, jobs.start(text), False
+
+
+def _told(outcome: Outcome, jobs: Jobs) -> tuple[Any, ...]:
+    if outcome.state == "running":
+        return _running(outcome.seconds, jobs), no_update, no_update, no_update, no_update, False
+    if outcome.state == "done":
+        text, result, table, seconds = outcome.value
+        return _shown(_remember(StudyRun(read_text(text), result, table, seconds)))
+    kind = "note" if outcome.state == "cancelled" else "error"
+    return (html.Div(f"{WHERE}: {outcome.message}", className=kind, id="study-stopped"), "",
+            no_update, {"display": "none"}, None, True)
+
+
+def update(trigger: Any, text: Any, key: Any, jobs: Jobs) -> tuple[Any, ...]:
+    """The run callback: summary, table, figure, figure style, the run's key, poll off.
+
+    ``trigger`` is the run button, the cancel button or the poll's tick.
+    """
     try:
-        done = run_text(text)
+        if trigger == "run-study":
+            return _start(text, jobs)
+        return _told(jobs.cancel(key) if trigger == "cancel-study" else jobs.poll(key), jobs)
     except BikecoreError as err:
-        return html.Div(str(err), className="error"), "", no_update, {"display": "none"}
-    return summary(done), done.table, optimum_figure(done), {"height": "520px"}
+        return (html.Div(str(err), className="error"), "", no_update, {"display": "none"},
+                None, True)
 
 
 def download(n_clicks: Any, text: Any) -> tuple[Any, Any]:
@@ -229,8 +323,8 @@ def download(n_clicks: Any, text: Any) -> tuple[Any, Any]:
     return dcc.send_string(str(text), file_name(s)), None
 
 
-def register(app: Any) -> None:
-    """Wire the study's controls of ``app``."""
+def register(app: Any, jobs: Jobs) -> None:
+    """Wire the study's controls of ``app``, its runs made by ``jobs``."""
     app.callback(Output("study-text", "value"), Output("study-add-message", "children"),
                  Input("study", "value"), Input("add-current", "n_clicks"),
                  State("study-text", "value"), State("bike", "data"))(
@@ -238,14 +332,18 @@ def register(app: Any) -> None:
     app.callback(Output("study-check", "children"), Input("study-text", "value"))(check)
     app.callback(Output("study-summary", "children"), Output("study-table", "children"),
                  Output("study-figure", "figure"), Output("study-figure", "style"),
-                 Input("run-study", "n_clicks"), State("study-text", "value"),
-                 prevent_initial_call=True)(update)
+                 Output("study-job", "data"), Output("study-poll", "disabled"),
+                 Input("run-study", "n_clicks"), Input("cancel-study", "n_clicks"),
+                 Input("study-poll", "n_intervals"), State("study-text", "value"),
+                 State("study-job", "data"), prevent_initial_call=True)(
+        lambda *args: update(ctx.triggered_id, args[-2], args[-1], jobs))
     app.callback(Output("download-study-file", "data"),
                  Output("study-download-message", "children"),
                  Input("download-study", "n_clicks"),
                  State("study-text", "value"), prevent_initial_call=True)(download)
 
 
-__all__ = ["MAX_TEXT", "StudyRun", "WHERE", "check", "download", "file_name", "optimum_figure",
-           "read_text", "register", "run", "run_text", "shipped_study", "study_text",
-           "summary", "text_update", "update", "with_current"]
+__all__ = ["MAX_CONFIGURATIONS", "MAX_TEXT", "MAX_VARIABLES", "POLL_MS", "StudyRun", "WHERE",
+           "check", "download", "file_name", "optimum_figure", "page_study", "read_text",
+           "register", "run", "run_text", "shipped_study", "solve_text", "solved",
+           "study_text", "summary", "text_update", "update", "with_current"]

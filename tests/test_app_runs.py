@@ -1,0 +1,144 @@
+"""Studies run from the page: limited in size and time, cancellable, the page answering meanwhile.
+
+The runs are posted to Dash's endpoint as the browser sends them
+(:class:`test_app_requests.Page`). A run is a process of its own
+(:class:`bikecore.app.jobs.Jobs`); a slow one here is a function of this
+module that sleeps, so that nothing depends on how fast a solver is.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Any
+
+import pytest
+from test_app_requests import Page
+
+from bikecore.app import create_app, study
+from bikecore.app.jobs import Jobs
+from bikecore.app.uploads import UploadFolder
+from bikecore.data import data_text
+
+
+def slow(text: str) -> None:
+    """A run that takes two minutes."""
+    time.sleep(120)
+
+
+def many(n: int) -> str:
+    """A study of ``n`` Midracers, each with its head angle and trail free."""
+    lines = ['name = "many"', 'title = "many"', 'source = "a test"', 'reference = "lowracer"',
+             "", "[configurations]"] + [f'c{k} = "midracer-short"' for k in range(n)]
+    for k in range(n):
+        lines += [f'[variables."c{k}.head_angle"]', "start = 70.0", "lower = 60.0",
+                  "upper = 85.0", f'[variables."c{k}.trail"]', "start = 0.065",
+                  "lower = 0.0", "upper = 0.12"]
+    lines += ["[[objective]]", 'term = "weave_match"',
+              "configurations = [" + ", ".join(f'"c{k}"' for k in range(n)) + "]"]
+    return "\n".join(lines) + "\n"
+
+
+def _until(check: Any, timeout: float = 120.0) -> Any:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = check()
+        if got:
+            return got
+        time.sleep(0.2)
+    raise AssertionError("no answer in time")
+
+
+class Runs:
+    """The page's run callback, posted as the browser does."""
+
+    def __init__(self, jobs: Jobs) -> None:
+        self.folder = UploadFolder()
+        self.page = Page(create_app(self.folder, jobs))
+        self.dep = self.page.callback("study-summary.children")
+
+    def post(self, trigger: str, text: str, key: Any = None) -> dict[str, Any]:
+        r = self.page.post(self.dep, {("study-text", "value"): text,
+                                      ("study-job", "data"): key},
+                           changed=(trigger, "n_intervals" if trigger == "study-poll"
+                                    else "n_clicks"))
+        assert r.status_code == 200, r.get_data(as_text=True)[-2000:]
+        return r.get_json()["response"]
+
+
+@pytest.fixture
+def runs():
+    made: list[Runs] = []
+
+    def make(jobs: Jobs) -> Runs:
+        made.append(Runs(jobs))
+        return made[-1]
+
+    yield make
+    for r in made:
+        r.page  # noqa: B018
+        r.folder.remove()
+
+
+def _said(response: dict[str, Any]) -> str:
+    return json.dumps(response["study-summary"]["children"])
+
+
+def test_a_study_over_the_size_limit_is_refused_with_a_message(runs):
+    r = runs(Jobs(slow))
+    said = r.post("run-study", many(300))
+    assert ("study on the page: 300 configurations: the page runs studies of at most 20; "
+            "run it with bikecore design FILE") in _said(said)
+    assert said["study-job"]["data"] is None and said["study-poll"]["disabled"] is True
+    with pytest.raises(Exception, match="300 configurations"):
+        study.run_text(many(300))
+
+
+def test_a_running_study_is_cancelled_and_the_page_answers_meanwhile(runs):
+    jobs = Jobs(slow)
+    r = runs(jobs)
+    started = r.post("run-study", many(2))
+    key = started["study-job"]["data"]
+    assert isinstance(key, str) and started["study-poll"]["disabled"] is False
+    assert "running the study" in _said(started)
+    # Another callback is answered while the study runs.
+    dyn = r.page.callback("eigenvalues.figure")
+    assert r.page.post(dyn, {("reference", "value"): "lowracer"}).status_code == 200
+    assert "running the study" in _said(r.post("study-poll", many(2), key))
+    process = jobs._runs[key].process
+    cancelled = r.post("cancel-study", many(2), key)
+    assert "study on the page: cancelled" in _said(cancelled)
+    assert not process.is_alive() and cancelled["study-poll"]["disabled"] is True
+    assert "no study is running for this page" in _said(r.post("study-poll", many(2), key))
+
+
+def test_a_study_past_its_time_is_stopped(runs):
+    r = runs(Jobs(slow, seconds=1.0))
+    key = r.post("run-study", many(2))["study-job"]["data"]
+    said = _until(lambda: (s := r.post("study-poll", many(2), key))["study-poll"]["disabled"]
+                  and s)
+    assert "study on the page: stopped after 1 s, the longest a study runs from the page" \
+        in _said(said)
+
+
+def test_forged_run_keys_are_answered(runs):
+    r = runs(Jobs(slow))
+    for key in ("nope", 3, None, [[1]], {"a": 1}):
+        assert "no study is running for this page" in _said(r.post("study-poll", "x", key))
+        assert "no study is running for this page" in _said(r.post("cancel-study", "x", key))
+
+
+def test_a_study_run_from_the_page_is_the_librarys_solve(runs):
+    from bikecore.design import solve, study_from_text
+
+    text = data_text("studies/midracer.toml").replace("start = 72.0", "start = 71.0")
+    r = runs(Jobs(study.solve_text))
+    key = r.post("run-study", text)["study-job"]["data"]
+    done = _until(lambda: (s := r.post("study-poll", text, key))["study-poll"]["disabled"]
+                  and s)
+    expected = solve(study_from_text(text, study.WHERE))
+    said = _said(done)
+    assert f"status: {expected.status}" in said
+    for k, v in expected.variables.items():
+        assert f"{v:.6f}" in said, k
+    assert study.solved(text).result.variables == expected.variables
