@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import math
+import tomllib
 
 import numpy as np
 import pytest
@@ -251,3 +252,16 @@ def test_the_form_writes_entries_the_reader_takes(tmp_path):
                                        "form-term-fields": "value ="})[1].children
     assert form.term_fields("weave_match") == \
         "weave_match takes weight, configurations, value, tolerance"
+
+
+@pytest.mark.parametrize("name", ['x\n[solver]\noutput_file = "/tmp/written"',
+                                  "x\r[solver]\rmax_iter = 1", "x\u2028[solver]",
+                                  "x\x00\x1b[2J\n\n[configurations.evil]\nbicycle = 'tms'"])
+def test_the_pages_bicycle_name_never_adds_a_table(name):
+    state = {**bicycle.load_shipped("benchmark").state, "name": name}
+    text = study.with_current(MIDRACER, state)
+    data = tomllib.loads(text)
+    assert data.keys() == tomllib.loads(MIDRACER).keys() and "solver" not in data
+    assert list(data["configurations"]) == ["short", "long", "current"]
+    added = text[len(MIDRACER.rstrip("\n")):]
+    assert added.count("\n") == 5 and added.splitlines()[2].startswith("# The page's bicycle, x")

@@ -222,7 +222,9 @@ def with_current(text: Any, state: Any) -> str:
 
     The configuration is a ``parameters`` table of the bicycle's 26 benchmark
     parameters at full precision (``[configurations.NAME]``), so that the
-    file runs anywhere; a variable of it is ``"NAME.head_angle"`` and so on.
+    file runs anywhere; the bicycle's name is written only in a comment, its
+    characters that are not printable (newlines among them) as spaces. A
+    variable of it is ``"NAME.head_angle"`` and so on.
 
     Raises
     ------
@@ -236,7 +238,9 @@ def with_current(text: Any, state: Any) -> str:
     name = next(f"current{k or ''}" for k in range(len(taken) + 2)
                 if k != 1 and f"current{k or ''}" not in taken)
     values = ", ".join(f"{n} = {float(v)!r}" for n, v in pset.values.items())
-    return (text.rstrip("\n") + f"\n\n# The page's bicycle, {pset.name or 'unnamed'}.\n"
+    # The name goes into a comment: printable characters only, so that it ends there.
+    shown = "".join(c if c.isprintable() else " " for c in pset.name)[:200] or "unnamed"
+    return (text.rstrip("\n") + f"\n\n# The page's bicycle, {shown}.\n"
             f"[configurations.{name}]\nparameters = {{ {values} }}\n")
 
 
