@@ -142,3 +142,38 @@ def test_a_study_run_from_the_page_is_the_librarys_solve(runs):
     for k, v in expected.variables.items():
         assert f"{v:.6f}" in said, k
     assert study.solved(text).result.variables == expected.variables
+
+
+def test_sigterm_removes_the_servers_folder(tmp_path):
+    """The server's temporary folder was left behind when it was sent SIGTERM."""
+    import os
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {**os.environ, "TMPDIR": str(tmp_path)}
+    log = tmp_path / "server.log"
+    with log.open("w") as out:
+        proc = subprocess.Popen([sys.executable, "-m", "bikecore", "app", "--port", str(port)],
+                                stdout=out, stderr=subprocess.STDOUT, env=env)
+    try:
+        def up() -> bool:
+            try:
+                return bool(urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2).read())
+            except OSError:
+                assert proc.poll() is None, log.read_text()
+                return False
+        _until(up)
+        assert len(list(tmp_path.glob("bikecore-app-*"))) == 1
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert list(tmp_path.glob("bikecore-app-*")) == []
+    assert log.read_text().startswith(f"bikecore app: serving on http://127.0.0.1:{port}/")

@@ -3,13 +3,15 @@
 The server keeps no session's values: each page holds its own state in the
 browser (:mod:`bikecore.app.session`). What it owns on disk is one temporary
 folder for uploads (:class:`~bikecore.app.uploads.UploadFolder`), removed when
-the server stops. It binds to the loopback address unless told otherwise.
+the server stops, on Ctrl-C or SIGTERM as at its end (the runs of studies
+are ended then too). It binds to the loopback address unless told otherwise.
 """
 
 from __future__ import annotations
 
 import atexit
 import re
+import signal
 import socket
 from typing import Any
 
@@ -107,10 +109,11 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> None:
         If nothing can listen there (the port is taken, the address is not
         this machine's), before anything is printed.
     """
-    folder = UploadFolder()
+    folder, jobs = UploadFolder(), study_jobs()
     atexit.register(folder.remove)
+    signal.signal(signal.SIGTERM, _stop)
     try:
-        app = create_app(folder)
+        app = create_app(folder, jobs)
         _check_free(host, port)
         server = make_server(host, port, app.server, threaded=True)
         print(f"bikecore app: serving on {address(host, port)} (Ctrl-C stops)", flush=True)
@@ -121,7 +124,13 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> None:
         finally:
             server.server_close()
     finally:
+        jobs.close()
         folder.remove()
+
+
+def _stop(signum: int, frame: Any) -> None:
+    """SIGTERM: stop as Ctrl-C does, so that the server's folder is removed."""
+    raise KeyboardInterrupt
 
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "address", "create_app", "serve"]
