@@ -285,3 +285,54 @@ def test_two_sessions_keep_their_own_bicycles(browser, url, tmp_path):
     b.screenshot(path=tmp_path / "session-b.png", full_page=True)
     a.context.close()
     b.context.close()
+
+
+def _many(n):
+    from test_app_runs import many
+
+    return many(n)
+
+
+def test_a_running_study_leaves_the_page_usable_and_is_cancelled(browser, url, tmp_path):
+    page = _page(browser, url)
+    page.locator("#study-text").fill(_many(10))
+    page.wait_for_selector("#study-valid:has-text('a valid study: many')", timeout=20000)
+    page.click("#run-study")
+    page.wait_for_selector("#study-running, #study-status", timeout=20000)
+    page.screenshot(path=tmp_path / "study-running.png", full_page=True)
+    # The bicycle is changed and its results shown while the study runs.
+    before = page.inner_text("#speed-weave")
+    box = page.locator("input[name=c]")
+    box.fill("0.1")
+    box.press("Enter")
+    _changed(page, "#speed-weave", before)
+    assert page.inner_text("#speed-weave") == \
+        f"{critical_speeds({**load('benchmark').values, 'c': 0.1}).weave:.4f}"
+    page.click("#cancel-study")  # unless it has finished meanwhile
+    page.screenshot(path=tmp_path / "study-cancel-clicked.png", full_page=True)
+    page.wait_for_selector("#study-stopped, #study-status", timeout=20000)
+    if page.locator("#study-stopped").count():
+        assert page.inner_text("#study-stopped") == "study on the page: cancelled"
+    page.screenshot(path=tmp_path / "study-cancelled.png", full_page=True)
+
+    page.locator("#study-text").fill(_many(30))
+    page.wait_for_selector("#study-valid:has-text('a valid study: many')", timeout=20000)
+    page.click("#run-study")
+    page.wait_for_selector("#study-summary .error", timeout=20000)
+    assert "30 configurations: the page runs studies of at most 20" in \
+        page.inner_text("#study-summary")
+    page.context.close()
+
+
+def test_a_forged_state_is_a_message_on_the_page(browser, url, tmp_path):
+    page = _page(browser, url)
+    shown = page.inner_text("#speed-weave")
+    page.evaluate("""() => window.dash_clientside.set_props("bike", {data: {
+        name: "forged", values: {w: "/etc/passwd"}, loaded: "x", rider: 5}})""")
+    page.wait_for_selector("#speeds .error", timeout=20000)
+    assert page.inner_text("#speeds .error") == (
+        "the page's bicycle: values = a dict: it must name exactly "
+        + ", ".join(__import__("bikecore.model").model.PARAMETERS) + "; load a bicycle again")
+    page.screenshot(path=tmp_path / "forged-state.png", full_page=True)
+    assert shown
+    page.context.close()

@@ -109,7 +109,8 @@ def test_a_running_study_is_cancelled_and_the_page_answers_meanwhile(runs):
     cancelled = r.post("cancel-study", many(2), key)
     assert "study on the page: cancelled" in _said(cancelled)
     assert not process.is_alive() and cancelled["study-poll"]["disabled"] is True
-    assert "no study is running for this page" in _said(r.post("study-poll", many(2), key))
+    # Asked again (a tick of the poll sent before the cancel), the page is told the same.
+    assert _said(r.post("study-poll", many(2), key)) == _said(cancelled)
 
 
 def test_a_study_past_its_time_is_stopped(runs):
@@ -124,8 +125,8 @@ def test_a_study_past_its_time_is_stopped(runs):
 def test_forged_run_keys_are_answered(runs):
     r = runs(Jobs(slow))
     for key in ("nope", 3, None, [[1]], {"a": 1}):
-        assert "no study is running for this page" in _said(r.post("study-poll", "x", key))
-        assert "no study is running for this page" in _said(r.post("cancel-study", "x", key))
+        assert r.post("study-poll", "x", key) == {"study-poll": {"disabled": True}}
+        assert r.post("cancel-study", "x", key) == {"study-poll": {"disabled": True}}
 
 
 def test_a_study_run_from_the_page_is_the_librarys_solve(runs):
@@ -142,6 +143,7 @@ def test_a_study_run_from_the_page_is_the_librarys_solve(runs):
     for k, v in expected.variables.items():
         assert f"{v:.6f}" in said, k
     assert study.solved(text).result.variables == expected.variables
+    assert _said(r.post("cancel-study", text, key)) == said  # too late: the result stays
 
 
 def test_sigterm_removes_the_servers_folder(tmp_path):

@@ -4,7 +4,8 @@ A design study can take minutes, so the page never solves one while a
 request waits. :class:`Jobs` starts the work in a child process (forked from
 a server that has bikecore imported), gives the page a key to ask about it,
 and answers at once: still running (for how long), done (with its result),
-failed (the library's message), cancelled, or stopped at its time limit. A
+failed (the library's message), cancelled, or stopped at its time limit; what
+became of a run is told again when asked again (the page may ask twice). A
 run past :data:`MAX_SECONDS` is ended; at most :data:`MAX_RUNNING` run at
 once on the whole server. A key from the browser is only looked up, never
 trusted: an unknown one is answered as such.
@@ -16,6 +17,7 @@ import multiprocessing
 import secrets
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +28,8 @@ from bikecore.errors import BikecoreError, ParameterError
 MAX_SECONDS = 60.0
 #: How many runs the server runs at once.
 MAX_RUNNING = 2
+#: How many finished runs are remembered.
+KEPT = 16
 
 
 @dataclass(frozen=True)
@@ -71,6 +75,7 @@ class Jobs:
                  running: int = MAX_RUNNING) -> None:
         self.work, self.seconds, self.running = work, seconds, running
         self._runs: dict[str, _Run] = {}
+        self._told: OrderedDict[str, Outcome] = OrderedDict()
         self._lock = threading.Lock()
         self._context = multiprocessing.get_context("forkserver")
         self._context.set_forkserver_preload([work.__module__])
@@ -98,37 +103,50 @@ class Jobs:
             return key
 
     def poll(self, key: Any) -> Outcome:
-        """What became of run ``key``; a finished run is forgotten once told."""
+        """What became of run ``key``."""
         with self._lock:
-            run = self._runs.get(key) if isinstance(key, str) else None
-            if run is None:
-                return Outcome("unknown", message="no study is running for this page")
-            elapsed = time.monotonic() - run.started
-            if run.conn.poll():
-                state, value = self._finish(key)
-                return Outcome(state, value if state == "done" else None,
-                               "" if state == "done" else str(value), elapsed)
-            if not run.process.is_alive():
-                self._end(key)
-                return Outcome("failed", message=f"the run ended without a result (exit "
-                                                 f"status {run.process.exitcode})",
-                               seconds=elapsed)
-            if elapsed > self.seconds:
-                self._end(key)
-                return Outcome("timed out", message=f"stopped after {self.seconds:g} s, the "
-                                                    f"longest a study runs from the page",
-                               seconds=elapsed)
-            return Outcome("running", seconds=elapsed)
+            return self._known(key) or self._poll(key)
+
+    def _known(self, key: Any) -> Outcome | None:
+        if not isinstance(key, str):
+            return _UNKNOWN
+        return None if key in self._runs else self._told.get(key, _UNKNOWN)
+
+    def _poll(self, key: str) -> Outcome:
+        run = self._runs[key]
+        elapsed = time.monotonic() - run.started
+        if run.conn.poll():
+            state, value = self._finish(key)
+            return self._tell(key, Outcome(state, value if state == "done" else None,
+                                           "" if state == "done" else str(value), elapsed))
+        if not run.process.is_alive():
+            self._end(key)
+            return self._tell(key, Outcome("failed", message=f"the run ended without a "
+                                           f"result (exit status {run.process.exitcode})",
+                                           seconds=elapsed))
+        if elapsed > self.seconds:
+            self._end(key)
+            return self._tell(key, Outcome("timed out", message=f"stopped after "
+                                           f"{self.seconds:g} s, the longest a study runs "
+                                           f"from the page", seconds=elapsed))
+        return Outcome("running", seconds=elapsed)
+
+    def _tell(self, key: str, outcome: Outcome) -> Outcome:
+        self._told[key] = outcome
+        while len(self._told) > KEPT:
+            self._told.popitem(last=False)
+        return outcome
 
     def cancel(self, key: Any) -> Outcome:
         """End run ``key`` (if it is running)."""
         with self._lock:
-            run = self._runs.get(key) if isinstance(key, str) else None
-            if run is None:
-                return Outcome("unknown", message="no study is running for this page")
+            known = self._known(key)
+            if known is not None:
+                return known
+            started = self._runs[key].started
             self._end(key)
-            return Outcome("cancelled", message="cancelled",
-                           seconds=time.monotonic() - run.started)
+            return self._tell(key, Outcome("cancelled", message="cancelled",
+                                           seconds=time.monotonic() - started))
 
     def close(self) -> None:
         """End every run."""
@@ -154,4 +172,6 @@ class Jobs:
         run.conn.close()
 
 
-__all__ = ["Jobs", "MAX_RUNNING", "MAX_SECONDS", "Outcome"]
+_UNKNOWN = Outcome("unknown", message="no study is running for this page")
+
+__all__ = ["Jobs", "KEPT", "MAX_RUNNING", "MAX_SECONDS", "Outcome"]

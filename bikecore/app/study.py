@@ -310,7 +310,10 @@ def update(trigger: Any, text: Any, key: Any, jobs: Jobs) -> tuple[Any, ...]:
     try:
         if trigger == "run-study":
             return _start(text, jobs)
-        return _told(jobs.cancel(key) if trigger == "cancel-study" else jobs.poll(key), jobs)
+        told = jobs.cancel(key) if trigger == "cancel-study" else jobs.poll(key)
+        if told.state == "unknown":  # the run was told already (or never was): nothing to say
+            return (no_update,) * 5 + (True,)
+        return _told(told, jobs)
     except BikecoreError as err:
         return (html.Div(str(err), className="error"), "", no_update, {"display": "none"},
                 None, True)
