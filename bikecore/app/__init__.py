@@ -20,6 +20,7 @@ one idea per module:
 ``dynamics``      callbacks of the dynamics: figures, speeds, sensitivities
 ``study``         callbacks of the design study: its TOML on the page
 ``study_form``    the form adding entries to the study's TOML
+``jobs``          studies run from the page: own process, time limit, cancel
 ``design_map``    the design map of a solved study, PNG and SVG
 ``downloads``     TOML, CSV, PNG and SVG files
 ``server``        building the app and serving it
