@@ -76,7 +76,6 @@ def runs():
 
     yield make
     for r in made:
-        r.page  # noqa: B018
         r.folder.remove()
 
 
