@@ -53,7 +53,7 @@ class Runs:
     """The page's run callback, posted as the browser does."""
 
     def __init__(self, jobs: Jobs) -> None:
-        self.folder = UploadFolder()
+        self.folder, self.jobs = UploadFolder(), jobs
         self.page = Page(create_app(self.folder, jobs))
         self.dep = self.page.callback("study-summary.children")
 
@@ -76,6 +76,7 @@ def runs():
 
     yield make
     for r in made:
+        r.jobs.close()
         r.folder.remove()
 
 
