@@ -18,6 +18,7 @@ from test_app_runs import many
 
 from bikecore.app import create_app
 from bikecore.app.uploads import UploadFolder
+from bikecore.data import data_text
 from bikecore.design import list_studies
 from bikecore.model import PARAMETERS
 from bikecore.parameters.shipped import SHIPPED
@@ -73,6 +74,11 @@ CASES = [
      {("study-text", "value"): many(300)}, ("run-study", "n_clicks"),
      "study on the page: 300 configurations: the page runs studies of at most 20; run it "
      "with bikecore design FILE"),
+    ("study's bicycle a path", "study-check.children",
+     {("study-text", "value"): data_text("studies/midracer.toml").replace(
+         'short = "midracer-short"', 'short = "/etc/bike.toml"')}, None,
+     f"study on the page: configurations.short.bicycle = '/etc/bike.toml' is not a known "
+     f"bicycle: choose one of {BIKES}"),
     ("design map before a run", "design-map.children",
      {("study-text", "value"): many(2), ("draw-map", "n_clicks"): 1}, ("draw-map", "n_clicks"),
      "study on the page: not run yet: press run the study first"),
