@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import base64
 import math
+import tomllib
 
 import numpy as np
 import pytest
+
+from dash import no_update
 
 from bikecore.app import bicycle, design_map, rider, study
 from bikecore.design import load_study, solve
@@ -65,8 +68,10 @@ def test_every_error_on_the_page_is_the_readers(edit, tmp_path):
     shown = study.check(text)
     assert shown.className == "error"
     assert shown.children == _error(text, tmp_path)
-    summary, table, _, style = study.update(1, text)
-    assert summary.children == shown.children and style == {"display": "none"}
+    from bikecore.app.server import study_jobs
+
+    summary, table, _, style, key, _ = study.update("run-study", text, None, study_jobs())
+    assert summary.children == shown.children and style == {"display": "none"} and key is None
     assert study.download(1, text)[1].children == shown.children
 
 
@@ -121,6 +126,7 @@ def test_the_design_map_is_the_reports(tmp_path):
     star = [line for line in fig.axes[0].get_lines() if line.get_marker() == "*"]
     assert [(float(star[0].get_xdata()[0]), float(star[0].get_ydata()[0]))] == [
         (done.result.variables["short.head_angle"], done.result.variables["short.trail"])]
+    study.run_text(MIDRACER)  # the page's text, run from the page
     shown = design_map.show(1, MIDRACER)
     assert base64.b64decode(shown.src.split(",", 1)[1]) == png
     sent, message = design_map.send("download-map-svg", MIDRACER)
@@ -134,6 +140,8 @@ def test_a_study_without_a_map_says_so():
                         '         # m, Tables 2-3\n', "")
     text = text.replace('"short.trail" = 0.049\n', "")
     assert study.read_text(text).keys == ("short.head_angle",)
+    assert "not run yet: press run the study first" in design_map.show(1, text).children
+    study.run_text(text)
     assert "has no design map" in design_map.show(1, text).children
 
 
@@ -246,3 +254,25 @@ def test_the_form_writes_entries_the_reader_takes(tmp_path):
                                        "form-term-fields": "value ="})[1].children
     assert form.term_fields("weave_match") == \
         "weave_match takes weight, configurations, value, tolerance"
+
+
+@pytest.mark.parametrize("name", ['x\n[solver]\noutput_file = "/tmp/written"',
+                                  "x\r[solver]\rmax_iter = 1", "x\u2028[solver]",
+                                  "x\x00\x1b[2J\n\n[configurations.evil]\nbicycle = 'tms'"])
+def test_the_pages_bicycle_name_never_adds_a_table(name):
+    state = {**bicycle.load_shipped("benchmark").state, "name": name}
+    with pytest.raises(BikecoreError, match="control character"):
+        study.with_current(MIDRACER, state)
+    text, error = study.text_update("add-current", None, MIDRACER, state)
+    assert text is no_update and "control character" in error.children
+
+
+def test_the_pages_bicycle_name_is_written_as_a_toml_string():
+    state = {**bicycle.load_shipped("benchmark").state, "name": 'x "quoted" \\ ] ['}
+    text = study.with_current(MIDRACER, state)
+    data = tomllib.loads(text)
+    assert data.keys() == tomllib.loads(MIDRACER).keys() and "solver" not in data
+    assert list(data["configurations"]) == ["short", "long", "current"]
+    added = text[len(MIDRACER.rstrip("\n")):]
+    assert added.count("\n") == 5
+    assert added.splitlines()[2] == "# The page's bicycle, \"x \\\"quoted\\\" \\\\ ] [\"."

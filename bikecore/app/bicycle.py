@@ -20,10 +20,11 @@ from dash import ALL, Input, Output, ctx, html, no_update
 from bikecore.app import controls, rider, session, study
 from bikecore.app.session import State
 from bikecore.app.uploads import UploadFolder
-from bikecore.design import list_studies
 from bikecore.errors import BikecoreError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
-from bikecore.parameters import ParameterSet, load
+from bikecore.parameters import ParameterSet
+from bikecore.parameters.shipped import SHIPPED
+from bikecore.parameters.shipped import load_shipped as shipped_set
 
 
 @dataclass(frozen=True)
@@ -52,12 +53,18 @@ def _loaded(pset: Any, how: str, shipped: str = "") -> Update:
     return Update(state, Message(warnings=notes, note=f"{how} {pset.name}{source}"))
 
 
-def load_shipped(name: str) -> Update:
-    """Load the shipped bicycle ``name`` (:data:`bikecore.parameters.SHIPPED`)."""
+def load_shipped(name: Any) -> Update:
+    """Load the shipped bicycle ``name`` (:data:`bikecore.parameters.SHIPPED`).
+
+    Only a shipped bicycle's exact name is taken, never a path.
+    """
+    if not isinstance(name, str) or name not in SHIPPED:
+        return Update(None, Message(error=f"bicycle {session.shown(name)}: choose a shipped "
+                                          f"bicycle: {', '.join(SHIPPED)}"))
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalSenseWarning)
-            pset = load(str(name))
+            pset = shipped_set(name)
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     return _loaded(pset, "shipped bicycle", str(name))
@@ -90,16 +97,17 @@ def _with(state: State, name: str, value: Any) -> Update:
 def load_optimum(name: Any, configuration: Any) -> Update:
     """Load configuration ``configuration`` of a study at its optimum.
 
-    ``name`` is a shipped study's name, or a study's TOML text (the page's).
+    ``name`` is a shipped study's name, or a study's TOML text (the page's), run
+    from the page (:func:`bikecore.app.study.solved`).
     """
     try:
-        done = study.run(name) if name in list_studies() else study.run_text(name)
+        done = study.solved(name)
         params = done.result.parameters[str(configuration)]
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     except KeyError:
-        return Update(None, Message(error=f"study {name!r} has no configuration "
-                                          f"{configuration!r}"))
+        return Update(None, Message(error=f"study {done.study.name!r} has no configuration "
+                                          f"{session.shown(configuration)}"))
     source = (f"bikecore design {done.study.name}: {done.result.status}, "
               f"{', '.join(f'{k} = {v:.6g}' for k, v in done.result.variables.items())}")
     with warnings.catch_warnings():
@@ -195,9 +203,12 @@ def triggered(trigger: Any, value: Any, where: Context) -> Update:
         return load_upload(where.folder, value, where.filename or "upload")
     if isinstance(trigger, Mapping) and trigger.get("type") == "optimum":
         return load_optimum(where.study, trigger.get("name")) if value else Update(None)
-    state = where.state
-    if state is None:
+    if where.state is None:
         return Update(None, Message(error="load a bicycle first"))
+    try:
+        state = session.from_browser(where.state)
+    except BikecoreError as err:
+        return Update(None, Message(error=str(err)))
     if isinstance(trigger, Mapping) and trigger.get("type") in ("slider", "number"):
         return edit(state, str(trigger.get("name")), value)
     if isinstance(trigger, Mapping) and trigger.get("type") in ("paper-slider", "paper-number"):

@@ -7,7 +7,12 @@ own reader (:func:`bikecore.design.study_from_text`, as
 :func:`bikecore.design.load_study` reads a file), so that each error the
 page shows is the library's. A study is solved by
 :func:`bikecore.design.solve` when asked (what is built from a text is
-cached with it). The page shows the solver's status and the optimum, the
+cached with it), in a process of its own (:mod:`bikecore.app.jobs`): the
+page stays usable while it runs, a run can be cancelled, and one is ended
+past :data:`bikecore.app.jobs.MAX_SECONDS`. A study of more than
+:data:`MAX_CONFIGURATIONS` configurations or :data:`MAX_VARIABLES` free
+variables is not run from the page (``bikecore design FILE`` runs it). The
+page shows the solver's status and the optimum, the
 report's table of the reference and each configuration at the named designs
 and the optimum (:func:`bikecore.reports.design.design_table`, as
 ``bikecore design`` prints it), the eigenvalues against speed of the
@@ -21,12 +26,14 @@ from __future__ import annotations
 import functools
 import re
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
 from dash import Input, Output, State, ctx, dcc, html, no_update
 
 from bikecore.app import dynamics, figures, session
+from bikecore.app.jobs import Jobs, Outcome
 from bikecore.data import data_text
 from bikecore.design import (
     DesignResult,
@@ -39,12 +46,22 @@ from bikecore.design import (
 from bikecore.errors import BikecoreError, FileFormatError, ParameterError
 from bikecore.parameters.toml_writer import toml_string
 from bikecore.reports.design import design_table
-from bikecore.reports.names import bike_label, design_text, num, objective_unit, result_name
+from bikecore.reports.names import (
+    bike_label,
+    design_text,
+    objective_phrase,
+    objective_unit,
+    result_name,
+)
 
 #: How the page's study is named in the reader's messages.
 WHERE = "study on the page"
 #: The largest study text the page reads, characters (the shipped ones are about 2 k).
 MAX_TEXT = 100_000
+#: The most configurations and free variables of a study run from the page.
+MAX_CONFIGURATIONS, MAX_VARIABLES = 20, 20
+#: How often the page asks after a running study, milliseconds.
+POLL_MS = 500
 
 
 @dataclass(frozen=True)
@@ -59,8 +76,9 @@ class StudyRun:
 
 def _known(name: Any) -> str:
     names = list_studies()
-    if name not in names:
-        raise ParameterError(f"unknown study {name!r}: shipped studies are {', '.join(names)}")
+    if not isinstance(name, str) or name not in names:
+        raise ParameterError(f"unknown study {session.shown(name)}: shipped studies are "
+                             f"{', '.join(names)}")
     return str(name)
 
 
@@ -95,12 +113,43 @@ def shipped_study(name: str) -> Study:
     return read_text(study_text(name), f"study {_known(name)}")
 
 
-@functools.lru_cache(maxsize=8)
+#: Solved studies, the latest last.
+_RUNS: OrderedDict[Study, StudyRun] = OrderedDict()
+
+
+def _remember(done: StudyRun) -> StudyRun:
+    _RUNS[done.study] = done
+    _RUNS.move_to_end(done.study)
+    while len(_RUNS) > 8:
+        _RUNS.popitem(last=False)
+    return done
+
+
 def _solved(study: Study) -> StudyRun:
+    if study in _RUNS:
+        return _RUNS[study]
     start = time.perf_counter()
     result = solve(study)
     table = design_table(study, result, named_designs(study))
-    return StudyRun(study, result, table, time.perf_counter() - start)
+    return _remember(StudyRun(study, result, table, time.perf_counter() - start))
+
+
+def page_study(text: Any) -> Study:
+    """The study of ``text`` (:func:`read_text`), if it is small enough to run from the page.
+
+    Raises
+    ------
+    ParameterError
+        If it has more than :data:`MAX_CONFIGURATIONS` configurations or
+        :data:`MAX_VARIABLES` free variables; the reader's errors otherwise.
+    """
+    s = read_text(text)
+    for what, n, most in (("configurations", len(s.configurations), MAX_CONFIGURATIONS),
+                          ("free variables", len(s.keys), MAX_VARIABLES)):
+        if n > most:
+            raise ParameterError(f"{WHERE}: {n} {what}: the page runs studies of at most "
+                                 f"{most}; run it with bikecore design FILE")
+    return s
 
 
 def run(name: Any) -> StudyRun:
@@ -109,8 +158,30 @@ def run(name: Any) -> StudyRun:
 
 
 def run_text(text: Any) -> StudyRun:
-    """Solve the study written in ``text`` (see :func:`read_text`) and tabulate it."""
-    return _solved(read_text(text))
+    """Solve the study written in ``text`` (see :func:`page_study`) and tabulate it."""
+    return _solved(page_study(text))
+
+
+def solve_text(text: str) -> tuple[str, Any, str, float]:
+    """What a run from the page sends back: the text, result, table and time."""
+    done = run_text(text)
+    return text, done.result, done.table, done.seconds
+
+
+def solved(text: Any) -> StudyRun:
+    """The study of ``text`` as run from the page; shipped studies are solved here.
+
+    Raises
+    ------
+    ParameterError
+        If it has not been run (press run the study first).
+    """
+    if isinstance(text, str) and text in list_studies():
+        return run(text)
+    s = read_text(text)
+    if s not in _RUNS:
+        raise ParameterError(f"{WHERE}: not run yet: press run the study first")
+    return _RUNS[s]
 
 
 def file_name(study: Study) -> str:
@@ -129,7 +200,7 @@ def optimum_figure(done: StudyRun) -> dict[str, Any]:
     for cfg in study.configurations:
         bikes.append(dynamics.analyse(result.parameters[cfg], bike_label(study, cfg)).drawn())
     title = (f"{result_name(result)}: {design_text(study, result.variables)}; "
-             f"J = {num(result.objective, '.1e')} {objective_unit(study)}")
+             f"{objective_phrase(result.objective, objective_unit(study))}")
     return figures.eigenvalue_figure(bikes, title)
 
 
@@ -137,8 +208,8 @@ def summary(done: StudyRun) -> html.Div:
     """Status, solver, optimum and time of a solved study."""
     r = done.result
     items: list[Any] = [html.Div([html.B(done.study.title)]),
-             html.Div(f"status: {r.status} ({r.solver}); objective J = "
-                      f"{num(r.objective, '.3e')} {objective_unit(done.study)}; "
+             html.Div(f"status: {r.status} ({r.solver}); objective "
+                      f"{objective_phrase(r.objective, objective_unit(done.study), '.3e')}; "
                       f"solved and tabulated in {done.seconds * 1e3:.0f} ms",
                       id="study-status")]
     rows = [html.Tr([html.Th("variable"), html.Th("optimum")])]
@@ -158,7 +229,9 @@ def with_current(text: Any, state: Any) -> str:
 
     The configuration is a ``parameters`` table of the bicycle's 26 benchmark
     parameters at full precision (``[configurations.NAME]``), so that the
-    file runs anywhere; a variable of it is ``"NAME.head_angle"`` and so on.
+    file runs anywhere; the bicycle's name is written only in a comment, its
+    characters that are not printable (newlines among them) as spaces. A
+    variable of it is ``"NAME.head_angle"`` and so on.
 
     Raises
     ------
@@ -190,7 +263,10 @@ def text_update(trigger: Any, name: Any, text: Any, state: Any) -> Any:
             return with_current(text, state), None
         except BikecoreError as err:
             return no_update, html.Div(str(err), className="error")
-    return study_text(name), None
+    try:
+        return study_text(name), None
+    except BikecoreError as err:
+        return no_update, html.Div(str(err), className="error")
 
 
 def check(text: Any) -> html.Div:
@@ -205,15 +281,48 @@ def check(text: Any) -> html.Div:
                     id="study-valid")
 
 
-def update(n_clicks: Any, text: Any) -> tuple[Any, ...]:
-    """The run callback: summary, table, figure, figure style."""
-    if not n_clicks:
-        return no_update, no_update, no_update, no_update
+def _running(seconds: float, jobs: Jobs) -> html.Div:
+    return html.Div(f"running the study: {seconds:.0f} s (at most {jobs.seconds:g} s; the "
+                    f"page can be used meanwhile)", className="note", id="study-running")
+
+
+def _shown(done: StudyRun, key: Any = None) -> tuple[Any, ...]:
+    return (summary(done), done.table, optimum_figure(done), {"height": "520px"}, key, True)
+
+
+def _start(text: Any, jobs: Jobs) -> tuple[Any, ...]:
+    s = page_study(text)
+    if s in _RUNS:
+        return _shown(_RUNS[s])
+    return _running(0.0, jobs), "", no_update, {"display": "none"}, jobs.start(text), False
+
+
+def _told(outcome: Outcome, jobs: Jobs) -> tuple[Any, ...]:
+    if outcome.state == "running":
+        return _running(outcome.seconds, jobs), no_update, no_update, no_update, no_update, False
+    if outcome.state == "done":
+        text, result, table, seconds = outcome.value
+        return _shown(_remember(StudyRun(read_text(text), result, table, seconds)))
+    kind = "note" if outcome.state == "cancelled" else "error"
+    return (html.Div(f"{WHERE}: {outcome.message}", className=kind, id="study-stopped"), "",
+            no_update, {"display": "none"}, None, True)
+
+
+def update(trigger: Any, text: Any, key: Any, jobs: Jobs) -> tuple[Any, ...]:
+    """The run callback: summary, table, figure, figure style, the run's key, poll off.
+
+    ``trigger`` is the run button, the cancel button or the poll's tick.
+    """
     try:
-        done = run_text(text)
+        if trigger == "run-study":
+            return _start(text, jobs)
+        told = jobs.cancel(key) if trigger == "cancel-study" else jobs.poll(key)
+        if told.state == "unknown":  # the run was told already (or never was): nothing to say
+            return (no_update,) * 5 + (True,)
+        return _told(told, jobs)
     except BikecoreError as err:
-        return html.Div(str(err), className="error"), "", no_update, {"display": "none"}
-    return summary(done), done.table, optimum_figure(done), {"height": "520px"}
+        return (html.Div(str(err), className="error"), "", no_update, {"display": "none"},
+                None, True)
 
 
 def download(n_clicks: Any, text: Any) -> tuple[Any, Any]:
@@ -227,8 +336,8 @@ def download(n_clicks: Any, text: Any) -> tuple[Any, Any]:
     return dcc.send_string(str(text), file_name(s)), None
 
 
-def register(app: Any) -> None:
-    """Wire the study's controls of ``app``."""
+def register(app: Any, jobs: Jobs) -> None:
+    """Wire the study's controls of ``app``, its runs made by ``jobs``."""
     app.callback(Output("study-text", "value"), Output("study-add-message", "children"),
                  Input("study", "value"), Input("add-current", "n_clicks"),
                  State("study-text", "value"), State("bike", "data"))(
@@ -236,14 +345,18 @@ def register(app: Any) -> None:
     app.callback(Output("study-check", "children"), Input("study-text", "value"))(check)
     app.callback(Output("study-summary", "children"), Output("study-table", "children"),
                  Output("study-figure", "figure"), Output("study-figure", "style"),
-                 Input("run-study", "n_clicks"), State("study-text", "value"),
-                 prevent_initial_call=True)(update)
+                 Output("study-job", "data"), Output("study-poll", "disabled"),
+                 Input("run-study", "n_clicks"), Input("cancel-study", "n_clicks"),
+                 Input("study-poll", "n_intervals"), State("study-text", "value"),
+                 State("study-job", "data"), prevent_initial_call=True)(
+        lambda *args: update(ctx.triggered_id, args[-2], args[-1], jobs))
     app.callback(Output("download-study-file", "data"),
                  Output("study-download-message", "children"),
                  Input("download-study", "n_clicks"),
                  State("study-text", "value"), prevent_initial_call=True)(download)
 
 
-__all__ = ["MAX_TEXT", "StudyRun", "WHERE", "check", "download", "file_name", "optimum_figure",
-           "read_text", "register", "run", "run_text", "shipped_study", "study_text",
-           "summary", "text_update", "update", "with_current"]
+__all__ = ["MAX_CONFIGURATIONS", "MAX_TEXT", "MAX_VARIABLES", "POLL_MS", "StudyRun", "WHERE",
+           "check", "download", "file_name", "optimum_figure", "page_study", "read_text",
+           "register", "run", "run_text", "shipped_study", "solve_text", "solved",
+           "study_text", "summary", "text_update", "update", "with_current"]

@@ -15,7 +15,6 @@ about the study is the reader's.
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -26,6 +25,7 @@ from dash import Input, Output, State, ctx, dcc, html, no_update
 
 from bikecore.design import QUANTITIES, TERM_KINDS
 from bikecore.errors import BikecoreError, FileFormatError
+from bikecore.parameters.toml_writer import toml_string
 
 #: The kinds of entry the form adds, by the id of their button.
 KINDS = {"add-configuration": "configuration", "add-variable": "variable",
@@ -56,22 +56,18 @@ class Entry:
     fields: str = ""
 
 
-def _string(x: str) -> str:
-    return json.dumps(x, ensure_ascii=False)  # a TOML basic string
-
-
 def _value(x: Any) -> str:
     if isinstance(x, bool):
         return "true" if x else "false"
     if isinstance(x, str):
-        return _string(x)
+        return toml_string(x)
     if isinstance(x, int | float):
         return repr(x) if not isinstance(x, float) or math.isfinite(x) else (
             "inf" if x > 0 else "-inf" if x < 0 else "nan")
     if isinstance(x, list):
         return "[" + ", ".join(_value(v) for v in x) + "]"
     if isinstance(x, Mapping):
-        return "{ " + ", ".join(f"{_string(k)} = {_value(v)}" for k, v in x.items()) + " }"
+        return "{ " + ", ".join(f"{toml_string(k)} = {_value(v)}" for k, v in x.items()) + " }"
     raise FileFormatError(f"form: cannot write {x!r} as TOML")
 
 
@@ -111,24 +107,24 @@ def _lines(entry: Entry) -> list[str]:
     if entry.kind == "configuration":
         name = _needs(entry, "a name", entry.name)
         bike = _needs(entry, "a bicycle", entry.choice)
-        return [f"[configurations.{_string(name)}]", f"bicycle = {_string(bike)}"]
+        return [f"[configurations.{toml_string(name)}]", f"bicycle = {toml_string(bike)}"]
     if entry.kind == "variable":
         key = _needs(entry, "a variable, CONFIGURATION.NAME", entry.name)
-        return [f"[variables.{_string(key)}]"] + [f"{k} = {v!r}" for k, v in nums.items()]
+        return [f"[variables.{toml_string(key)}]"] + [f"{k} = {v!r}" for k, v in nums.items()]
     if entry.kind == "coupling":
         key = _needs(entry, "a variable, CONFIGURATION.NAME", entry.name)
         src = _needs(entry, "the free variable it follows", entry.choice)
-        return [f"[couplings.{_string(key)}]", f"from = {_string(src)}"] + [
+        return [f"[couplings.{toml_string(key)}]", f"from = {toml_string(src)}"] + [
             f"{k} = {v!r}" for k, v in nums.items()]
     if entry.kind == "objective":
         kind = _needs(entry, "a term", entry.choice)
-        return ["[[objective]]", f"term = {_string(kind)}"] + [
+        return ["[[objective]]", f"term = {toml_string(kind)}"] + [
             f"{k} = {v!r}" for k, v in nums.items()] + [
             f"{k} = {_value(v)}" for k, v in extra.items()]
     quantity = _needs(entry, "a quantity", entry.choice)
     cfg = _needs(entry, "a configuration", entry.other)
-    return ["[[constraints]]", f"quantity = {_string(quantity)}",
-            f"configuration = {_string(cfg)}"] + [f"{k} = {v!r}" for k, v in nums.items()] + [
+    return ["[[constraints]]", f"quantity = {toml_string(quantity)}",
+            f"configuration = {toml_string(cfg)}"] + [f"{k} = {v!r}" for k, v in nums.items()] + [
             f"{k} = {_value(v)}" for k, v in extra.items() if k not in nums]
 
 
