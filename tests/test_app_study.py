@@ -15,7 +15,6 @@ import tomllib
 
 import numpy as np
 import pytest
-
 from dash import no_update
 
 from bikecore.app import bicycle, design_map, rider, study
