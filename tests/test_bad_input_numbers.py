@@ -129,6 +129,86 @@ def test_bad_numbers_in_a_bicycleparameters_file(tmp_path, capsys, line, message
         f"bikecore speeds: error: {path}, {message}")
 
 
+UNCERTAINTY = ("a standard deviation must lie within the bound of its value, {}, or the "
+               "standard deviations propagated from it overflow in double precision")
+EXAMPLE_MOMENT = ("100 m w**2 = 12393.5 kg m**2 for a moment or product of inertia (the "
+                  "bicycle's mass m = 98.8 kg, its wheelbase w = 1.12 m)")
+BENCHMARK_MOMENT = ("100 m w**2 = 9779.76 kg m**2 for a moment or product of inertia (the "
+                    "bicycle's mass m = 94 kg, its wheelbase w = 1.02 m)")
+
+
+@pytest.mark.parametrize("line, message", [
+    ("IBxz = 20.0+/-1e308", "line 2: uncertainty of IBxz = 1e+308: "
+     + UNCERTAINTY.format(EXAMPLE_MOMENT)),
+    ("IBxz = -1.5+/-1e308", "line 2: uncertainty of IBxz = 1e+308: "
+     + UNCERTAINTY.format(EXAMPLE_MOMENT)),
+    ("IRyy = 0.15+/-1e200", "line 12: uncertainty of IRyy = 1e+200: "
+     + UNCERTAINTY.format(EXAMPLE_MOMENT)),
+    ("c = 0.07+/-200", "line 13: uncertainty of c = 200.0: "
+     + UNCERTAINTY.format("100 wheelbases = 112 m for a length")),
+    ("rF = 0.345+/-1e300, 0.345+/-1e300", "line 20: uncertainty of rF = 7.071067811865476e+299: "
+     + UNCERTAINTY.format("100 wheelbases = 112 m for a length")),
+    ("lam = 0.35+/-2", "line 15: uncertainty of lam = 2.0: "
+     + UNCERTAINTY.format("pi/2 rad for the steer axis tilt")),
+    ("mB = 90.0+/-2e6", "line 16: uncertainty of mB = 2000000.0: "
+     + UNCERTAINTY.format("1e+06 kg for a mass")),
+    ("w = 1.12+/-2000", "line 22: uncertainty of w = 2000.0: "
+     + UNCERTAINTY.format("1000 m, the largest wheelbase")),
+    ("g = 9.81+/-1e4", "line 14: uncertainty of g = 10000.0: "
+     + UNCERTAINTY.format("1000 m/s**2, the largest acceleration due to gravity")),
+], ids=["inertia broken", "inertia", "wheel", "length", "averaged", "tilt", "mass",
+        "wheelbase", "gravity"])
+def test_uncertainties_beyond_the_rule_of_scale(tmp_path, capsys, line, message):
+    """An uncertainty is bounded as its value is; the file's line is named."""
+    text = (Path(__file__).parent / "data" / "ExampleBenchmark.txt").read_text()
+    name = line.split(" ", 1)[0]
+    old = next(x for x in text.splitlines() if x.startswith(f"{name} = "))
+    path = tmp_path / "ExampleBenchmark.txt"
+    path.write_text(text.replace(old, line, 1))
+    for command in ("speeds", "sensitivity"):
+        assert _one_line_error(capsys, [command, str(path)]) == (
+            f"bikecore {command}: error: {path}, {message}")
+
+
+def test_an_uncertainty_beyond_the_rule_of_scale_in_a_toml_file(clean, tmp_path, capsys):
+    path = tmp_path / "bike.toml"
+    path.write_text(clean + "\n[uncertainties]\nc = 0.001\nIBxx = 1e308\n")
+    line = len(clean.split("\n")) + 3  # clean ends with a newline; a blank line, the header, c
+    assert _one_line_error(capsys, ["speeds", str(path)]) == (
+        f"bikecore speeds: error: {path}, line {line}: uncertainty of IBxx = 1e+308: "
+        + UNCERTAINTY.format(BENCHMARK_MOMENT))
+
+
+def test_an_uncertainty_beyond_the_rule_of_scale_through_the_library():
+    with pytest.raises(ParameterError) as err:
+        ParameterSet(_benchmark(), {"IBxz": 1e308})
+    assert str(err.value) == ("uncertainty of IBxz = 1e+308: "
+                              + UNCERTAINTY.format(BENCHMARK_MOMENT))
+    assert (err.value.parameter, err.value.section) == ("IBxz", "uncertainties")
+    # A value beyond the rule is named first: the bound on its uncertainty depends on it.
+    with pytest.raises(ParameterError, match=r"^parameter c = 1e\+308: a length"):
+        ParameterSet(dict(_benchmark(), c=1e308), {"c": 1e308})
+
+
+def test_a_large_uncertainty_within_the_rule_of_scale_is_used(tmp_path, capsys):
+    """Within noise by its stated uncertainty (12000 kg m**2), beyond 5 %: every command runs."""
+    text = (Path(__file__).parent / "data" / "ExampleBenchmark.txt").read_text()
+    path = tmp_path / "ExampleBenchmark.txt"
+    path.write_text(text.replace("IBxz = -1.5+/-0.05", "IBxz = 20.0+/-12000", 1))
+    for command in ("speeds", "eig", "matrices", "sensitivity"):
+        assert main([command, str(path)]) == 0
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err and "error" not in err, err
+        warned = err.strip().splitlines()
+        assert len(warned) == 2, err
+        for line in warned:
+            assert line.startswith(f"bikecore {command}: warning: {path}: parameters IBxx = ")
+            assert ("standard deviations of the stated uncertainties: within measurement "
+                    "noise, so the values are used as given") in line
+        if command == "speeds":
+            assert "capsize speed               7.5235131595 m/s  +/- 0.12" in out
+
+
 # --------------------------------------------------------------------------
 # The library: (what is passed, the exception, its message)
 

@@ -13,6 +13,7 @@ import pytest
 from bikecore.cli import main
 from bikecore.cli.batch import run_batched
 from bikecore.errors import BikecoreError, ParameterError
+from bikecore.parameters import ParameterSet
 
 SHIPPED = ["benchmark", "lowracer", "midracer-short", "midracer-long"]
 
@@ -94,11 +95,12 @@ def test_a_failing_batch_is_repeated_one_bicycle_at_a_time():
 
     calls = []
 
-    def one(vector):
-        calls.append(vector.shape)
+    def one(pset):  # the set, checked with its uncertainties, which a vector lacks
+        assert isinstance(pset, ParameterSet)
+        calls.append(pset.vector().shape)
         if len(calls) == 2:
             raise ParameterError("the second bicycle fails")
-        return float(vector[0])
+        return pset.values["w"]
 
     reported = []
     with pytest.raises(BikecoreError, match="the second bicycle fails"):

@@ -92,6 +92,43 @@ def test_stated_uncertainties_decide_what_is_noise():
         ParameterSet(broken, strict=True)
 
 
+def test_large_stated_uncertainties_give_a_finite_standard_deviation():
+    """The excess's standard deviation for uncertainties up to and beyond the rule of scale.
+
+    ``IFyy - 2 IFxx`` is linear, so its standard deviation is known in
+    closed form. ``assess`` is called directly for uncertainties beyond the
+    rule of scale, which a ParameterSet refuses.
+    """
+    p = bikecore.benchmark_parameters()
+    broken = dict(p, IFyy=2 * p["IFxx"] + 0.004)
+    excess = broken["IFyy"] - 2 * broken["IFxx"]
+    bound = 100 * (p["mR"] + p["mB"] + p["mH"] + p["mF"]) * p["w"] ** 2  # 100 m w**2
+    for s_xx, s_yy in [(bound, bound), (0.0, 1e200), (1e300, 1e300), (3e307, 1e307)]:
+        sigma = math.hypot(s_yy, 2 * s_xx)
+        assert math.isfinite(sigma)
+        verdict = tolerance.assess(tolerance.wheel("F"), broken, {"IFxx": s_xx, "IFyy": s_yy})
+        assert verdict.tolerated
+        assert (f"{excess / sigma:.3g} standard deviations of the stated uncertainties: "
+                f"within measurement noise") in verdict.text
+    with pytest.warns(PhysicalSenseWarning, match="standard deviations of the stated"):
+        ParameterSet(broken, {"IFxx": bound, "IFyy": bound})
+    # The rear frame's indefinite tensor, as in a file with IBxz = 20+/-12000,
+    # and with the largest doubles (the derivatives are at most one).
+    indefinite = dict(p, IBxz=20.0)
+    for sd in (9000.0, 1e308):
+        unc = {"IBxx": 0.1, "IBzz": 0.05, "IBxz": sd}
+        verdict = tolerance.assess(tolerance.definite("B"), indefinite, unc)
+        assert verdict.tolerated and "standard deviations of the stated" in verdict.text
+    # A standard deviation beyond the largest double is refused, never "not stated".
+    with pytest.raises(ParameterError) as err:
+        tolerance.assess(tolerance.wheel("F"), broken, {"IFxx": 1e308, "IFyy": 0.001})
+    assert str(err.value) == (
+        "uncertainties IFxx +/- 1e+308, IFyy +/- 0.001: the standard deviation they give the "
+        "rule's excess is inf, not a finite number: give standard deviations within the "
+        "rule of scale")
+    assert (err.value.parameter, err.value.section) == ("IFxx", "uncertainties")
+
+
 def test_an_indefinite_tensor_beyond_noise_is_an_error():
     p = dict(bikecore.benchmark_parameters(), IBxz=6.0)
     small, big = np.linalg.eigvalsh([[p["IBxx"], p["IBxz"]], [p["IBxz"], p["IBzz"]]])

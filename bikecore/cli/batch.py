@@ -49,17 +49,17 @@ def _results(many: Evaluate, vectors: NDArray[np.float64]) -> Any:
         return None
 
 
-def _one(one: Evaluate, bike: str, vector: NDArray[np.float64]) -> Any:
-    """``one(vector)``; an error names the bicycle it is about."""
+def _one(one: Callable[[Any], Any], bike: str, pset: Any) -> Any:
+    """``one(pset)``; an error names the bicycle it is about."""
     try:
-        return one(vector)
+        return one(pset)
     except BikecoreError as err:
         raise type(err)(f"{bike}: {err}", parameter=err.parameter,
                         section=err.section) from err
 
 
-def run_batched(bikes: Sequence[str], many: Evaluate, one: Evaluate, report: Report,
-                args: Any = None) -> None:
+def run_batched(bikes: Sequence[str], many: Evaluate, one: Callable[[Any], Any],
+                report: Report, args: Any = None) -> None:
     """Load ``bikes``, evaluate them in one batch, and ``report`` each in order.
 
     Parameters
@@ -70,8 +70,10 @@ def run_batched(bikes: Sequence[str], many: Evaluate, one: Evaluate, report: Rep
         Takes the stacked parameter vectors, shape (n, 26), and returns
         results whose item ``i`` is bicycle ``i``'s.
     one : callable
-        Takes one bicycle's vector, shape (26,), and returns its result, the
-        same as item ``i`` of ``many``'s; used only if ``many`` fails.
+        Takes one bicycle's :class:`~bikecore.parameters.ParameterSet` (checked
+        with its stated uncertainties, which the vectors do not carry) and
+        returns its result, the same as item ``i`` of ``many``'s; used only
+        if ``many`` fails.
     report : callable
         ``report(bike, parameter_set, result)`` prints one bicycle.
     args : argparse.Namespace, optional
@@ -89,7 +91,7 @@ def run_batched(bikes: Sequence[str], many: Evaluate, one: Evaluate, report: Rep
         vectors = np.stack([s.vector() for s in sets])
         batch = _results(many, vectors)
         for i, (bike, pset) in enumerate(zip(bikes, sets)):
-            result = batch[i] if batch is not None else _one(one, bike, vectors[i])
+            result = batch[i] if batch is not None else _one(one, bike, pset)
             report(bike, pset, result)
     if error is not None:
         raise error

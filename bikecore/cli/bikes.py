@@ -231,7 +231,7 @@ def _speeds_report(args: argparse.Namespace, bike: str, pset: Any, s: Any) -> No
     if pset.uncertainties:
         from bikecore.sensitivity import speed_sensitivities
 
-        sd = speed_sensitivities(pset.vector()).standard_deviations(pset.uncertainties)
+        sd = speed_sensitivities(pset).standard_deviations(pset.uncertainties)
     # The bifurcation is printed in every form; it is found here, one bicycle at a time.
     fields = _speeds_fields(s)
     fields["standard_deviations"] = {k: num(sd.get(k)) for k in _SPEEDS} if sd else None
@@ -277,7 +277,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
     for bike in args.bikes:
         pset = load_bike(bike, args)
-        sens = speed_sensitivities(pset.vector())
+        sens = speed_sensitivities(pset)
         obj = _record(bike, pset, {k: num_dict(getattr(sens, k)) for k in _SPEEDS})
         emit(args, obj, functools.partial(_sensitivity_table, bike, sens),
              functools.partial(_sensitivity_rows, obj, sens))

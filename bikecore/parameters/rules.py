@@ -262,6 +262,10 @@ RULES: tuple[Rule, ...] = (
 )
 
 
+#: Where the rules on moments, which read the uncertainties, begin in :data:`RULES`.
+_TOLERANT = next(i for i, rule in enumerate(RULES) if rule.tolerance is not None)
+
+
 def check_physical(p: Mapping[str, float], uncertainties: Mapping[str, float] | None = None,
                    strict: bool = False) -> tuple[str, ...]:
     """Check ``p`` against :data:`RULES`; return the warnings, raise the first error.
@@ -272,9 +276,12 @@ def check_physical(p: Mapping[str, float], uncertainties: Mapping[str, float] | 
         All 26 parameters as finite floats (see
         :func:`bikecore.parameters.validate`, which calls this).
     uncertainties : Mapping[str, float], optional
-        Standard deviations of some parameters, which set how large a break
-        of a rule on moments counts as measurement noise
-        (:mod:`bikecore.parameters.tolerance`).
+        Standard deviations of some parameters, finite and not negative,
+        which set how large a break of a rule on moments counts as
+        measurement noise (:mod:`bikecore.parameters.tolerance`). They are
+        checked against the rule of scale
+        (:func:`bikecore.parameters.scale.check_uncertainties`) once the
+        values pass it, before any rule reads them.
     strict : bool
         Make every broken rule an error, noise or not.
 
@@ -288,10 +295,21 @@ def check_physical(p: Mapping[str, float], uncertainties: Mapping[str, float] | 
     ------
     ParameterError
         For the first rule broken beyond its tolerance (or at all, if
-        ``strict``).
+        ``strict``), or an uncertainty beyond the rule of scale
+        (``section="uncertainties"``).
     """
-    warnings: list[str] = []
-    for rule in RULES:
+    notes: list[str] = []
+    _apply(RULES[:_TOLERANT], p, None, strict, notes)
+    if uncertainties:
+        scale.check_uncertainties(p, uncertainties)
+    _apply(RULES[_TOLERANT:], p, uncertainties, strict, notes)
+    return tuple(notes)
+
+
+def _apply(rules: tuple[Rule, ...], p: Mapping[str, float],
+           uncertainties: Mapping[str, float] | None, strict: bool, notes: list[str]) -> None:
+    """Check ``p`` against ``rules``: note each tolerated break, raise the first error."""
+    for rule in rules:
         if rule.holds(p):
             continue
         message = rule.message(p)
@@ -299,10 +317,9 @@ def check_physical(p: Mapping[str, float], uncertainties: Mapping[str, float] | 
             verdict = tolerance.assess(rule.tolerance, p, uncertainties)
             message = f"{message}; {verdict.text}"
             if verdict.tolerated:
-                warnings.append(message)
+                notes.append(message)
                 continue
         raise ParameterError(message, parameter=rule.parameter, section="parameters")
-    return tuple(warnings)
 
 
 def expression(p: ca.SX, strict: bool = True) -> ca.SX:

@@ -37,6 +37,15 @@ mF rF**2``, which the rule keeps above :data:`LEAN` ``m w**2``. With the
 smallest scales ``det M`` is then at least ``1e-48`` kg**2 m**4, far from the
 smallest double, ``2.2e-308``.
 
+An uncertainty is a measured quantity of the same kind as its value, so
+the rule bounds it as it bounds the value (:func:`uncertainty_bound`): the
+standard deviation of a moment within ``R m w**2``, of a length within
+``R w``, of a mass within ``MASS[1]``, of ``w`` and ``g`` within their
+largest values and of ``lam`` within pi/2. Every standard deviation
+propagated from them to first order (the tolerances of
+:mod:`bikecore.parameters.tolerance`, those of the critical speeds) then
+stays as far inside double precision as the terms of the model.
+
 Real bicycles lie far inside these bounds: their lengths are below 3
 wheelbases, their moments below ``m w**2``, ``T_xx`` above ``0.1 m w**2``.
 :func:`rules` gives the rule as ``(parameter, holds, message)`` triples,
@@ -46,10 +55,12 @@ floats, arrays and CasADi expressions alike.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from bikecore.parameters.facts import BODIES, names_of_kind
+from bikecore.errors import ParameterError
+from bikecore.parameters.facts import BODIES, FACTS, UNITS, names_of_kind
 from bikecore.polynomial import both
 
 #: The wheelbase's range (m).
@@ -172,5 +183,52 @@ def rules() -> list[Triple]:
     return out
 
 
+def uncertainty_bound(name: str, p: Mapping[str, float]) -> tuple[float, str]:
+    """The largest standard deviation of parameter ``name``, and the bound in words.
+
+    The bound of the rule on the value itself, for a bicycle ``p`` whose
+    values pass the rule.
+
+    Examples
+    --------
+    >>> import bikecore
+    >>> uncertainty_bound("c", bikecore.benchmark_parameters())
+    (102.0, '100 wheelbases = 102 m for a length')
+    """
+    kind = FACTS[name].kind
+    if name in ("w", "g"):
+        bound = (WHEELBASE if name == "w" else GRAVITY)[1]
+        return bound, f"{bound:g} {UNITS[name]}, the largest {FACTS[name].long_name}"
+    if kind == "angle":
+        return math.pi / 2, "pi/2 rad for the steer axis tilt"
+    if kind == "mass":
+        return MASS[1], f"{MASS[1]:g} kg for a mass"
+    if kind in ("length", "radius"):
+        bound = RATIO * p["w"]
+        return bound, f"{RATIO:g} wheelbases = {bound:.6g} m for a length"
+    m = total_mass(p)
+    bound = RATIO * m * p["w"] * p["w"]
+    return bound, (f"{RATIO:g} m w**2 = {bound:.6g} kg m**2 for a moment or product of "
+                   f"inertia (the bicycle's mass m = {m:.6g} kg, its wheelbase w = "
+                   f"{p['w']!r} m)")
+
+
+def check_uncertainties(p: Mapping[str, float], uncertainties: Mapping[str, float]) -> None:
+    """Raise ParameterError for the first standard deviation beyond :func:`uncertainty_bound`.
+
+    ``p`` must pass the rule of scale (:func:`rules`), ``uncertainties`` be
+    finite and not negative (:func:`~bikecore.parameters.validate_uncertainties`).
+    The error names the parameter, with ``section="uncertainties"``.
+    """
+    for name, sd in uncertainties.items():
+        bound, words = uncertainty_bound(name, p)
+        if sd > bound:
+            raise ParameterError(
+                f"uncertainty of {name} = {sd!r}: a standard deviation must lie within the "
+                f"bound of its value, {words}, or the standard deviations propagated from "
+                f"it overflow in double precision", parameter=name, section="uncertainties")
+
+
 __all__ = ["ENTRY_COEFFICIENTS", "ENTRY_DEGREE", "GRAVITY", "LEAN", "MASS", "RATIO",
-           "WHEELBASE", "largest_term", "lean_inertia", "rules", "total_mass"]
+           "WHEELBASE", "check_uncertainties", "largest_term", "lean_inertia", "rules",
+           "total_mass", "uncertainty_bound"]

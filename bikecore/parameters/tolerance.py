@@ -32,6 +32,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from bikecore.errors import ParameterError
 from bikecore.model import unused_parameters
 from bikecore.parameters.facts import BODIES
 from bikecore.parameters.inertia import Columns, in_plane, principal
@@ -120,14 +121,41 @@ def tolerated_rows(tol: Tolerance, col: Columns) -> Any:
 
 
 def _sigma(tol: Tolerance, p: Mapping[str, float], unc: Mapping[str, float]) -> float:
-    """The excess's standard deviation, to first order in the uncertainties."""
-    total = 0.0
+    """The excess's standard deviation, to first order in the uncertainties.
+
+    Central differences whose step is set by the values alone, relative to
+    the largest moment the rule involves (the excess is a combination of
+    moments whose derivatives are of order one); the terms are summed by
+    :func:`math.hypot`, which squares nothing, so no uncertainty within
+    the rule of scale (:func:`bikecore.parameters.scale.uncertainty_bound`)
+    overflows.
+    """
+    size = max(abs(p[name]) for name in tol.involved)
+    terms = []
     for name in tol.involved:
-        h = 1e-6 * max(abs(p[name]), unc[name], 1e-300)
+        h = 1e-6 * max(abs(p[name]), size, 1e-300)
         up = tol.excess({**p, name: p[name] + h})
         down = tol.excess({**p, name: p[name] - h})
-        total += ((up - down) / (2 * h) * unc[name]) ** 2
-    return math.sqrt(total)
+        terms.append((up - down) / (2 * h) * unc[name])
+    return math.hypot(*terms)
+
+
+def _stated_sigma(tol: Tolerance, p: Mapping[str, float],
+                  unc: Mapping[str, float]) -> float:
+    """:func:`_sigma` where every parameter of the rule has a stated uncertainty, else 0.
+
+    Raises ParameterError (``section="uncertainties"``) if it is not finite.
+    """
+    if not all(n in unc for n in tol.involved):
+        return 0.0
+    sigma = _sigma(tol, p, unc)
+    if not math.isfinite(sigma):
+        stated = ", ".join(f"{n} +/- {unc[n]!r}" for n in tol.involved)
+        raise ParameterError(
+            f"uncertainties {stated}: the standard deviation they give the rule's excess "
+            f"is {sigma!r}, not a finite number: give standard deviations within the "
+            f"rule of scale", parameter=tol.involved[0], section="uncertainties")
+    return sigma
 
 
 def _free_verdict(tol: Tolerance, p: Mapping[str, float]) -> Verdict | None:
@@ -152,7 +180,7 @@ def assess(tol: Tolerance, p: Mapping[str, float],
     if free is not None:
         return Verdict(True, f"{margin}; {free.text}")
     unc = uncertainties or {}
-    sigma = _sigma(tol, p, unc) if all(n in unc for n in tol.involved) else 0.0
+    sigma = _stated_sigma(tol, p, unc)
     if sigma > 0:
         within = excess <= NOISE_SIGMAS * sigma
         what = f"{excess / sigma:.3g} standard deviations of the stated uncertainties"

@@ -156,7 +156,9 @@ def checked(values: Mapping[str, Any], uncertainties: Mapping[str, Any] | None =
     """:func:`validate`, returning the checked uncertainties and the warnings.
 
     The values are checked first (names, then numbers), then the
-    uncertainties, then the physical-sense rules, which need both.
+    uncertainties (names, finite, not negative), then the physical-sense
+    rules, which need both and bound each uncertainty by the rule of scale
+    on its value (:func:`bikecore.parameters.scale.check_uncertainties`).
     """
     _check_complete(values)
     p = {name: finite_real(values[name], f"parameter {name}", UNITS[name],
