@@ -111,9 +111,25 @@ class SpeedSensitivities:
         out: dict[str, float | None] = {}
         for field in ("weave", "weave_frequency", "capsize", "bifurcation"):
             grad = getattr(self, field)
-            out[field] = None if grad is None else math.sqrt(
-                sum((grad[n] * sigma.get(n, 0.0)) ** 2 for n in PARAMETERS))
+            if grad is None:
+                out[field] = None
+                continue
+            # hypot squares nothing: only a result beyond the largest double overflows
+            sd = math.hypot(*(grad[n] * sigma.get(n, 0.0) for n in PARAMETERS))
+            if not math.isfinite(sd):
+                raise ParameterError(
+                    f"uncertainties {', '.join(f'{n} = {v!r}' for n, v in sigma.items())}: "
+                    f"the standard deviation they give the {_SPEED_WORDS[field]} is "
+                    f"{sd!r}, not a finite number: give standard deviations within the rule "
+                    f"of scale (bikecore.parameters.scale.uncertainty_bound)",
+                    section="uncertainties")
+            out[field] = sd
         return out
+
+
+#: The critical speeds in words, by field of :class:`SpeedSensitivities`.
+_SPEED_WORDS = {"weave": "weave speed", "weave_frequency": "weave frequency",
+                "capsize": "capsize speed", "bifurcation": "bifurcation speed"}
 
 
 def speed_sensitivities(p: ParameterInput) -> SpeedSensitivities:

@@ -73,3 +73,13 @@ def test_standard_deviations(benchmark):
     assert sens.standard_deviations({})["capsize"] == 0.0
     with pytest.raises(bikecore.ParameterError, match="uncertainty of c = -1"):
         sens.standard_deviations({"c": -1.0})
+    # Nothing is squared: huge standard deviations give finite ones, or an error.
+    assert sens.standard_deviations({"c": 1e300})["weave"] == pytest.approx(
+        abs(sens.weave["c"]) * 1e300)
+    with pytest.raises(bikecore.ParameterError) as err:
+        sens.standard_deviations({"c": 1e308})
+    assert str(err.value) == (
+        "uncertainties c = 1e+308: the standard deviation they give the weave speed is inf, "
+        "not a finite number: give standard deviations within the rule of scale "
+        "(bikecore.parameters.scale.uncertainty_bound)")
+    assert err.value.section == "uncertainties"
