@@ -114,7 +114,7 @@ def raptobike_report() -> str:
              f"  {'bicycle':<16}{'weave':>10}{'paper':>8}{'capsize':>10}{'paper':>8}"
              f"{'weave frequency':>17}"]
     for name, (w, c) in PAPER_SPEEDS.items():
-        s = critical_speeds(load(name).vector())
+        s = critical_speeds(load(name))
         lines.append(f"  {name:<16}{s.weave:10.3f}{w:8.1f}{s.capsize:10.3f}{c:8.1f}"
                      f"{s.weave_frequency:13.3f} rad/s")
     return "\n".join(lines)
