@@ -179,3 +179,20 @@ def test_sigterm_removes_the_servers_folder(tmp_path):
             proc.kill()
     assert list(tmp_path.glob("bikecore-app-*")) == []
     assert log.read_text().startswith(f"bikecore app: serving on http://127.0.0.1:{port}/")
+
+
+def test_the_default_upload_folder_is_removed_at_exit(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = ("from bikecore.app.server import create_app\n"
+            "import pathlib, sys\n"
+            "create_app()\n"
+            "sys.exit(0 if len(list(pathlib.Path(sys.argv[1]).glob('bikecore-app-*'))) == 1 "
+            "else 3)\n")
+    env = {**os.environ, "TMPDIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path)], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert list(tmp_path.glob("bikecore-app-*")) == []

@@ -55,11 +55,13 @@ def _refuse_deep() -> Any:
 
 
 def create_app(folder: UploadFolder | None = None, jobs: Jobs | None = None) -> Any:
-    """Return the Dash app, uploads read in ``folder`` (default: a new one).
+    """Return the Dash app, uploads read in ``folder`` (default: a new one, removed at exit).
 
     Studies run from the page are run by ``jobs`` (default: :func:`study_jobs`).
     """
-    folder = UploadFolder() if folder is None else folder
+    if folder is None:
+        folder = UploadFolder()
+        atexit.register(folder.remove)
     app = dash.Dash(__name__, title="bikecore designer", serve_locally=True,
                     update_title="")
     app.index_string = layout.index_string()
