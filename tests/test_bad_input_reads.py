@@ -92,6 +92,15 @@ def test_devices_are_refused(tmp_path, command, name, device, noun):
                     f" is a character device, {NOT_REGULAR}")
 
 
+@pytest.mark.skipif(not os.access("/proc/kmsg", os.R_OK), reason="/proc/kmsg not readable")
+def test_a_kernel_file_that_reads_as_regular_is_one_line(tmp_path):
+    # /proc/kmsg stats as a regular file of size 0; read without blocking it
+    # gives nothing at all when the kernel has no new message.
+    (tmp_path / "k.toml").symlink_to("/proc/kmsg")
+    line = _run(["speeds", "k.toml"], tmp_path)
+    assert line.startswith("bikecore speeds: error: ")
+
+
 @needs_fifo
 @pytest.mark.parametrize("command, name, subject", [
     ("speeds", "fifo.toml", "parameter file fifo.toml"),

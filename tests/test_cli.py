@@ -150,3 +150,30 @@ def test_negative_speeds_as_separate_argument(capsys, benchmark):
         np.testing.assert_allclose(got, np.sort_complex(expected), atol=1e-9)
     code, out, _ = run(capsys, "eig", "benchmark", "--speeds", "-5,-1", "--json")
     assert code == 0 and objects(out)[0]["speeds"] == [-5.0, -1.0]
+
+
+def test_ctrl_c_is_one_line_and_exit_status_130(capsys):
+    import argparse
+
+    from bikecore.cli import _run
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    args = argparse.Namespace(command="design", func=interrupted)
+    assert _run(args) == 130
+    assert capsys.readouterr().err == "bikecore design: interrupted\n"
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_long_command_leaves_no_traceback(tmp_path):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "bikecore", "handling", "benchmark",
+                             "--speeds", "1:10:20000"], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6)  # well past start-up: the command is computing
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err == "bikecore handling: interrupted\n"

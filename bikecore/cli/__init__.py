@@ -124,7 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    """Run the parsed command; a bikecore error is one line and exit status 2."""
+    """Run the parsed command; a bikecore error is one line and exit status 2.
+
+    Ctrl-C is one line too, and exit status 130, as from a shell.
+    """
     try:
         return int(args.func(args))
     except BikecoreError as err:
@@ -132,6 +135,11 @@ def _run(args: argparse.Namespace) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except KeyboardInterrupt:
+        # Every file is written whole or not at all (bikecore.output), so
+        # nothing is left half written.
+        print(f"bikecore {args.command}: interrupted", file=sys.stderr)
+        return 130
     except OSError as err:
         where = f"{err.filename}: " if err.filename else ""
         print(f"bikecore {args.command}: error: {where}{err.strerror or err}",

@@ -91,6 +91,9 @@ def _read_at_most(fd: int, subject: str, noun: str, cap: int) -> bytes:
     with os.fdopen(fd, "rb") as handle:
         size = os.fstat(fd).st_size  # 0 for some files that are not empty, as in /proc
         data = b"" if size > cap else handle.read(cap + 1)
+    if data is None:  # a file of the kernel's that has nothing to read yet (/proc/kmsg)
+        raise FileFormatError(f"{subject} cannot be read: it has no data now (it is not a "
+                              f"file of stored text)")
     if size > cap or len(data) > cap:
         has = f"{size}" if size > cap else f"more than {cap}"
         raise FileFormatError(f"{subject} has {has} bytes: a {noun} has at most {cap} bytes")
