@@ -388,3 +388,28 @@ def test_the_manifest_is_still_read(parts, tmp_path, capsys):
     assert isinstance(definition, dict)
     assert main([*SWEEP, "--out", str(tmp_path / "s.nc")]) == 0
     assert (tmp_path / "s.nc").exists()
+
+
+def test_thousands_of_unknown_study_keys_are_named_five_at_a_time(tmp_path, capsys):
+    from bikecore.data import data_text
+
+    text = data_text("studies/midracer.toml")
+    extra = "".join(f"zz{i:05d} = 1\n" for i in range(3000))
+    (tmp_path / "s.toml").write_text(extra + text)
+    assert main(["design", str(tmp_path / "s.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and len(err) < 1000
+    assert "unknown key zz00000, zz00001, zz00002, zz00003, zz00004 and 2995 more" in err
+
+
+def test_a_message_quoting_a_huge_value_is_cut(tmp_path, capsys):
+    from bikecore.data import data_text
+
+    text = data_text("studies/midracer.toml").replace(
+        'short = "midracer-short"', 'short = "' + "m" * 200_000 + '"', 1)
+    (tmp_path / "s.toml").write_text(text)
+    assert main(["design", str(tmp_path / "s.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and len(err) < 2200
+    shown = f"'{'m' * 27}...{'m' * 28}'"
+    assert f"bicycle = {shown} is not a known" in err

@@ -32,7 +32,8 @@ from bikecore.parameters.toml_writer import toml_key, toml_string
 
 ALLOWED = ", ".join(OPTIONS)
 NAME_RULE = ("a name is one line, without control characters (U+0000-U+001F, "
-             "U+007F-U+009F) or line and paragraph separators (U+2028, U+2029)")
+             "U+007F-U+009F), line and paragraph separators (U+2028, U+2029) or controls "
+             "of bidirectional text (U+061C, U+200E, U+200F, U+202A-U+202E, U+2066-U+2069)")
 MIDRACER = data_text("studies/midracer.toml")
 #: The Midracer with one target: not a square system, so IPOPT solves it.
 LEAST_SQUARES = MIDRACER.replace('configurations = ["short", "long"]',
@@ -228,6 +229,12 @@ NAME_CASES = [
      f"configuration name 'short\\x85' holds the control character U+0085: {NAME_RULE}"),
     ("design name", ("[designs.paper]", '[designs."paper\\u007f"]'),
      f"design name 'paper\\x7f' holds the control character U+007F: {NAME_RULE}"),
+    ("right-to-left override", ('short = "midracer-short"', '"\\u202egnp.exe" = "midracer-short"'),
+     f"configuration name '\\u202egnp.exe' holds the control of bidirectional text U+202E: "
+     f"{NAME_RULE}"),
+    ("too long", ('name = "midracer"', 'name = "' + "m" * 1001 + '"'),
+     f"study name 'mmmmmmmmmmmmmmmmmmmmmmmmmmm...mmmmmmmmmmmmmmmmmmmmmmmmmmmm' is 1001 characters "
+     f"long (a name has at most 1000): {NAME_RULE}"),
 ]
 
 

@@ -177,3 +177,17 @@ def test_ctrl_c_during_a_long_command_leaves_no_traceback(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and err == "bikecore handling: interrupted\n"
+
+
+def test_a_long_error_message_is_cut_saying_so(capsys):
+    import argparse
+
+    from bikecore.cli import MAX_MESSAGE, _run
+    from bikecore.errors import ParameterError
+
+    def long_error(args):
+        raise ParameterError("x" * (MAX_MESSAGE + 50))
+
+    assert _run(argparse.Namespace(command="speeds", func=long_error)) == 2
+    err = capsys.readouterr().err
+    assert err == f"bikecore speeds: error: {'x' * MAX_MESSAGE}... (and 50 more characters)\n"

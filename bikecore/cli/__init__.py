@@ -123,6 +123,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _run(args)
 
 
+#: The longest error message printed whole, in characters: longer ones
+#: (a value of a hostile file quoted in full) are cut, saying so.
+MAX_MESSAGE = 2000
+
+
+def _shortened(message: str) -> str:
+    """``message``, or its first :data:`MAX_MESSAGE` characters and how many more there are.
+
+    >>> _shortened("x" * 2010)[-40:]
+    'xxxxxxxxxx... (and 10 more characters)'
+    """
+    if len(message) <= MAX_MESSAGE:
+        return message
+    return f"{message[:MAX_MESSAGE]}... (and {len(message) - MAX_MESSAGE} more characters)"
+
+
 def _run(args: argparse.Namespace) -> int:
     """Run the parsed command; a bikecore error is one line and exit status 2.
 
@@ -131,7 +147,7 @@ def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args))
     except BikecoreError as err:
-        print(f"bikecore {args.command}: error: {err}", file=sys.stderr)
+        print(f"bikecore {args.command}: error: {_shortened(str(err))}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         return 0

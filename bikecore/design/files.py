@@ -134,7 +134,7 @@ def _named_bicycle(name: str, bicycles: Bicycles | None, where: str,
     if bicycles is not None and name in bicycles:
         return dict(bicycles[name])
     if name not in SHIPPED:
-        raise fail(where, f"{entry} = {name!r} is not a known bicycle: choose "
+        raise fail(where, f"{entry} = {show(name)} is not a known bicycle: choose "
                    f"one of {', '.join(SHIPPED)}")
     return dict(load_shipped(name).values)
 

@@ -21,6 +21,7 @@ from bikecore.design.study import (
     Quantity,
 )
 from bikecore.errors import FileFormatError
+from bikecore.parameters.checks import show
 
 
 def fail(where: str, message: str) -> FileFormatError:
@@ -39,9 +40,12 @@ def check_keys(where: str, entry: str, table: Any, allowed: Sequence[str]) -> No
     if not isinstance(table, Mapping):
         raise fail(where, f"{entry} = {table!r} is a {type(table).__name__}: it "
                    f"must be a table of {', '.join(allowed)}")
-    unknown = sorted(str(k) for k in table if k not in allowed)
-    if unknown:
-        raise fail(where, f"unknown key {', '.join(unknown)} in {entry}: allowed "
+    unknown = sorted(show(str(k))[1:-1] for k in table if k not in allowed)
+    if unknown:  # a file may hold thousands: the first five are named
+        listed = ", ".join(unknown[:5])
+        if len(unknown) > 5:
+            listed += f" and {len(unknown) - 5} more"
+        raise fail(where, f"unknown key {listed} in {entry}: allowed "
                    f"keys are {', '.join(allowed)}")
 
 

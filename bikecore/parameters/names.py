@@ -2,9 +2,11 @@
 
 :func:`check_name` refuses a name with a control character (Unicode's
 category Cc: U+0000-U+001F, U+007F-U+009F, among them the newline and
-U+0085) or a line or paragraph separator (U+2028, U+2029), so that a name
-written into a file, a comment, a report or a page stays on its line and
-cannot start another.
+U+0085), a line or paragraph separator (U+2028, U+2029) or a control of
+bidirectional text (U+061C, U+200E, U+200F, U+202A-U+202E, U+2066-U+2069),
+so that a name written into a file, a comment, a report or a page stays on
+its line, cannot start another and reads as it is stored; and a name of more
+than :data:`MAX_NAME` characters.
 """
 
 from __future__ import annotations
@@ -16,8 +18,16 @@ from bikecore.errors import BikecoreError, ParameterError
 from bikecore.parameters.checks import show
 
 #: What a name may not hold, in words.
-FORBIDDEN = ("control characters (U+0000-U+001F, U+007F-U+009F) or line and "
-             "paragraph separators (U+2028, U+2029)")
+FORBIDDEN = ("control characters (U+0000-U+001F, U+007F-U+009F), line and "
+             "paragraph separators (U+2028, U+2029) or controls of bidirectional text "
+             "(U+061C, U+200E, U+200F, U+202A-U+202E, U+2066-U+2069)")
+
+#: The longest name, in characters.
+MAX_NAME = 1000
+
+#: The controls of bidirectional text (Unicode's category Cf), which reorder
+#: what a terminal or page shows.
+_BIDI = frozenset([0x061C, 0x200E, 0x200F, *range(0x202A, 0x202F), *range(0x2066, 0x206A)])
 
 _KINDS = {"Cc": "the control character", "Zl": "the line separator",
           "Zp": "the paragraph separator"}
@@ -33,8 +43,12 @@ def name_problem(text: str) -> str | None:
     >>> name_problem("Midracer short"), name_problem("a\nb")
     (None, 'holds the control character U+000A')
     """
+    if len(text) > MAX_NAME:
+        return f"is {len(text)} characters long (a name has at most {MAX_NAME})"
     for ch in text:
         kind = _KINDS.get(unicodedata.category(ch))
+        if kind is None and ord(ch) in _BIDI:
+            kind = "the control of bidirectional text"
         if kind is not None:
             return f"holds {kind} U+{ord(ch):04X}"
     return None
@@ -54,4 +68,4 @@ def check_name(text: str, what: str,
     return text
 
 
-__all__ = ["FORBIDDEN", "check_name", "name_problem"]
+__all__ = ["FORBIDDEN", "MAX_NAME", "check_name", "name_problem"]
