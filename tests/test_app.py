@@ -110,6 +110,7 @@ def test_uploaded_text_file_is_read_as_bikecore_reads_it(folder):
     assert u.state["values"] == dict(read_parameter_file(path).values)
     assert u.state["name"] == read_parameter_file(path).name == "Example"
     assert "ExampleBenchmark.txt" in u.state["source"]
+    assert str(folder.path) not in u.state["source"]  # the server's path is not shown
     assert list(folder.path.iterdir()) == []  # nothing left behind
 
 

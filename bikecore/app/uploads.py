@@ -119,10 +119,13 @@ def _is_measured(path: Path) -> bool:
 def _read(path: Path, shown: str) -> ParameterSet:
     if not _is_measured(path):
         pset = read_parameter_file(path)
-        if pset.name and pset.source:
-            return pset
+        # A file without a source gets its path as its source: the server's
+        # temporary path, which the page must not show.
+        source = pset.source.replace(str(path), shown) if pset.source else ""
+        if source in ("", shown):
+            source = f"uploaded file {shown}"
         return ParameterSet(pset.values, pset.uncertainties, pset.name or PurePath(shown).stem,
-                            pset.source or f"uploaded file {shown}", pset.extras)
+                            source, pset.extras)
     measured = read_measured(path)
     return ParameterSet(measured.to_benchmark(), name=measured.name or PurePath(shown).stem,
                         source=measured.source or f"uploaded measured set {shown}")
