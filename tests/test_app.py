@@ -342,3 +342,11 @@ def test_top_speed_of_the_figure(bench_state):
     assert float(rows[1][0]) == 0.0 and float(rows[-1][0]) == 20.0
     fig = dynamics.update(bench_state, NO_REFERENCE, 20.0)[0]
     assert fig["layout"]["xaxis"]["range"] == [0.0, 20.0]
+
+
+def test_an_upload_without_a_source_never_shows_the_servers_path(folder):
+    text = (DATA / "example.toml").read_text().replace('source = "bikecore test fixture"\n', "")
+    u = bicycle.load_upload(folder, _url(text.encode()), "mine.toml")
+    assert u.message.error is None
+    assert u.state["source"] == "uploaded file mine.toml"
+    assert str(folder.path) not in str(u.message)
