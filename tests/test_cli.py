@@ -171,7 +171,7 @@ def test_ctrl_c_during_a_long_command_leaves_no_traceback(tmp_path):
     import time
 
     proc = subprocess.Popen([sys.executable, "-m", "bikecore", "handling", "benchmark",
-                             "--speeds", "1:10:20000"], cwd=tmp_path,
+                             "--speeds", "1:10:1000"], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(6)  # well past start-up: the command is computing
     proc.send_signal(signal.SIGINT)

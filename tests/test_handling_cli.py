@@ -38,6 +38,15 @@ def test_nonpositive_speed_is_one_line(capsys: pytest.CaptureFixture[str]) -> No
     assert "speed 0 m/s is not positive" in err
 
 
+def test_more_speeds_than_the_loops_are_closed_at_is_one_line(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handling", "benchmark", "--speeds", "1:10:1001"]) == 2
+    assert capsys.readouterr().err == (
+        "bikecore handling: error: --speeds '1:10:1001': 1001 speeds is more than 1000, the "
+        "most the rider's loops are closed at in one command (each speed takes tens of "
+        "milliseconds)\n")
+
+
 def test_figures_written_and_kept(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["handling", "benchmark", "--speeds", "4,6", "--plot", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())

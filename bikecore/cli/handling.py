@@ -36,9 +36,17 @@ from bikecore.errors import SpeedError
 
 _DEFAULT_SPEEDS = "2:10:9"
 
+#: The most speeds one command closes the rider's loops at: each takes some
+#: tens of milliseconds, so that 1,000 take about half a minute.
+MAX_HANDLING_SPEEDS = 1000
+
 
 def _speeds(text: str) -> Any:
     speeds = parse_speeds(text)
+    if speeds.size > MAX_HANDLING_SPEEDS:
+        raise SpeedError(f"--speeds '{text}': {speeds.size} speeds is more than "
+                         f"{MAX_HANDLING_SPEEDS}, the most the rider's loops are closed at "
+                         f"in one command (each speed takes tens of milliseconds)")
     if (speeds <= 0).any():
         raise SpeedError(f"--speeds '{text}': speed {speeds[speeds <= 0][0]:g} m/s is not "
                          f"positive: the rider's loops are set for forward travel, give "
