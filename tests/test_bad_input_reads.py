@@ -413,3 +413,17 @@ def test_a_message_quoting_a_huge_value_is_cut(tmp_path, capsys):
     assert err.count("\n") == 1 and len(err) < 2200
     shown = f"'{'m' * 27}...{'m' * 28}'"
     assert f"bicycle = {shown} is not a known" in err
+
+
+@needs_dev
+@pytest.mark.parametrize("command", ["design", "handling", "speeds"])
+def test_bad_input_is_told_before_the_heavy_imports(tmp_path, command):
+    # Bad input is answered at once: the plotting library is not even imported.
+    (tmp_path / "zero.toml").symlink_to("/dev/zero")
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "bikecore", command,
+                           "zero.toml"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=TIMEOUT)
+    assert done.returncode == 2
+    imported = {line.split("|")[-1].strip() for line in done.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "bikecore.parameters" in imported and "matplotlib" not in imported

@@ -60,12 +60,13 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
     """Solve ``study``, print the JSON object or the report; return the result."""
     from bikecore.design import run_study
     from bikecore.reports.design import design_study_report
-    from bikecore.reports.figures import write_design_figures
 
     if args.json:
         result = run_study(study)
         written = None
         if args.plot is not None:
+            from bikecore.reports.figures import write_design_figures  # matplotlib: deferred
+
             written = [p for p, _ in write_design_figures(
                 study, result, args.plot, force=args.force)]
         print(json.dumps(design_json(study, result, written), allow_nan=False))
@@ -81,10 +82,11 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
 
 def _cmd_design(args: argparse.Namespace) -> int:
     from bikecore.design import load_study
-    from bikecore.reports.figures import check_writable, design_figure_paths
 
-    study = load_study(args.study)
+    study = load_study(args.study)  # before the figures' imports: a bad study is told at once
     if args.plot is not None:
+        from bikecore.reports.figures import check_writable, design_figure_paths
+
         check_writable(design_figure_paths(study, args.plot), args.force, hint="pass --force")
     try:
         result = _solve_and_print(args, study)

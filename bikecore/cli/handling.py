@@ -132,16 +132,19 @@ def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any
 
 
 def _cmd_handling(args: argparse.Namespace) -> int:
-    from bikecore.handling import handling
-    from bikecore.reports.figures import check_writable
-
     speeds = _speeds(args.speeds)
+    # Every bicycle is read before the rider model and the figures are
+    # imported (SciPy, matplotlib: about a second), so bad input is told at once.
+    psets = [load_bike(bike, args) for bike in args.bikes]
+    from bikecore.handling import handling
+
     if args.plot is not None:
+        from bikecore.reports.figures import check_writable
+
         check_writable(_figure_paths(list(args.bikes), args.plot), args.force,
                        hint="pass --force")
     done = []
-    for bike in args.bikes:
-        pset = load_bike(bike, args)
+    for bike, pset in zip(args.bikes, psets):
         results = handling(pset.values, speeds)
         obj = handling_json(bike, pset, results)
         emit(args, obj, functools.partial(_table, bike, results),
