@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 
 import pytest
+from cli_errors import one_line_error
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -94,24 +95,6 @@ TOLERATED_CASES = [
 ]
 
 
-@pytest.fixture(scope="module")
-def clean(tmp_path_factory):
-    path = tmp_path_factory.mktemp("bikes") / "bench.toml"
-    assert main(["convert", "benchmark", "--out", str(path)]) == 0
-    return path.read_text()
-
-
-def _one_line_error(capsys, argv) -> str:
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    assert code == 2
-    err = capsys.readouterr().err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
 
 
 @pytest.mark.parametrize("name, change, message", FILE_CASES, ids=[c[0] for c in FILE_CASES])
@@ -120,7 +103,7 @@ def test_bad_parameter_file(clean, tmp_path, capsys, name, change, message):
     assert old in clean
     path = tmp_path / "bike.toml"
     path.write_text(clean.replace(old, new, 1))
-    line = _one_line_error(capsys, ["speeds", str(path)])
+    line = one_line_error(capsys, ["speeds", str(path)])
     assert line.startswith(f"bikecore speeds: error: {path}")
     assert message in line
 
@@ -137,7 +120,7 @@ def test_tolerated_breaks_warn_and_strict_refuses(clean, tmp_path, capsys, name,
     out, err = capsys.readouterr()
     assert "weave speed" in out
     assert err.splitlines() == [f"bikecore speeds: warning: {path}: {warning}"]
-    line = _one_line_error(capsys, ["speeds", str(path), "--strict"])
+    line = one_line_error(capsys, ["speeds", str(path), "--strict"])
     assert line == f"bikecore speeds: error: {path}, {error}"
 
 
@@ -154,7 +137,7 @@ def test_unreadable_files(tmp_path, capsys, content, suffix, message):
     path.write_bytes(content)
     if suffix == ".csv":
         path.unlink()
-    assert message in _one_line_error(capsys, ["speeds", str(path)])
+    assert message in one_line_error(capsys, ["speeds", str(path)])
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -177,13 +160,13 @@ def test_unreadable_files(tmp_path, capsys, content, suffix, message):
     (["plot", "benchmark", "--out", "x.gif"], "has suffix '.gif'"),
 ])
 def test_bad_command_lines(capsys, argv, message):
-    assert message in _one_line_error(capsys, argv)
+    assert message in one_line_error(capsys, argv)
 
 
 def test_existing_output_is_kept(tmp_path, capsys):
     path = tmp_path / "keep.toml"
     path.write_text("mine\n")
-    line = _one_line_error(capsys, ["convert", "benchmark", "--out", str(path)])
+    line = one_line_error(capsys, ["convert", "benchmark", "--out", str(path)])
     assert "exists already: pass force=True (--force on the command line)" in line
     assert path.read_text() == "mine\n"
 
@@ -225,23 +208,6 @@ SWEEP = ["sweep", "benchmark", "--vary", "lam=0.1:0.6:9", "--chunk-size", "3",
          "--workers", "1", "--quiet"]
 
 
-@pytest.fixture(scope="module")
-def interrupted_parts(tmp_path_factory):
-    """The parts folder of ``SWEEP`` stopped after chunks 0 and 1 of 3."""
-    from bikecore.sweep import sweep
-
-    class Stop(Exception):
-        pass
-
-    def stop(k):
-        if k == 1:
-            raise Stop
-
-    out = tmp_path_factory.mktemp("interrupted") / "s.nc"
-    with pytest.raises(Stop):
-        sweep("benchmark", {"lam": (0.1, 0.6, 9)}, out=out, chunk_size=3, workers=1,
-              progress=False, on_chunk=stop)
-    return out.with_name("s.nc.parts")
 
 
 def _npz(path):
@@ -337,7 +303,7 @@ def test_damaged_sweep_parts(interrupted_parts, tmp_path, capsys, monkeypatch, n
     damage(parts)
     before = sorted(p.name for p in parts.iterdir())
     monkeypatch.setattr(local, "compute_chunk", None)  # computing would raise TypeError
-    line = _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
+    line = one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
     digest = sweep_digest(json.loads((parts / "manifest.json").read_text()))
     assert line == (f"bikecore sweep: error: sweep part {parts}/"
                     + message.replace("SWEEP", digest))
@@ -351,7 +317,7 @@ def test_sweep_parts_without_manifest(interrupted_parts, tmp_path, capsys):
     parts = tmp_path / "s.nc.parts"
     shutil.copytree(interrupted_parts, parts)
     (parts / "manifest.json").unlink()
-    line = _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
+    line = one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
     assert line == (
         f"bikecore sweep: error: sweep parts folder {parts} has no readable manifest.json "
         f"(the file does not exist): remove the folder, or pass force=True (--force) to "
@@ -380,7 +346,7 @@ def test_unreachable_scheduler(tmp_path, capsys, address, message):
         closed = str(s.getsockname()[1])
     address, message = address.replace("CLOSED", closed), message.replace("CLOSED", closed)
     with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
-        line = _one_line_error(capsys, [*SWEEP[:-3], "--quiet", "--out",
+        line = one_line_error(capsys, [*SWEEP[:-3], "--quiet", "--out",
                                         str(tmp_path / "s.nc"), "--scheduler", address])
     assert line == f"bikecore sweep: error: {message}"
     assert list(tmp_path.iterdir()) == []
@@ -400,7 +366,7 @@ def test_demo_keeps_existing_output(tmp_path, capsys, existing, message):
         (out / existing).write_text("mine")
     else:
         out.write_text("mine")
-    line = _one_line_error(capsys, ["demo", "--out", str(out)])
+    line = one_line_error(capsys, ["demo", "--out", str(out)])
     assert line == "bikecore demo: error: " + message.replace("OUT", str(out))
     assert (out / existing if existing else out).read_text() == "mine"
     assert len(list(tmp_path.rglob("*"))) == (2 if existing else 1)

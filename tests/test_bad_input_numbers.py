@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_errors import one_line_error
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -69,24 +70,6 @@ TOML_CASES = [
 ]
 
 
-@pytest.fixture(scope="module")
-def clean(tmp_path_factory):
-    path = tmp_path_factory.mktemp("bikes") / "bench.toml"
-    assert main(["convert", "benchmark", "--out", str(path)]) == 0
-    return path.read_text()
-
-
-def _one_line_error(capsys, argv) -> str:
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
 
 
 @pytest.mark.parametrize("name, change, message", TOML_CASES, ids=[c[0] for c in TOML_CASES])
@@ -95,7 +78,7 @@ def test_bad_numbers_in_a_parameter_file(clean, tmp_path, capsys, name, change, 
     assert old in clean
     path = tmp_path / "bike.toml"
     path.write_text(clean.replace(old, new, 1))
-    assert _one_line_error(capsys, ["speeds", str(path)]) == (
+    assert one_line_error(capsys, ["speeds", str(path)]) == (
         f"bikecore speeds: error: {path}, {message}")
 
 
@@ -103,7 +86,7 @@ def test_bad_numbers_in_a_parameter_file(clean, tmp_path, capsys, name, change, 
 def test_every_command_names_the_huge_inertia(clean, tmp_path, capsys, command):
     path = tmp_path / "bike.toml"
     path.write_text(clean.replace("IBxx = 9.2", "IBxx = 1e300", 1))
-    assert _one_line_error(capsys, [command, str(path)]) == (
+    assert one_line_error(capsys, [command, str(path)]) == (
         f"bikecore {command}: error: {path}, line 19: parameter IBxx = 1e+300: {MOMENT}")
 
 
@@ -125,7 +108,7 @@ def test_bad_numbers_in_a_bicycleparameters_file(tmp_path, capsys, line, message
     old = next(x for x in text.splitlines() if x.startswith(f"{name} = "))
     path = tmp_path / "ExampleBenchmark.txt"
     path.write_text(text.replace(old, line, 1))
-    assert _one_line_error(capsys, ["speeds", str(path)]) == (
+    assert one_line_error(capsys, ["speeds", str(path)]) == (
         f"bikecore speeds: error: {path}, {message}")
 
 
@@ -166,7 +149,7 @@ def test_uncertainties_beyond_the_rule_of_scale(tmp_path, capsys, line, message)
     path = tmp_path / "ExampleBenchmark.txt"
     path.write_text(text.replace(old, line, 1))
     for command in ("speeds", "sensitivity"):
-        assert _one_line_error(capsys, [command, str(path)]) == (
+        assert one_line_error(capsys, [command, str(path)]) == (
             f"bikecore {command}: error: {path}, {message}")
 
 
@@ -174,7 +157,7 @@ def test_an_uncertainty_beyond_the_rule_of_scale_in_a_toml_file(clean, tmp_path,
     path = tmp_path / "bike.toml"
     path.write_text(clean + "\n[uncertainties]\nc = 0.001\nIBxx = 1e308\n")
     line = len(clean.split("\n")) + 3  # clean ends with a newline; a blank line, the header, c
-    assert _one_line_error(capsys, ["speeds", str(path)]) == (
+    assert one_line_error(capsys, ["speeds", str(path)]) == (
         f"bikecore speeds: error: {path}, line {line}: uncertainty of IBxx = 1e+308: "
         + UNCERTAINTY.format(BENCHMARK_MOMENT))
 

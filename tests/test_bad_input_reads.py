@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_errors import one_line_error
 
 from bikecore.app.uploads import UploadFolder
 from bikecore.cli import main
@@ -42,18 +43,6 @@ MANY_YAML = (f"invalid YAML: more than {MAX_ENTRIES} keys and values (an alias c
              f"the values it names): bikecore reads at most {MAX_ENTRIES} (a parameter "
              f"file has tens)")
 NOT_REGULAR = "not a regular file: give the path of a file"
-
-
-def _one_line_error(capsys, argv) -> str:
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def _run(argv, cwd) -> str:
@@ -144,7 +133,7 @@ def test_files_over_the_cap_are_refused(tmp_path, capsys, monkeypatch, command, 
     monkeypatch.chdir(tmp_path)
     _big(tmp_path / name)
     kind = "study file" if command == "design" else "parameter file"
-    assert _one_line_error(capsys, [command, name]) == (
+    assert one_line_error(capsys, [command, name]) == (
         f"bikecore {command}: error: {noun} has {MAX_FILE_BYTES + 3} bytes: a {kind} has "
         f"at most {MAX_FILE_BYTES} bytes")
 
@@ -169,14 +158,14 @@ def test_toml_beyond_the_limits_is_refused(tmp_path, capsys, monkeypatch, comman
                                            line, message):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "f.toml").write_text(text)
-    assert _one_line_error(capsys, [command, "f.toml"]) == (
+    assert one_line_error(capsys, [command, "f.toml"]) == (
         f"bikecore {command}: error: f.toml, line {line}: {message}")
 
 
 def test_a_txt_file_of_too_many_entries_is_refused(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "f.txt").write_text("".join(f"k{i} = 1\n" for i in range(MAX_ENTRIES + 5)))
-    assert _one_line_error(capsys, ["speeds", "f.txt"]) == (
+    assert one_line_error(capsys, ["speeds", "f.txt"]) == (
         f"bikecore speeds: error: f.txt, line {MAX_ENTRIES + 1}: {MANY}")
 
 
@@ -199,7 +188,7 @@ def test_yaml_beyond_the_limits_is_refused(tmp_path, capsys, monkeypatch, text, 
                                            message):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "f.yml").write_text(text)
-    assert _one_line_error(capsys, ["speeds", "f.yml"]) == (
+    assert one_line_error(capsys, ["speeds", "f.yml"]) == (
         f"bikecore speeds: error: f.yml, {where}: {message}")
 
 
@@ -213,7 +202,7 @@ def test_thousands_of_unknown_names_get_one_suggestion(tmp_path, capsys, monkeyp
                                                  else f"{n} = 1\n"
                                                  for k, n in enumerate(names)))
     line = 2 if suffix == ".toml" else 1
-    assert _one_line_error(capsys, ["speeds", f"f{suffix}"]) == (
+    assert one_line_error(capsys, ["speeds", f"f{suffix}"]) == (
         f"bikecore speeds: error: f{suffix}, line {line}: unknown parameter names 'lamda' "
         f"(did you mean 'lam'?), 'Ibxx1', 'Ibxx2', 'Ibxx3', 'Ibxx4' and 3995 more: allowed "
         f"names are {NAMES}")
@@ -279,29 +268,12 @@ SWEEP = ["sweep", "benchmark", "--vary", "lam=0.1:0.6:9", "--chunk-size", "3",
 DELETE = "; delete it and run the sweep again to compute chunk 0 anew"
 
 
-@pytest.fixture(scope="module")
-def interrupted(tmp_path_factory):
-    """The parts folder of ``SWEEP`` stopped after chunks 0 and 1 of 3."""
-    from bikecore.sweep import sweep
-
-    class Stop(Exception):
-        pass
-
-    def stop(k):
-        if k == 1:
-            raise Stop
-
-    out = tmp_path_factory.mktemp("interrupted") / "s.nc"
-    with pytest.raises(Stop):
-        sweep("benchmark", {"lam": (0.1, 0.6, 9)}, out=out, chunk_size=3, workers=1,
-              progress=False, on_chunk=stop)
-    return out.with_name("s.nc.parts")
 
 
 @pytest.fixture
-def parts(interrupted, tmp_path):
+def parts(interrupted_parts, tmp_path):
     copy = tmp_path / "s.nc.parts"
-    shutil.copytree(interrupted, copy)
+    shutil.copytree(interrupted_parts, copy)
     return copy
 
 
@@ -320,7 +292,7 @@ def test_a_manifest_that_is_a_fifo_is_refused(parts, tmp_path):
 
 def test_a_deeply_nested_manifest_is_refused(parts, tmp_path, capsys):
     (parts / "manifest.json").write_text("[" * 100_000)
-    assert _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == _no_manifest(
+    assert one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == _no_manifest(
         parts, f"{parts / 'manifest.json'}, line 1: invalid JSON: nested too deeply (more "
         f"than {MAX_DEPTH} levels of objects and arrays)")
 
@@ -329,7 +301,7 @@ def test_a_manifest_over_its_cap_is_refused(parts, tmp_path, capsys):
     from bikecore.sweep.resume import MANIFEST_BYTES
 
     (parts / "manifest.json").write_text(" " * (MANIFEST_BYTES + 1))
-    assert _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == _no_manifest(
+    assert one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == _no_manifest(
         parts, f"the file has {MANIFEST_BYTES + 1} bytes: a sweep manifest has at most "
         f"{MANIFEST_BYTES} bytes")
 
@@ -357,7 +329,7 @@ def test_a_part_too_large_for_its_sweep_is_refused(parts, tmp_path, capsys):
     part = parts / "chunk-000000.npz"
     with part.open("ab") as f:
         f.write(b"\0" * (1 << 20))
-    line = _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
+    line = one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
     assert re.fullmatch(
         rf"bikecore sweep: error: sweep part {re.escape(str(part))} is not a part of this "
         rf"sweep: it has {part.stat().st_size} bytes, and a part of this sweep at most "
@@ -367,7 +339,7 @@ def test_a_part_too_large_for_its_sweep_is_refused(parts, tmp_path, capsys):
 def test_an_entry_that_inflates_beyond_the_part_is_refused(parts, tmp_path, capsys):
     part = parts / "chunk-000000.npz"
     _rewrite(part, weave=_npy_header((1 << 21,)) + b"\0" * (8 << 21))  # 16 MiB of zeros
-    line = _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
+    line = one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")])
     assert re.fullmatch(
         rf"bikecore sweep: error: sweep part {re.escape(str(part))} is damaged: its entry "
         rf"weave\.npy has {len(_npy_header((1 << 21,))) + (8 << 21)} bytes, more than a part "
@@ -377,7 +349,7 @@ def test_an_entry_that_inflates_beyond_the_part_is_refused(parts, tmp_path, caps
 def test_an_entry_whose_header_asks_for_terabytes_is_refused(parts, tmp_path, capsys):
     part = parts / "chunk-000000.npz"
     _rewrite(part, weave=_npy_header((10 ** 12,)) + b"\0" * 24)
-    assert _one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == (
+    assert one_line_error(capsys, [*SWEEP, "--out", str(tmp_path / "s.nc")]) == (
         f"bikecore sweep: error: sweep part {part} is damaged: its entry weave.npy is "
         f"shorter than its shape ({10 ** 12},) says{DELETE}")
 

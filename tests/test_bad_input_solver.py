@@ -19,6 +19,7 @@ from pathlib import Path
 
 import casadi as ca
 import pytest
+from cli_errors import one_line_error
 
 import bikecore
 from bikecore import design
@@ -38,16 +39,6 @@ MIDRACER = data_text("studies/midracer.toml")
 #: The Midracer with one target: not a square system, so IPOPT solves it.
 LEAST_SQUARES = MIDRACER.replace('configurations = ["short", "long"]',
                                  'configurations = ["short"]')
-
-
-def _one_line_error(capsys, argv) -> str:
-    code = main(argv)
-    captured = capsys.readouterr()
-    assert code == 2, captured
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1, captured.err
-    assert "Traceback" not in captured.err
-    return lines[0]
 
 
 def _study(tmp_path: Path, solver: str, text: str = LEAST_SQUARES) -> Path:
@@ -115,14 +106,14 @@ CASES = [
 @pytest.mark.parametrize("name, solver, message", CASES, ids=[c[0] for c in CASES])
 def test_bad_solver_options(tmp_path, capsys, name, solver, message):
     path = _study(tmp_path, solver)
-    assert _one_line_error(capsys, ["design", str(path)]) == \
+    assert one_line_error(capsys, ["design", str(path)]) == \
         f"bikecore design: error: {path}: {message}"
 
 
 def test_a_solver_that_is_not_a_table(tmp_path, capsys):
     path = tmp_path / "study.toml"
     path.write_text(LEAST_SQUARES.replace('name = "midracer"', 'name = "midracer"\nsolver = 3'))
-    assert _one_line_error(capsys, ["design", str(path)]) == (
+    assert one_line_error(capsys, ["design", str(path)]) == (
         f"bikecore design: error: {path}: solver = 3 is a int: it must be a table of IPOPT "
         f"options, of {ALLOWED}")
 
@@ -243,7 +234,7 @@ def test_control_characters_in_study_names(tmp_path, capsys, name, change, messa
     path = tmp_path / "study.toml"
     assert change[0] in MIDRACER
     path.write_text(MIDRACER.replace(change[0], change[1], 1))
-    assert _one_line_error(capsys, ["design", str(path)]) == \
+    assert one_line_error(capsys, ["design", str(path)]) == \
         f"bikecore design: error: {path}: {message}"
 
 
@@ -257,7 +248,7 @@ def test_control_characters_in_a_parameter_set_name(tmp_path, capsys, text, prob
     path = tmp_path / "bike.toml"
     write_toml(ParameterSet(bikecore.benchmark_parameters(), name="x"), path)
     path.write_text(path.read_text().replace('name = "x"', f"name = {toml_string(text)}"))
-    assert _one_line_error(capsys, ["speeds", str(path)]) == (
+    assert one_line_error(capsys, ["speeds", str(path)]) == (
         f"bikecore speeds: error: {path}: parameter set name {text!r} holds {problem}: "
         f"{NAME_RULE}")
 

@@ -1,0 +1,19 @@
+"""How the bad-input catalogue runs the command line: one line on standard error, exit 2."""
+
+from __future__ import annotations
+
+from bikecore.cli import main
+
+
+def one_line_error(capsys, argv) -> str:
+    """The one line ``bikecore ARGV`` prints on standard error; it must exit with status 2."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
