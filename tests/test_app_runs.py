@@ -19,6 +19,7 @@ from bikecore.app import create_app, study
 from bikecore.app.jobs import Jobs
 from bikecore.app.uploads import UploadFolder
 from bikecore.data import data_text
+from bikecore.errors import ParameterError
 
 
 def slow(text: str) -> None:
@@ -196,3 +197,16 @@ def test_the_default_upload_folder_is_removed_at_exit(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert list(tmp_path.glob("bikecore-app-*")) == []
+
+
+def test_a_run_no_page_asks_after_is_ended_past_its_time():
+    jobs = Jobs(slow, seconds=1.0, running=1)
+    try:
+        first = jobs.start("a")
+        with pytest.raises(ParameterError, match="running 1 studies already"):
+            jobs.start("b")
+        time.sleep(1.5)  # the first run's page never asks again
+        second = jobs.start("b")  # the late run is ended, its slot free
+        assert jobs.poll(first).state == "timed out" and jobs.poll(second).state == "running"
+    finally:
+        jobs.close()

@@ -89,6 +89,9 @@ class Jobs:
             If :attr:`running` runs are running already.
         """
         with self._lock:
+            now = time.monotonic()  # a run past its time is ended here too: its page may be gone
+            for late in [k for k, r in self._runs.items() if now - r.started > self.seconds]:
+                self._time_out(late, now - self._runs[late].started)
             busy = sum(r.process.is_alive() for r in self._runs.values())
             if busy >= self.running:
                 raise ParameterError(f"the server is running {busy} studies already, the "
@@ -125,11 +128,14 @@ class Jobs:
                                            f"result (exit status {run.process.exitcode})",
                                            seconds=elapsed))
         if elapsed > self.seconds:
-            self._end(key)
-            return self._tell(key, Outcome("timed out", message=f"stopped after "
-                                           f"{self.seconds:g} s, the longest a study runs "
-                                           f"from the page", seconds=elapsed))
+            return self._time_out(key, elapsed)
         return Outcome("running", seconds=elapsed)
+
+    def _time_out(self, key: str, elapsed: float) -> Outcome:
+        self._end(key)
+        return self._tell(key, Outcome("timed out", message=f"stopped after "
+                                       f"{self.seconds:g} s, the longest a study runs "
+                                       f"from the page", seconds=elapsed))
 
     def _tell(self, key: str, outcome: Outcome) -> Outcome:
         self._told[key] = outcome
