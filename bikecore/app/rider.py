@@ -25,6 +25,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from bikecore.app.session import RIDER_FIELDS
 from bikecore.errors import ParameterError
 from bikecore.parameters.measured import MeasuredSet
 from bikecore.parameters.shipped import SHIPPED_MEASURED, shipped_measured
@@ -66,10 +67,9 @@ def shipped_rider(name: str, values: Mapping[str, float]) -> Rider:
 def of_state(state: Mapping[str, Any]) -> Rider:
     """The session's rider, :func:`no_rider` where it keeps none (or a broken one)."""
     rider = state.get("rider")
-    fields = ("x", "y", "mass", "I11", "I22", "Izz", "alpha_1")
     if isinstance(rider, Mapping) and all(isinstance(rider.get(k), int | float)
-                                          for k in fields):
-        return {k: float(rider[k]) for k in fields}
+                                          for k in RIDER_FIELDS):
+        return {k: float(rider[k]) for k in RIDER_FIELDS}
     return no_rider(state["values"])
 
 

@@ -29,11 +29,12 @@ from typing import Any
 from bikecore.errors import ParameterTypeError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
+from bikecore.parameters.measured import SCHEMA
 
 #: The state of one session (see the module docstring).
 State = dict[str, Any]
-#: The fields of the rider in a state (:mod:`bikecore.app.rider`).
-RIDER_FIELDS = ("x", "y", "mass", "I11", "I22", "Izz", "alpha_1")
+#: The fields of the rider in a state (:mod:`bikecore.app.rider`): a measured set's rider table.
+RIDER_FIELDS = tuple(SCHEMA["rider"])
 #: The longest name or source a state holds, characters.
 MAX_CHARS = 2000
 #: The most extras a state holds.

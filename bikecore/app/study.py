@@ -229,9 +229,11 @@ def with_current(text: Any, state: Any) -> str:
 
     The configuration is a ``parameters`` table of the bicycle's 26 benchmark
     parameters at full precision (``[configurations.NAME]``), so that the
-    file runs anywhere; the bicycle's name is written only in a comment, its
-    characters that are not printable (newlines among them) as spaces. A
-    variable of it is ``"NAME.head_angle"`` and so on.
+    file runs anywhere; the bicycle's name is written only in a comment, as
+    a TOML string (:func:`~bikecore.parameters.toml_writer.toml_string`: a
+    name cannot end the comment line, and one with a control character is
+    refused when the set is checked). A variable of it is
+    ``"NAME.head_angle"`` and so on.
 
     Raises
     ------

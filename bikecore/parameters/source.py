@@ -134,8 +134,6 @@ def read_bytes(path: PathLike, *, noun: str = "parameter file", subject: str | N
         raise
     except FileNotFoundError:
         raise FileFormatError(f"{subject} does not exist") from None
-    except IsADirectoryError:
-        raise FileFormatError(f"{subject} is a directory: give the path of a file") from None
     except PermissionError:
         raise FileFormatError(f"{subject} cannot be read: permission denied") from None
     except OSError as err:
