@@ -500,9 +500,8 @@ def test_cli_interrupt_keeps_chunks_and_rerun_resumes(tmp_path, capsys, monkeypa
 
 
 def test_add_parsers_uses_the_subparsers_parser_class(capsys):
-    from bikecore.cli import Parser, _Parser
+    from bikecore.cli import Parser
 
-    assert _Parser is Parser
     parser = Parser(prog="bikecore")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
     S.add_parsers(sub)

@@ -38,10 +38,6 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-#: The former private name of :class:`Parser`.
-_Parser = Parser
-
-
 def version_line() -> str:
     """``bikecore <version>``, the version from the installed package's metadata."""
     from importlib import metadata
