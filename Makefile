@@ -56,26 +56,26 @@ derive: $(STAMP)
 	$(PY) derive/generate.py generated
 
 bench-derive: $(STAMP)
-	$(PY) -m bikecore.benchmarks.derive
+	$(PY) -m benchmarks.derive
 
 bench-analysis: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[bench]"
-	$(PY) -m bikecore.benchmarks.analysis
+	$(PY) -m benchmarks.analysis
 
 bench-design: $(STAMP)
-	$(PY) -m bikecore.benchmarks.design
+	$(PY) -m benchmarks.design
 
 bench-sweep: $(STAMP)
-	$(PY) -m bikecore.benchmarks.sweep
+	$(PY) -m benchmarks.sweep
 
 bench-app: $(STAMP)
-	$(PY) -m bikecore.benchmarks.app
+	$(PY) -m benchmarks.app
 
 bench-cli: $(STAMP)
-	$(PY) -m bikecore.benchmarks.cli
+	$(PY) -m benchmarks.cli
 
 bench-handling: $(STAMP)
-	$(PY) -m bikecore.benchmarks.handling
+	$(PY) -m benchmarks.handling
 
 # `make bench DERIVE=1` also times `make derive` beside SymPy's own test (a minute or two).
 bench: bench-analysis bench-design bench-sweep $(if $(DERIVE),bench-derive)

@@ -287,7 +287,7 @@ def test_triggers_reach_their_functions(bench_state, folder):
 
 
 def test_the_benchmark_drives_the_servers_own_handler(capsys):
-    from bikecore.benchmarks import app as bench
+    from benchmarks import app as bench
 
     bike_t, dyn_t = bench.serve_changes(np.array([70.0, 71.0]))
     assert len(bike_t) == len(dyn_t) == 2

@@ -205,7 +205,7 @@ def test_ipopt_takes_every_allowed_value_at_the_ends_of_its_range():
 
 
 def test_the_documented_options_are_the_table():
-    doc = (Path(bikecore.__file__).parent / "docs" / "design.md").read_text()
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "design.md").read_text()
     assert markdown_table() in doc
 
 

@@ -368,7 +368,7 @@ def test_convert_unknown_suffix_and_existing_file(capsys, tmp_path):
 
 
 @pytest.mark.slow
-def test_wheel_ships_the_schemas_and_their_documentation(tmp_path):
+def test_wheel_ships_the_schemas(tmp_path):
     import subprocess
     import sys
     import zipfile
@@ -381,4 +381,3 @@ def test_wheel_ships_the_schemas_and_their_documentation(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     for name in SCHEMAS:
         assert f"bikecore/data/schemas/{name}.schema.json" in names
-    assert "bikecore/docs/output.md" in names

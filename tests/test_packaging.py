@@ -84,6 +84,15 @@ def test_wheel_contains_generated_code(wheel):
 
 
 @pytest.mark.slow
+def test_wheel_holds_only_what_users_import(wheel):
+    names = _names(wheel)
+    outside = [n for n in names if n.startswith(("benchmarks/", "docs/", "bikecore/benchmarks/",
+                                                 "bikecore/docs/"))]
+    assert not outside, f"the wheel ships the benchmarks or the documentation: {outside}"
+    assert not any(n.endswith(".md") for n in names)
+
+
+@pytest.mark.slow
 def test_wheel_holds_every_package_and_file(wheel):
     names = _names(wheel)
     packages = [p.parent.relative_to(ROOT).as_posix()

@@ -26,7 +26,7 @@ Apart from these, in fresh interpreters too:
   before ``load_study``, then the loading of the shape's stored functions
   (``functions_of``) apart from the rest of ``run_study``.
 
-Run as part of ``make bench-design`` (``python -m bikecore.benchmarks.design``).
+Run as part of ``make bench-design`` (``python -m benchmarks.design``).
 """
 
 from __future__ import annotations

@@ -57,9 +57,9 @@ without building them; Nelder-Mead's ``minimize``). The study's functions
 are loaded from disk or built once per study shape, and IPOPT's NLP and
 solver built when first needed, in the first calls, which are timed
 separately; the cold times (fresh interpreters, first ever and with the
-functions on disk) are :mod:`bikecore.benchmarks.design_cold`'s.
+functions on disk) are :mod:`benchmarks.design_cold`'s.
 
-Run: ``make bench-design`` or ``python -m bikecore.benchmarks.design``.
+Run: ``make bench-design`` or ``python -m benchmarks.design``.
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ import numpy as np
 
 from bikecore import design
 from bikecore import speeds as bikecore_speeds
-from bikecore.benchmarks.design_cold import print_cold_warm
+from benchmarks.design_cold import print_cold_warm
 from bikecore.design import problem as design_problem
 
 #: The target the comparison checks.

@@ -20,7 +20,7 @@ under 1x as well. It then measures the same two commands as whole programs
 files), whose CPU time also counts starting Python and importing NumPy and
 CasADi. The target of issue 10 is ``speeds`` at most 2x parsing.
 
-Run: ``make bench-cli`` or ``python -m bikecore.benchmarks.cli``.
+Run: ``make bench-cli`` or ``python -m benchmarks.cli``.
 """
 
 from __future__ import annotations
@@ -173,7 +173,7 @@ def _programs(paths: list[str], repeat: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m bikecore.benchmarks.cli",
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.cli",
                                      description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--files", type=int, default=2000, help="TOML files (default 2000)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per measurement (3)")

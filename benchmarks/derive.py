@@ -45,7 +45,7 @@ How to run (from the project root)::
 
     make bench-derive
     # or directly:
-    .venv/bin/python -m bikecore.benchmarks.derive [--repeat N] [--sympy-repeat M] \
+    .venv/bin/python -m benchmarks.derive [--repeat N] [--sympy-repeat M] \
         [--skip-sympy] [--baseline DIR]
 
 Options:
@@ -75,7 +75,7 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
 GENERATE = Path("derive") / "generate.py"  # relative to PROJECT_ROOT
 SYMPY_TEST = Path("physics") / "mechanics" / "tests" / "test_kane3.py"
 TAIL_LINES = 40

@@ -25,7 +25,7 @@ performance target asks for, and the time per bicycle of 100,000 bicycles'
 critical speeds in one call (as arrays, and as one ``CriticalSpeeds``). Needs the
 ``bicycleparameters`` package (``pip install bicycleparameters``).
 
-Run: ``make bench-analysis`` or ``python -m bikecore.benchmarks.analysis``.
+Run: ``make bench-analysis`` or ``python -m benchmarks.analysis``.
 """
 
 from __future__ import annotations

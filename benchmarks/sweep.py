@@ -16,7 +16,7 @@ and on two (``workers=2``), each the median of ``--repeat`` runs, and
 prints every ratio; the default (``workers=None``) uses one thread below
 :data:`bikecore.sweep.local.POOL_THRESHOLD` points.
 
-Run: ``python -m bikecore.benchmarks.sweep`` (under a minute; options:
+Run: ``python -m benchmarks.sweep`` (under a minute; options:
 ``--lam N --c N --chunk-size N --workers N``), or with ``--scaling``
 (a few minutes).
 """
@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     from bikecore.sweep.local import local_workers
 
     parser = argparse.ArgumentParser(
-        prog="python -m bikecore.benchmarks.sweep", description=__doc__.splitlines()[0])
+        prog="python -m benchmarks.sweep", description=__doc__.splitlines()[0])
     parser.add_argument("--lam", type=int, default=4000, help="lam values (default 4000)")
     parser.add_argument("--c", type=int, default=2500, help="c values (default 2500)")
     parser.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE,

@@ -18,7 +18,7 @@ The Midracer study run from the page (:func:`bikecore.app.study.run`: read,
 solved, tabulated) is timed too, the first run (which builds the study's
 functions) and the median of the next five.
 
-Run: ``python -m bikecore.benchmarks.app [--changes 50]`` (``make bench-app``).
+Run: ``python -m benchmarks.app [--changes 50]`` (``make bench-app``).
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ design; for 2 and 3 the peak at one design) and the wall time, beside the paper'
 optimum (c = -0.239 m, w = 1.507 m, lam = 0.678 rad, rF = 0.188 m, peak
 0.41).
 
-Run: ``make bench-handling`` or ``python -m bikecore.benchmarks.handling``.
+Run: ``make bench-handling`` or ``python -m benchmarks.handling``.
 """
 
 from __future__ import annotations
