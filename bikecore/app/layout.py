@@ -155,7 +155,7 @@ def _study_card() -> html.Div:
                   dcc.Download(id="download-study-file")],
                  style={"display": "flex", "alignItems": "center"}),
         html.Details([html.Summary("the study's file (TOML): edit it here"),
-                      html.Div("The study file itself, in the format of bikecore/docs/"
+                      html.Div("The study file itself, in the format of docs/"
                                "design.md, read by bikecore as you type; the downloaded "
                                "file runs with bikecore design FILE.", className="note"),
                       dcc.Textarea(id="study-text", value=study_text(studies[0]),

@@ -1,7 +1,7 @@
 """The design study's callbacks: a study's TOML on the page, checked live, solved, shown.
 
 The study is a TOML text on the page, in the format of study files
-(``bikecore/docs/design.md``), first filled in with a shipped study
+(``docs/design.md``), first filled in with a shipped study
 (:func:`bikecore.design.list_studies`). Every change is read by bikecore's
 own reader (:func:`bikecore.design.study_from_text`, as
 :func:`bikecore.design.load_study` reads a file), so that each error the

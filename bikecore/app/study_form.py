@@ -1,6 +1,6 @@
 """The study's form: one line per kind of entry, each adding its TOML to the study's text.
 
-A line of the form writes one entry of a study file (``bikecore/docs/design.md``)
+A line of the form writes one entry of a study file (``docs/design.md``)
 at the end of the page's study text: a configuration (a name and a shipped
 bicycle), a free variable (``"CONFIGURATION.NAME"``, a benchmark parameter
 or ``head_angle``/``trail``, with start and bounds), a coupling (which

@@ -9,7 +9,7 @@ matrices of ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f`` (Meijaard et al.
 critical speeds (with their standard deviations for a bicycle with
 uncertainties), their exact derivatives; ``plot`` and ``convert`` write a
 figure or a parameter file (TOML, BicycleParameters' text or YAML). The
-records are documented in ``bikecore/docs/output.md``.
+records are documented in ``docs/output.md``.
 """
 
 from __future__ import annotations

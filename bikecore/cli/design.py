@@ -1,6 +1,6 @@
 """The ``design`` command: solve a design study and report it.
 
-A study (``bikecore/docs/design.md``) is a shipped name or a TOML file. It
+A study (``docs/design.md``) is a shipped name or a TOML file. It
 is solved with exact derivatives: by Newton's method on the square system
 when it has as many targets as free variables, otherwise (or if Newton
 fails) by IPOPT on least squares. ``--json`` prints one object

@@ -7,7 +7,7 @@ adds a subcommand that takes bicycles (shipped names or parameter files),
 become null); :func:`bike_fields` gives the fields every record of a
 bicycle starts with; :func:`emit` prints one JSON object, CSV rows under
 one header, or a readable table. The shapes are documented in
-``bikecore/docs/output.md`` and shipped as JSON Schemas in
+``docs/output.md`` and shipped as JSON Schemas in
 ``bikecore/data/schemas``.
 """
 
@@ -224,7 +224,7 @@ def add_command(sub: Any, name: str, helptext: str, func: Command,
         p.add_argument("--format", choices=FORMATS, default=None,
                        help="text (default), json (one object per line) or csv (one "
                        "header line, then one row per record); see "
-                       "bikecore/docs/output.md")
+                       "docs/output.md")
     p.set_defaults(func=func)
     return p
 

@@ -7,7 +7,7 @@ doi:10.1098/rspa.2007.1857) over a grid of parameters or random draws, to
 NetCDF, on the local cores or a Dask cluster, resuming an interrupted run.
 Ctrl-C ends it with exit status 130, the finished chunks kept.
 ``bikecore sweep-plot FILE --out FIGURE`` draws
-:func:`bikecore.plots.sweep_figure`. See ``bikecore/docs/sweeps.md``.
+:func:`bikecore.plots.sweep_figure`. See ``docs/sweeps.md``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Reading study files: TOML to a checked :class:`~bikecore.design.study.Study`.
 
-The format is described in ``bikecore/docs/design.md``; the shipped studies
+The format is described in ``docs/design.md``; the shipped studies
 are in ``bikecore/data/studies`` (:func:`list_studies`). Bad files raise
 :class:`~bikecore.errors.FileFormatError` (structure) or
 :class:`~bikecore.errors.ParameterError` (unknown parameter names,
@@ -64,7 +64,7 @@ def list_studies() -> list[str]:
 def load_study(name_or_path: PathLike, bicycles: Bicycles | None = None) -> Study:
     """Read and check a design study from TOML.
 
-    The format is described in ``bikecore/docs/design.md``; ``midracer`` and
+    The format is described in ``docs/design.md``; ``midracer`` and
     ``midracer-text-sensitivities`` are shipped (:func:`list_studies`).
 
     Parameters
@@ -363,7 +363,7 @@ def study_from_dict(data: Mapping[str, Any], bicycles: Bicycles | None = None,
     Parameters
     ----------
     data : mapping
-        What ``tomllib`` reads from a study file (see ``bikecore/docs/design.md``);
+        What ``tomllib`` reads from a study file (see ``docs/design.md``);
         not changed.
     bicycles : mapping, optional
         Bicycle name -> benchmark parameters, as for :func:`load_study`.

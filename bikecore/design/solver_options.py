@@ -201,7 +201,7 @@ def check_options(options: Mapping[Any, Any], where: str,
 
 
 def markdown_table() -> str:
-    """:data:`OPTIONS` as the Markdown table of ``bikecore/docs/design.md``."""
+    """:data:`OPTIONS` as the Markdown table of ``docs/design.md``."""
     rows = ["| option | value | what it sets (IPOPT's options documentation) |",
             "| --- | --- | --- |"]
     rows += [f"| `{k}` | {o.allowed} | {o.doc} |" for k, o in OPTIONS.items()]

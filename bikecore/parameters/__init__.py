@@ -17,7 +17,7 @@ the output's suffix.
 :func:`load` resolves the name of a shipped bicycle (:data:`SHIPPED`) or a
 file path. Every reader uses a safe parser (``tomllib``, a ``yaml.SafeLoader``
 subclass) and raises only :class:`~bikecore.errors.BikecoreError` subclasses;
-no function changes its inputs. See ``bikecore/docs/file-formats.md`` for the
+no function changes its inputs. See ``docs/file-formats.md`` for the
 formats.
 
 One idea per module:

@@ -2,7 +2,7 @@
 
 A file holds the fields of :data:`bikecore.parameters.measured.SCHEMA`:
 ``name``, ``source``, the top-level numbers, then the tables
-``[rear_wheel]`` and so on (``bikecore/docs/parameter-sets.md``).
+``[rear_wheel]`` and so on (``docs/parameter-sets.md``).
 :func:`read_measured` reads one into a
 :class:`~bikecore.parameters.measured.MeasuredSet`; :func:`load_measured`
 returns it as a plain dictionary. Text, size and TOML errors are handled by

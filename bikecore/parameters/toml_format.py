@@ -2,7 +2,7 @@
 
 A file has a ``[parameters]`` table of the 26 benchmark parameters, optional
 top-level strings ``name`` and ``source``, and optional ``[uncertainties]``
-and ``[extras]`` tables (``bikecore/docs/file-formats.md``).
+and ``[extras]`` tables (``docs/file-formats.md``).
 :func:`read_toml` reads it through :mod:`bikecore.parameters.source`;
 :mod:`bikecore.parameters.toml_writer` writes it.
 """

@@ -1,7 +1,7 @@
 """BicycleParameters' benchmark text files, ``<Bike>Benchmark.txt``: reading them.
 
 Each line is ``name = value`` or ``name = value+/-uncertainty``
-(``bikecore/docs/file-formats.md``); :func:`read_bicycleparameters_txt`
+(``docs/file-formats.md``); :func:`read_bicycleparameters_txt`
 reads one into a :class:`~bikecore.parameters.ParameterSet`, keeping the
 entries BicycleParameters writes besides the benchmark parameters
 (:mod:`bikecore.parameters.bp_entries`) as extras.

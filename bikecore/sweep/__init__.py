@@ -21,7 +21,7 @@ again. Parameters are generated per chunk and the output is written chunk by
 chunk, so the memory a sweep needs is set by its chunk size, not by its
 number of points. :func:`sweep_figure` (from :mod:`bikecore.plots.sweep`)
 draws the self-stable speed range over one or two varied parameters. See
-``bikecore/docs/sweeps.md``.
+``docs/sweeps.md``.
 
 The package, one idea per module: :mod:`~bikecore.sweep.plan` (what is
 swept, checked), :func:`~bikecore.parameters.rules.physical_mask` (which points are physical),

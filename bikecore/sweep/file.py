@@ -8,7 +8,7 @@ attributes saying which bicycle, which model (Meijaard et al. 2007,
 doi:10.1098/rspa.2007.1857) and which sweep. :func:`assemble` writes it
 from the finished parts, chunk by chunk, into a temporary file moved into
 place in one step; it carries no time stamp, so the same sweep gives the
-same bytes. :func:`open_sweep` reads it back. See ``bikecore/docs/sweeps.md``.
+same bytes. :func:`open_sweep` reads it back. See ``docs/sweeps.md``.
 """
 
 from __future__ import annotations

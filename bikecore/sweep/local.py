@@ -31,7 +31,7 @@ Hook = Callable[[int], None]
 
 #: Points below which the default (``workers=None``) computes in this thread:
 #: there a second thread saves less than it costs. Measured on 2 cores with
-#: ``python -m bikecore.benchmarks.sweep --scaling`` (see docs/sweeps.md).
+#: ``python -m benchmarks.sweep --scaling`` (see docs/sweeps.md).
 POOL_THRESHOLD = 100_000
 
 

@@ -12,7 +12,7 @@ checked (:func:`load_chunk`), so that a damaged part is found before
 anything is computed; a folder holding another definition is refused,
 saying how it differs, unless ``force`` discards it. :func:`prepare_parts`
 then creates the folder (or discards and recreates it). See
-``bikecore/docs/sweeps.md``.
+``docs/sweeps.md``.
 """
 
 from __future__ import annotations
