@@ -81,9 +81,9 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from benchmarks.design_cold import print_cold_warm
 from bikecore import design
 from bikecore import speeds as bikecore_speeds
-from benchmarks.design_cold import print_cold_warm
 from bikecore.design import problem as design_problem
 
 #: The target the comparison checks.
