@@ -27,8 +27,8 @@ steer rate u7 (and the lean and steer torques T4, T7):
 
 The symbolic pieces (the holonomic constraint, A, A' u, the coefficients of
 u' in F and the rest of F) are compiled once with :func:`sympy.lambdify`
-(with common subexpression elimination) into NumPy functions; compiling
-takes some seconds, evaluating a state well under a millisecond.
+(with common subexpression elimination) into NumPy functions, so that each
+state evaluated afterwards costs only NumPy arithmetic.
 
 Usage::
 

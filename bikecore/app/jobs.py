@@ -1,7 +1,7 @@
 """Long work run from the page: each run in a process of its own, limited in time, cancellable.
 
-A design study can take minutes, so the page never solves one while a
-request waits. :class:`Jobs` starts the work in a child process (forked from
+A design study has no bound on how long it runs, so the page never solves
+one while a request waits. :class:`Jobs` starts the work in a child process (forked from
 a server that has bikecore imported), gives the page a key to ask about it,
 and answers at once: still running (for how long), done (with its result),
 failed (the library's message), cancelled, or stopped at its time limit; what
