@@ -55,6 +55,8 @@ lint: $(STAMP)
 derive: $(STAMP)
 	$(PY) derive/generate.py generated
 
+# The benchmarks live in benchmarks/ beside bikecore/ (not in the wheel) and
+# run from this folder as python -m benchmarks.<name> (docs/benchmarks.md).
 bench-derive: $(STAMP)
 	$(PY) -m benchmarks.derive
 

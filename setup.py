@@ -4,7 +4,8 @@ Every package under ``bikecore/`` is found (its data folders too, as
 namespace packages, so that their files are package data of their own
 folder), and ``generated/``, which ``make derive`` writes, is added as
 ``bikecore.generated`` (``[tool.setuptools.package-dir]`` names its
-folder). Everything else about the build is in pyproject.toml.
+folder). ``benchmarks/`` and ``docs/``, beside ``bikecore/``, are not
+packages of the wheel. Everything else about the build is in pyproject.toml.
 """
 
 from setuptools import find_namespace_packages, setup
