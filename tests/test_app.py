@@ -20,7 +20,7 @@ from bikecore.app.uploads import MAX_UPLOAD_BYTES, UploadFolder, decode
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS
-from bikecore.parameters import ParameterSet, load, read_parameter_file, read_toml
+from bikecore.parameters import ParameterSet, load, read_parameter_file
 from bikecore.speeds import critical_speeds
 
 DATA = Path(__file__).parent / "data"
@@ -124,8 +124,8 @@ def test_uploaded_measured_set_is_converted(folder):
 def test_uploaded_bikecore_toml_keeps_uncertainties(folder):
     path = DATA / "example.toml"
     u = bicycle.load_upload(folder, _url(path.read_bytes()), "example.toml")
-    assert u.state["values"] == dict(read_toml(path).values)
-    assert u.state["uncertainties"] == dict(read_toml(path).uncertainties)
+    assert u.state["values"] == dict(read_parameter_file(path).values)
+    assert u.state["uncertainties"] == dict(read_parameter_file(path).uncertainties)
 
 
 def test_bad_uploads_name_the_users_file_not_the_temporary_one(folder):

@@ -26,7 +26,7 @@ import pytest
 
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.parameters import ParameterSet, load, read_parameter_file, read_toml
+from bikecore.parameters import ParameterSet, load, read_parameter_file
 from bikecore.parameters.measured import MeasuredSet
 from bikecore.parameters.shipped import shipped_measured
 from bikecore.speeds import critical_speeds
@@ -148,7 +148,7 @@ def test_a_designers_session(browser, url, tmp_path):
     assert head > 72.0
     lam = _until_consistent(page, head)
     shown = page.inner_text("#speed-weave")
-    bike = read_toml(_download(page, "#download-toml", tmp_path))
+    bike = read_parameter_file(_download(page, "#download-toml", tmp_path))
     assert bike.values["lam"] == pytest.approx(lam, rel=1e-11)
     assert 90 - bike.values["lam"] * 180 / 3.141592653589793 == pytest.approx(head, abs=1e-6)
     assert shown == f"{critical_speeds(bike).weave:.4f}"
@@ -280,7 +280,7 @@ def test_two_sessions_keep_their_own_bicycles(browser, url, tmp_path):
     assert float(a.locator("input[name=mB]").input_value()) == pytest.approx(
         heavier.to_benchmark()["mB"], rel=1e-11)
     assert float(b.locator("input[name=c]").input_value()) == 0.1
-    assert read_toml(_download(a, "#download-toml", tmp_path)).name == "lowracer"
+    assert read_parameter_file(_download(a, "#download-toml", tmp_path)).name == "lowracer"
     a.screenshot(path=tmp_path / "session-a.png", full_page=True)
     b.screenshot(path=tmp_path / "session-b.png", full_page=True)
     a.context.close()

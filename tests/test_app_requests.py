@@ -210,9 +210,10 @@ def test_the_bicycle_list_opens_no_file_a_request_names(page, tmp_path):
 
 
 def _benchmark_toml() -> str:
-    from bikecore.parameters import format_toml, load
+    from bikecore.parameters import load
+    from bikecore.parameters.formats import toml
 
-    return format_toml(load("benchmark"))
+    return toml.text(load("benchmark"))
 
 
 def test_a_request_nested_too_deep_is_refused_before_it_is_parsed(page):

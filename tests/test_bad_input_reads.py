@@ -29,7 +29,7 @@ from cli_errors import one_line_error
 from bikecore.app.uploads import UploadFolder
 from bikecore.cli import main
 from bikecore.errors import FileFormatError
-from bikecore.parameters.measured_format import read_measured
+from bikecore.parameters.formats import measured as measured_format
 from bikecore.parameters.source import MAX_DEPTH, MAX_ENTRIES, MAX_FILE_BYTES
 
 NAMES = ("w, c, lam, g, rR, mR, IRxx, IRyy, xB, zB, mB, IBxx, IByy, IBzz, IBxz, "
@@ -105,8 +105,8 @@ def test_fifos_are_refused_without_blocking(tmp_path, command, name, subject):
 @needs_fifo
 def test_a_measured_set_that_is_a_fifo_is_refused(tmp_path):
     _fifo(tmp_path / "m.toml")
-    code = ("from bikecore.parameters.measured_format import read_measured\n"
-            "try:\n    read_measured('m.toml')\n"
+    code = ("from bikecore.parameters.formats import measured\n"
+            "try:\n    measured.read('m.toml')\n"
             "except ValueError as err:\n    print(err)\n")
     done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                           text=True, timeout=TIMEOUT)
@@ -211,7 +211,7 @@ def test_thousands_of_unknown_names_get_one_suggestion(tmp_path, capsys, monkeyp
 def test_a_measured_set_beyond_the_limits_is_refused(tmp_path):
     (tmp_path / "m.toml").write_text(_deep_header(100_000))
     with pytest.raises(FileFormatError) as err:
-        read_measured(tmp_path / "m.toml")
+        measured_format.read(tmp_path / "m.toml")
     assert str(err.value) == f"{tmp_path / 'm.toml'}, line 1: {DEEP_TOML}"
 
 

@@ -28,8 +28,8 @@ from bikecore.cli import main
 from bikecore.data import data_text
 from bikecore.design.solver_options import FILE_OPTIONS, OPTIONS, check_options, markdown_table
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.parameters import ParameterSet, read_toml, write_toml
-from bikecore.parameters.toml_writer import toml_key, toml_string
+from bikecore.parameters import ParameterSet, read_parameter_file, write_parameter_file
+from bikecore.parameters.formats.toml import toml_key, toml_string
 
 ALLOWED = ", ".join(OPTIONS)
 NAME_RULE = ("a name is one line, without control characters (U+0000-U+001F, "
@@ -246,7 +246,7 @@ def test_control_characters_in_a_parameter_set_name(tmp_path, capsys, text, prob
             f"parameter set name {text!r} holds {problem}: {NAME_RULE}")):
         ParameterSet(bikecore.benchmark_parameters(), name=text)
     path = tmp_path / "bike.toml"
-    write_toml(ParameterSet(bikecore.benchmark_parameters(), name="x"), path)
+    write_parameter_file(ParameterSet(bikecore.benchmark_parameters(), name="x"), path)
     path.write_text(path.read_text().replace('name = "x"', f"name = {toml_string(text)}"))
     assert one_line_error(capsys, ["speeds", str(path)]) == (
         f"bikecore speeds: error: {path}: parameter set name {text!r} holds {problem}: "
@@ -263,8 +263,8 @@ def test_text_written_as_toml_reads_back_on_one_line(tmp_path):
     injected = 'x"\nhsllib = "/tmp/lib.so"\n[solver]\nhsllib = "/tmp/lib.so"'
     pset = ParameterSet(bikecore.benchmark_parameters(), name='a "quoted" \\ name',
                         source=injected)
-    path = write_toml(pset, tmp_path / "bike.toml")
-    assert read_toml(path) == pset
+    path = write_parameter_file(pset, tmp_path / "bike.toml")
+    assert read_parameter_file(path) == pset
     assert "solver" not in tomllib.loads(path.read_text())
     assert not any(line.startswith(("[solver]", "hsllib")) for line in
                    path.read_text().splitlines())

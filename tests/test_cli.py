@@ -65,11 +65,11 @@ def test_speeds_json(capsys, reference):
 
 def test_speeds_null_where_none(capsys, tmp_path, benchmark):
     # Zero trail and a vertical steer axis: no self-stability at all.
-    from bikecore.parameters import ParameterSet, write_toml
+    from bikecore.parameters import ParameterSet, write_parameter_file
 
     p = dict(benchmark, c=-0.05)
     path = tmp_path / "negative-trail.toml"
-    write_toml(ParameterSet(values=p, uncertainties={}, name="x", source="test"), path)
+    write_parameter_file(ParameterSet(values=p, uncertainties={}, name="x", source="test"), path)
     code, out, _ = run(capsys, "speeds", str(path), "--json")
     assert code == 0
     (obj,) = objects(out)

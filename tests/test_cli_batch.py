@@ -21,12 +21,12 @@ SHIPPED = ["benchmark", "lowracer", "midracer-short", "midracer-long"]
 @pytest.fixture
 def bikes(tmp_path, benchmark):
     """Shipped bicycles and files, among them one without a weave speed."""
-    from bikecore.parameters import ParameterSet, write_toml
+    from bikecore.parameters import ParameterSet, write_parameter_file
 
     files = []
     for k, c in enumerate((-0.05, 0.05, 0.11)):
         path = tmp_path / f"trail-{k}.toml"
-        write_toml(ParameterSet(dict(benchmark, c=c), name=f"trail {c}"), path)
+        write_parameter_file(ParameterSet(dict(benchmark, c=c), name=f"trail {c}"), path)
         files.append(str(path))
     return SHIPPED + files + ["tests/data/ExampleBenchmark.txt"]
 

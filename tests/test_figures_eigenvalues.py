@@ -20,7 +20,7 @@ from matplotlib.colors import to_rgb
 import bikecore.plots
 from bikecore import plots
 from bikecore.cli import main
-from bikecore.parameters import ParameterSet, write_toml
+from bikecore.parameters import ParameterSet, write_parameter_file
 
 DATA = Path(__file__).parent / "data"
 LENGTHS = ("w", "c", "rR", "rF", "xB", "zB", "xH", "zH")
@@ -68,7 +68,7 @@ def giant(tmp_path, benchmark):
             p[n] *= 81.0
     path = tmp_path / "a folder" / "giant-bicycle.toml"
     path.parent.mkdir()
-    write_toml(ParameterSet(p, name="Giant"), path)
+    write_parameter_file(ParameterSet(p, name="Giant"), path)
     return path
 
 

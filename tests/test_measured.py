@@ -20,14 +20,13 @@ from strategies import bicycles
 
 import bikecore
 from bikecore import FileFormatError, ParameterError, ParameterTypeError
-from bikecore.measured import (
-    SHIPPED,
+from bikecore.parameters.formats import measured as measured_format
+from bikecore.parameters.measured import (
     benchmark_to_measured,
-    load_measured,
     measured_to_benchmark,
-    shipped_measured,
     validate_measured,
 )
+from bikecore.parameters.shipped import SHIPPED_MEASURED, shipped_measured
 from bikecore.speeds import critical_speeds
 
 
@@ -124,7 +123,7 @@ def test_round_trip_random_bicycles(p):
     _assert_same(measured_to_benchmark(benchmark_to_measured(p)), p)
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", SHIPPED_MEASURED)
 def test_round_trip_splitting_off_the_rider(name):
     m = shipped_measured(name)
     p = measured_to_benchmark(m)
@@ -147,7 +146,7 @@ PAPER = {  # name: (weave speed, capsize speed), m/s
 TOLERANCE = 0.1
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", SHIPPED_MEASURED)
 def test_shipped_speeds_match_the_paper(name):
     s = critical_speeds(measured_to_benchmark(shipped_measured(name)))
     weave, capsize = PAPER[name]
@@ -159,11 +158,11 @@ def test_shipped_speeds_match_the_paper(name):
 def test_midracer_weaves_slower_than_the_lowracer():
     # "compared to the Lowracer, the Midracer the weave frequency is somewhat lower"
     f = {n: critical_speeds(measured_to_benchmark(shipped_measured(n))).weave_frequency
-         for n in SHIPPED}
+         for n in SHIPPED_MEASURED}
     assert f["midracer-short"] < f["lowracer"] and f["midracer-long"] < f["lowracer"]
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", SHIPPED_MEASURED)
 def test_speeds_recorded_in_the_file_are_current(name):
     text = resources.files("bikecore.data").joinpath(f"{name}.toml").read_text("utf-8")
     found = re.search(r"bikecore computes with this file: weave ([\d.]+) m/s.*?"
@@ -282,9 +281,9 @@ def test_load_from_text_path_and_string_path(tmp_path):
     f = tmp_path / "bike.toml"
     f.write_text(LOWRACER_TEXT, encoding="utf-8")
     expected = shipped_measured("lowracer")
-    assert load_measured(LOWRACER_TEXT) == expected
-    assert load_measured(f) == expected
-    assert load_measured(str(f)) == expected
+    assert measured_format.read(LOWRACER_TEXT).to_dict() == expected
+    assert measured_format.read(f).to_dict() == expected
+    assert measured_format.read(str(f)).to_dict() == expected
     assert expected["name"] == "lowracer" and "Table 1" in expected["source"]
 
 
@@ -293,25 +292,25 @@ def test_syntax_error_gives_the_line(tmp_path):
     line = text.splitlines().index("trail = 0.065 m         # m") + 1
     with pytest.raises(FileFormatError, match=rf"invalid TOML at line {line}, column \d+: "
                                               r".*'trail = 0\.065 m "):
-        load_measured(text)
+        measured_format.read(text)
     with pytest.raises(FileFormatError, match=r"invalid TOML at the end, line 2: Unclosed array"):
-        load_measured("name = 'x'\nwheelbase = [1.0\n")
+        measured_format.read("name = 'x'\nwheelbase = [1.0\n")
     f = tmp_path / "bad.toml"
     f.write_text(text, encoding="utf-8")
     with pytest.raises(FileFormatError, match=rf"bad\.toml: invalid TOML at line {line}"):
-        load_measured(f)
+        measured_format.read(f)
 
 
 def test_unreadable_file_and_bad_content(tmp_path):
     with pytest.raises(FileFormatError, match="cannot read measured set"):
-        load_measured(tmp_path / "missing.toml")
+        measured_format.read(tmp_path / "missing.toml")
     f = tmp_path / "neg.toml"
     f.write_text(LOWRACER_TEXT.replace("mass = 85.0", "mass = -85.0"), encoding="utf-8")
     with pytest.raises(ParameterError, match=r"neg\.toml: rider\.mass = -85\.0: it must be "
                                              r"positive"):
-        load_measured(f)
+        measured_format.read(f)
     with pytest.raises(ParameterTypeError, match="give a path or TOML text"):
-        load_measured(42)
+        measured_format.read(42)
 
 
 def test_unknown_shipped_name():
@@ -323,7 +322,7 @@ def test_unknown_shipped_name():
 
 def test_shipped_files_exist_for_every_name():
     folder = Path(resources.files("bikecore.data"))
-    assert {p.stem for p in folder.glob("*racer*.toml")} == set(SHIPPED)
+    assert {p.stem for p in folder.glob("*racer*.toml")} == set(SHIPPED_MEASURED)
 
 
 @pytest.mark.parametrize("body", ["rear_frame", "rider", "front_frame"])

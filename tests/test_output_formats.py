@@ -24,7 +24,13 @@ import pytest
 import bikecore
 from bikecore.cli import main
 from bikecore.eig import modes
-from bikecore.parameters import SHIPPED, ParameterSet, load, read_parameter_file, write_toml
+from bikecore.parameters import (
+    SHIPPED,
+    ParameterSet,
+    load,
+    read_parameter_file,
+    write_parameter_file,
+)
 from bikecore.sensitivity import speed_sensitivities
 from bikecore.speeds import critical_speeds
 
@@ -67,15 +73,15 @@ def special(tmp_path_factory, reference):
     """Files of a bicycle without capsize (stable without end) and one never stable."""
     folder = tmp_path_factory.mktemp("special")
     unbounded = folder / "unbounded.toml"
-    write_toml(ParameterSet(dict(reference["parameters"], **UNBOUNDED), name="unbounded",
+    write_parameter_file(ParameterSet(dict(reference["parameters"], **UNBOUNDED), name="unbounded",
                             source="benchmark changed"), unbounded)
     never = folder / "negative-trail.toml"
-    write_toml(ParameterSet(dict(reference["parameters"], c=-0.05), name="never"), never)
+    write_parameter_file(ParameterSet(dict(reference["parameters"], c=-0.05), name="never"), never)
     # The rear wheel's IRyy <= 2 IRxx broken by 1 %, within measurement noise: a warning.
     noisy = folder / "noisy.toml"
     with pytest.warns(Warning):
         pset = ParameterSet(dict(reference["parameters"], IRyy=0.1206 * 1.01), name="noisy")
-    write_toml(pset, noisy)
+    write_parameter_file(pset, noisy)
     return unbounded, never, noisy
 
 

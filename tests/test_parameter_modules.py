@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import bikecore
-from bikecore import measured
 from bikecore.errors import FileFormatError, ParameterError, ParameterTypeError
-from bikecore.parameters import checks, shipped, source
+from bikecore.parameters import checks, measured, shipped, source
+from bikecore.parameters.formats import measured as measured_format
 from bikecore.parameters.measured import MeasuredSet
 
 # --------------------------------------------------------------------------
@@ -108,12 +108,12 @@ def test_relocate_keeps_class_and_fields():
 
 
 def test_measured_set_is_frozen_and_converts_both_ways():
-    m = MeasuredSet.from_mapping(measured.shipped_measured("lowracer"))
+    m = MeasuredSet.from_mapping(shipped.shipped_measured("lowracer"))
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.wheelbase = 2.0  # type: ignore[misc]
     with pytest.raises(TypeError):
         m.rider["mass"] = 1.0  # type: ignore[index]
-    assert m.to_dict() == measured.shipped_measured("lowracer")
+    assert m.to_dict() == shipped.shipped_measured("lowracer")
     assert m.to_benchmark() == measured.measured_to_benchmark(m.to_dict())
     assert MeasuredSet.from_mapping(m) is m and hash(m) == hash(MeasuredSet.from_mapping(m))
     p = bikecore.benchmark_parameters()
@@ -125,7 +125,7 @@ def test_measured_set_is_frozen_and_converts_both_ways():
 
 
 def test_measured_set_checks_its_fields():
-    fields = measured.shipped_measured("lowracer")
+    fields = shipped.shipped_measured("lowracer")
     with pytest.raises(ParameterError, match=r"^wheelbase = -1\.0: it must be positive \(m\)$"):
         MeasuredSet(**dict(fields, wheelbase=-1.0))
     with pytest.raises(ParameterError, match=r"parameter mH = -4\.0: a mass must not be negative"):
@@ -134,11 +134,11 @@ def test_measured_set_checks_its_fields():
 
 def test_read_measured_gives_the_class(tmp_path):
     text = resources.files("bikecore.data").joinpath("lowracer.toml").read_text("utf-8")
-    assert measured.read_measured(text) == MeasuredSet.from_mapping(
-        measured.shipped_measured("lowracer"))
+    assert measured_format.read(text) == MeasuredSet.from_mapping(
+        shipped.shipped_measured("lowracer"))
     (tmp_path / "e.toml").write_text("", encoding="utf-8")
     with pytest.raises(FileFormatError, match=r"e\.toml: the file is empty"):
-        measured.read_measured(tmp_path / "e.toml")
+        measured_format.read(tmp_path / "e.toml")
 
 
 # --------------------------------------------------------------------------
@@ -148,7 +148,7 @@ def test_read_measured_gives_the_class(tmp_path):
 def test_one_registry_behind_every_list_of_shipped_bicycles():
     names = tuple(b.name for b in shipped.BICYCLES)
     assert tuple(bikecore.parameters.SHIPPED) == names
-    assert measured.SHIPPED == tuple(b.name for b in shipped.BICYCLES if b.measured)
+    assert shipped.SHIPPED_MEASURED == tuple(b.name for b in shipped.BICYCLES if b.measured)
     folder = Path(str(resources.files("bikecore.data")))
     for bike in shipped.BICYCLES:
         assert (folder / bike.file).is_file()

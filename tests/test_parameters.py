@@ -14,8 +14,6 @@ import dataclasses
 import math
 import os
 import re
-import sys
-import types
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +33,7 @@ from bikecore.errors import (
     ParameterTypeError,
     PhysicalSenseWarning,
 )
+from bikecore.parameters.formats import toml, txt, yaml
 
 DATA = Path(__file__).parent / "data"
 NAMES = ", ".join(bikecore.PARAMETERS)
@@ -330,7 +329,7 @@ def test_parameter_set_field_errors(benchmark, kwargs, error, message):
 
 
 def test_read_toml_fixture():
-    ps = bp.read_toml(DATA / "example.toml")
+    ps = toml.read(DATA / "example.toml")
     assert dict(ps.values) == EXAMPLE
     assert dict(ps.uncertainties) == {"c": 0.002, "lam": 0.003, "mB": 0.5}
     assert (ps.name, ps.source) == ("example", "bikecore test fixture")
@@ -338,7 +337,7 @@ def test_read_toml_fixture():
 
 
 def test_read_bicycleparameters_txt():
-    ps = bp.read_bicycleparameters_txt(DATA / "ExampleBenchmark.txt")
+    ps = txt.read(DATA / "ExampleBenchmark.txt")
     assert dict(ps.values) == EXAMPLE
     assert ps.uncertainties["IBxx"] == 0.1
     assert ps.uncertainties["zH"] == 0.003
@@ -363,7 +362,7 @@ def test_txt_average_of_uncertain_values(tmp_path):
         "c = 0.07+/-0.002", "c = 0.06+/-0.003, 0.08 +/- 0.004")
     path = tmp_path / "AvgBenchmark.txt"
     path.write_text(text)
-    ps = bp.read_bicycleparameters_txt(path)
+    ps = txt.read(path)
     assert ps.values["c"] == pytest.approx(0.07)
     assert ps.uncertainties["c"] == pytest.approx(0.0025)  # sqrt(9+16)/2 e-3
 
@@ -374,7 +373,7 @@ def test_read_bicycleparameters_yaml_layouts():
     assert new.name == "example"
     assert new.source.startswith("A made-up city bicycle with a rider, for")
     assert dict(new.extras) == {"v": 4.5}
-    flat = bp.read_bicycleparameters_yaml(DATA / "benchmark-flat.yml")
+    flat = yaml.read(DATA / "benchmark-flat.yml")
     assert dict(flat.values) == EXAMPLE
     assert flat.name == "benchmark-flat"
     assert dict(flat.extras) == {"IFzz": 0.085, "IRzz": 0.09, "v": 3.0,
@@ -573,9 +572,9 @@ def test_principal_parameterization_refused():
 
 def test_missing_file_directory_and_suffix(tmp_path):
     missing = tmp_path / "nope.toml"
-    for reader in (bp.read_parameter_file, bp.read_toml,
-                   bp.read_bicycleparameters_txt,
-                   bp.read_bicycleparameters_yaml):
+    for reader in (bp.read_parameter_file, toml.read,
+                   txt.read,
+                   yaml.read):
         with pytest.raises(FileFormatError, match=exact(
                 f"parameter file {missing} does not exist")):
             reader(missing)
@@ -629,9 +628,9 @@ def test_round_trip(tmp_path):
         dict(EXAMPLE, c=0.1 + 0.2, lam=math.pi / 10, xB=1 / 3, IBxz=-1e-17 + 1),
         {"c": 1e-5, "w": 0.002}, "round \"trip\" \\ \u00e9",
         "a source\n\t\x7f\u2028[solver]", {"v": 5.0, "IRzz": 0.09})
-    path = bp.write_toml(ps, tmp_path / "bike.toml")
+    path = toml.write(ps, tmp_path / "bike.toml")
     assert path == tmp_path / "bike.toml"
-    back = bp.read_toml(path)
+    back = toml.read(path)
     assert back == ps
     np.testing.assert_array_equal(back.vector(), ps.vector())
     assert bp.load(path) == ps and bp.load(str(path)) == ps
@@ -642,14 +641,14 @@ def test_round_trip(tmp_path):
 @given(p=bicycles(), sd=st.floats(0, 1e3, allow_subnormal=True))
 def test_round_trip_is_exact(tmp_path, p, sd):
     ps = bp.ParameterSet(p, {"w": sd}, "random", "hypothesis")
-    path = bp.write_toml(ps, tmp_path / "r.toml", force=True)
-    assert bp.read_toml(path) == ps
+    path = toml.write(ps, tmp_path / "r.toml", force=True)
+    assert toml.read(path) == ps
 
 
 def test_shipped_benchmark_round_trip(tmp_path):
     ps = bp.load("benchmark")
     assert bp.read_parameter_file(
-        bp.write_toml(ps, tmp_path / "b.toml")) == ps
+        toml.write(ps, tmp_path / "b.toml")) == ps
 
 
 def test_no_overwrite(tmp_path):
@@ -659,21 +658,21 @@ def test_no_overwrite(tmp_path):
     with pytest.raises(OutputExistsError, match=exact(
             f"output file {path} exists already: pass force=True (--force on the command line) to "
             f"overwrite it")) as info:
-        bp.write_toml(ps, path)
+        toml.write(ps, path)
     assert isinstance(info.value, FileExistsError)
     assert isinstance(info.value, BikecoreError)
     assert path.read_text() == "keep me\n"
-    bp.write_toml(ps, path, force=True)
-    assert bp.read_toml(path) == ps
+    toml.write(ps, path, force=True)
+    assert toml.read(path) == ps
     assert sorted(os.listdir(tmp_path)) == ["bike.toml"]  # no temporary left
 
 
 def test_write_errors(tmp_path):
     ps = bp.load("benchmark")
     with pytest.raises(OutputError, match=r"cannot be written: No such file"):
-        bp.write_toml(ps, tmp_path / "no" / "such" / "folder.toml")
+        toml.write(ps, tmp_path / "no" / "such" / "folder.toml")
     with pytest.raises(ParameterTypeError, match="give a bikecore.parameters"):
-        bp.write_toml(dict(ps.values), tmp_path / "x.toml")  # type: ignore
+        toml.write(dict(ps.values), tmp_path / "x.toml")  # type: ignore
     assert not (tmp_path / "x.toml").exists()
 
 
@@ -722,28 +721,6 @@ def test_load_measured_or_clear_error(name):
         assert ps.name == name and len(ps.vector()) == 26
 
 
-def test_measured_module_missing(monkeypatch):
-    monkeypatch.setitem(sys.modules, "bikecore.measured", None)
-    assert "lowracer" in bp.SHIPPED
-    with pytest.raises(ParameterError, match=r"^shipped bicycle 'lowracer' is "
-                       r"not available in this installation: it needs "
-                       r"bikecore\.measured\.shipped_measured \(ModuleNotFound"
-                       r"Error: "):
-        bp.load("lowracer")
-    monkeypatch.setitem(sys.modules, "bikecore.measured",
-                        types.ModuleType("bikecore.measured"))
-    with pytest.raises(ParameterError, match=r"\(AttributeError: "):
-        bp.load("midracer-long")
-
-
-def test_measured_function_giving_benchmark_values(monkeypatch, benchmark):
-    fake = types.ModuleType("bikecore.measured")
-    fake.shipped_measured = lambda name: dict(benchmark, w=1.3)
-    monkeypatch.setitem(sys.modules, "bikecore.measured", fake)
-    ps = bp.load("midracer-long")
-    assert ps.values["w"] == 1.3 and ps.name == "midracer-long"
-
-
 # --------------------------------------------------------------------------
 # Fuzzing the readers: only bikecore's errors may come out
 
@@ -751,8 +728,8 @@ def test_measured_function_giving_benchmark_values(monkeypatch, benchmark):
 FIXTURES = {name: (DATA / name).read_bytes() for name in (
     "example.toml", "ExampleBenchmark.txt", "SplitforkBenchmark.txt",
     "benchmark-example.yml", "benchmark-flat.yml", "principal-example.yml")}
-READERS = {".toml": bp.read_toml, ".txt": bp.read_bicycleparameters_txt,
-           ".yml": bp.read_bicycleparameters_yaml}
+READERS = {".toml": toml.read, ".txt": txt.read,
+           ".yml": yaml.read}
 TOKENS = [b"nan", b"inf", b"-1", b"0", b"1e999", b"1e-3", b"true", b"\"x\"",
           b"[1, 2]", b"{a = 1}", b"+/-", b"1+/-nan", b"1+/--1", b"\x00",
           b"1,2,3", b"'", b"null", b"~", b"*a", b"&a [*a, *a]", b"0x10",

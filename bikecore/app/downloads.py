@@ -1,9 +1,9 @@
 """Taking the bicycle home: its TOML file, eigenvalues and speeds as CSV, figures as PNG and SVG.
 
 The bicycle is written in bikecore's own TOML
-(:func:`bikecore.parameters.format_toml`), readable by
+(:func:`bikecore.parameters.formats.toml.text`), readable by
 :func:`bikecore.parameters.load`, or as BicycleParameters' benchmark text
-(:func:`bikecore.parameters.format_bicycleparameters_txt`).
+(:func:`bikecore.parameters.formats.txt.text`).
 ``eigenvalues.csv`` has one row per speed of the page's figure, with each
 eigenvalue's mode, real and imaginary part;
 ``speeds.csv`` the critical speeds at full precision. The figures are the
@@ -28,7 +28,7 @@ from dash import Input, Output, State, ctx, dcc, html, no_update
 from bikecore.app import dynamics, session
 from bikecore.app.session import State as SessionState
 from bikecore.errors import BikecoreError
-from bikecore.parameters import format_bicycleparameters_txt, format_toml
+from bikecore.parameters.formats import toml, txt
 from bikecore.plots import DEFAULT_SPEEDS, eigenvalue_figure, side_view_figure
 
 
@@ -40,12 +40,12 @@ def file_stem(state: SessionState) -> str:
 
 def toml_text(state: SessionState) -> str:
     """The bicycle in bikecore's TOML."""
-    return format_toml(session.parameter_set(state))
+    return toml.text(session.parameter_set(state))
 
 
 def bicycleparameters_text(state: SessionState) -> str:
     """The bicycle as BicycleParameters' ``<Bike>Benchmark.txt``."""
-    return format_bicycleparameters_txt(session.parameter_set(state))
+    return txt.text(session.parameter_set(state))
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from bikecore.app.rider import RIDER_TERMS
 from bikecore.app.uploads import BROWSER_MAX_BYTES, MAX_UPLOAD_BYTES
 from bikecore.design import list_studies
 from bikecore.parameters.facts import LONG_NAMES
+from bikecore.parameters.files import formats_in_words
 from bikecore.parameters.shipped import BICYCLES
 
 #: The shipped bicycle the page starts with.
@@ -108,8 +109,8 @@ def _bicycle_card() -> html.Div:
                      clearable=False, placeholder="a shipped bicycle"),
         dcc.Upload(id="upload", className="upload", max_size=BROWSER_MAX_BYTES,
                    children=html.Div(["Drop or ", html.A("choose"), " a parameter file: "
-                                      ".toml (bikecore's or a measured set), .txt or .yml "
-                                      "(BicycleParameters), at most "
+                                      f"{formats_in_words(same='/', last='or')}, or a "
+                                      "measured set in .toml; at most "
                                       f"{MAX_UPLOAD_BYTES // 1024} KiB"])),
         html.Div(id="message"),
     ], className="card")

@@ -44,7 +44,7 @@ from bikecore.design import (
     study_from_text,
 )
 from bikecore.errors import BikecoreError, FileFormatError, ParameterError
-from bikecore.parameters.toml_writer import toml_string
+from bikecore.parameters.formats.toml import toml_string
 from bikecore.reports.design import design_table
 from bikecore.reports.names import (
     bike_label,
@@ -230,7 +230,7 @@ def with_current(text: Any, state: Any) -> str:
     The configuration is a ``parameters`` table of the bicycle's 26 benchmark
     parameters at full precision (``[configurations.NAME]``), so that the
     file runs anywhere; the bicycle's name is written only in a comment, as
-    a TOML string (:func:`~bikecore.parameters.toml_writer.toml_string`: a
+    a TOML string (:func:`~bikecore.parameters.formats.toml.toml_string`: a
     name cannot end the comment line, and one with a control character is
     refused when the set is checked). A variable of it is
     ``"NAME.head_angle"`` and so on.

@@ -25,7 +25,7 @@ from dash import Input, Output, State, ctx, dcc, html, no_update
 
 from bikecore.design import QUANTITIES, TERM_KINDS
 from bikecore.errors import BikecoreError, FileFormatError
-from bikecore.parameters.toml_writer import toml_string
+from bikecore.parameters.formats.toml import toml_string
 
 #: The kinds of entry the form adds, by the id of their button.
 KINDS = {"add-configuration": "configuration", "add-variable": "variable",

@@ -5,10 +5,10 @@ most :data:`MAX_UPLOAD_BYTES` are accepted; the file is written under a fresh
 folder inside the app's temporary folder (:class:`UploadFolder`) under the
 browser's name reduced to letters, digits, ``_ . -`` (:func:`local_name`: it
 is never a path), read with
-:func:`bikecore.parameters.read_parameter_file` (bikecore's TOML,
-BicycleParameters' ``.txt`` and ``.yml``) or, for a TOML file of the
+:func:`bikecore.parameters.read_parameter_file` (the formats of
+:data:`bikecore.parameters.files.FORMATS`) or, for a TOML file of the
 measured, paper-style format (top-level ``wheelbase`` and no
-``[parameters]`` table), with :func:`bikecore.parameters.measured_format.read_measured`,
+``[parameters]`` table), with :func:`bikecore.parameters.formats.measured.read`,
 and deleted at once. Errors are bikecore's own, with the temporary path
 replaced by the name the user gave.
 """
@@ -24,7 +24,7 @@ from pathlib import Path, PurePath
 
 from bikecore.errors import BikecoreError, FileFormatError
 from bikecore.parameters import ParameterSet, read_parameter_file
-from bikecore.parameters.measured_format import read_measured
+from bikecore.parameters.formats import measured as measured_format
 from bikecore.parameters.source import MAX_FILE_BYTES, parse_toml, read_text
 
 #: The largest upload accepted, bytes: an upload is read as a file, within the readers' cap.
@@ -126,7 +126,7 @@ def _read(path: Path, shown: str) -> ParameterSet:
             source = f"uploaded file {shown}"
         return ParameterSet(pset.values, pset.uncertainties, pset.name or PurePath(shown).stem,
                             source, pset.extras)
-    measured = read_measured(path)
+    measured = measured_format.read(path)
     return ParameterSet(measured.to_benchmark(), name=measured.name or PurePath(shown).stem,
                         source=measured.source or f"uploaded measured set {shown}")
 

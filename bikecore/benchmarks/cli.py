@@ -48,7 +48,7 @@ PERTURBED = ("c", "mB", "xB", "zB")
 
 def write_files(folder: Path, count: int, seed: int = 0) -> list[str]:
     """Write ``count`` perturbed benchmark bicycles as TOML files into ``folder``."""
-    from bikecore.parameters import load, write_toml
+    from bikecore.parameters import load, write_parameter_file
 
     base = load("benchmark")
     rng = np.random.default_rng(seed)
@@ -56,7 +56,7 @@ def write_files(folder: Path, count: int, seed: int = 0) -> list[str]:
     for k in range(count):
         changes = {n: base.values[n] * (1 + 0.05 * rng.uniform(-1, 1)) for n in PERTURBED}
         path = folder / f"bike-{k:05d}.toml"
-        write_toml(base.with_values(**changes), path)
+        write_parameter_file(base.with_values(**changes), path)
         paths.append(str(path))
     return paths
 

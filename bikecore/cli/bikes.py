@@ -34,6 +34,7 @@ from bikecore.cli.options import (
     warnings_of,
 )
 from bikecore.errors import BikecoreError, PhysicalSenseWarning
+from bikecore.parameters.files import formats_in_words, suffixes_in_words
 
 _MATRICES = ("M", "C1", "K0", "K2")
 #: The benchmark's names of the coordinates, the rows and columns of the matrices.
@@ -336,10 +337,10 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_convert(args: argparse.Namespace) -> int:
-    from bikecore.parameters import writer_for
+    from bikecore.parameters.files import format_for
 
-    write = writer_for(args.out)  # an unknown suffix fails before the bicycle is read
-    write(load_bike(args.bike, args), args.out, force=args.force)
+    fmt = format_for(args.out)  # an unknown suffix fails before the bicycle is read
+    fmt.write(load_bike(args.bike, args), args.out, args.force)
     print(f"wrote {args.out}")
     return 0
 
@@ -363,12 +364,11 @@ def add_parsers(sub: Any) -> None:
                    help="speed range of --kind eig in m/s, e.g. 0:30 (default 0:10, "
                    "501 speeds; COUNT speeds if given)")
     add_force(p)
-    p = add_command(sub, "convert", "write a bicycle as a parameter file: .toml "
-                    "(bikecore), .txt (BicycleParameters' benchmark text) or .yml/.yaml "
-                    "(BicycleParameters' parameter set), by the suffix of --out",
+    p = add_command(sub, "convert", "write a bicycle as a parameter file: "
+                    f"{formats_in_words(same='/', last='or')}, by the suffix of --out",
                     _cmd_convert, bikes=False, json_=False)
     p.add_argument("bike", metavar="BIKE")
-    p.add_argument("--out", required=True, help="file to write: .toml, .txt, .yml or .yaml")
+    p.add_argument("--out", required=True, help=f"file to write: {suffixes_in_words()}")
     add_force(p)
 
 

@@ -1,8 +1,13 @@
-"""Where a bicycle comes from: a file in one of the formats, or a shipped name.
+"""Where a bicycle comes from and goes to: a file in one of the formats, or a shipped name.
 
-:func:`read_parameter_file` picks the reader by the file's suffix (``.toml``
-bikecore's own, ``.txt`` and ``.yml``/``.yaml`` BicycleParameters');
-:func:`load` resolves the name of a shipped bicycle
+:data:`FORMATS` is the one table of the parameter file formats, by suffix:
+``.toml`` bikecore's own (:mod:`~bikecore.parameters.formats.toml`), ``.txt``
+and ``.yml``/``.yaml`` BicycleParameters' benchmark text and parameter set
+(:mod:`~bikecore.parameters.formats.txt`,
+:mod:`~bikecore.parameters.formats.yaml`), each with its reader, its writer
+and the words that name it. :func:`read_parameter_file` and
+:func:`write_parameter_file` choose a format by the file's suffix
+(:func:`format_for`); :func:`load` resolves the name of a shipped bicycle
 (:data:`~bikecore.parameters.shipped.SHIPPED`) or a file path.
 """
 
@@ -10,28 +15,78 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.parameters.checks import suggest
+from bikecore.parameters.formats import toml, txt, yaml
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.shipped import SHIPPED
 from bikecore.parameters.source import PathLike, as_path
-from bikecore.parameters.toml_format import read_toml
-from bikecore.parameters.txt_format import read_bicycleparameters_txt
-from bikecore.parameters.yaml_format import read_bicycleparameters_yaml
-
-_READERS: dict[str, Callable[[PathLike, bool], ParameterSet]] = {
-    ".toml": read_toml,
-    ".txt": read_bicycleparameters_txt,
-    ".yml": read_bicycleparameters_yaml,
-    ".yaml": read_bicycleparameters_yaml,
-}
 
 
-#: The parameter file formats by suffix, as messages name them (read and written).
-FORMATS_IN_WORDS = (".toml (bikecore), .txt (BicycleParameters benchmark text) and .yml or "
-                    ".yaml (BicycleParameters parameter set)")
+@dataclass(frozen=True)
+class Format:
+    """One parameter file format: how it is read and written, and what it is called."""
+
+    #: ``read(path, strict=False) -> ParameterSet``
+    read: Callable[[PathLike, bool], ParameterSet]
+    #: ``write(pset, path, force=False) -> Path``, atomically
+    write: Callable[[ParameterSet, PathLike, bool], Path]
+    #: ``text(pset) -> str``, what ``write`` writes
+    text: Callable[[ParameterSet], str]
+    #: what it is, in a few words: ``"bikecore"``
+    words: str
+
+
+_TOML = Format(toml.read, toml.write, toml.text, "bikecore")
+_TXT = Format(txt.read, txt.write, txt.text, "BicycleParameters benchmark text")
+_YAML = Format(yaml.read, yaml.write, yaml.text, "BicycleParameters parameter set")
+
+#: The parameter file formats by suffix (lower case): the one list of the
+#: suffixes bikecore reads and writes. Suffixes of one format follow each other.
+FORMATS: dict[str, Format] = {".toml": _TOML, ".txt": _TXT, ".yml": _YAML, ".yaml": _YAML}
+
+
+def _groups() -> list[tuple[list[str], Format]]:
+    """The suffixes of each format, in the order of :data:`FORMATS`."""
+    groups: list[tuple[list[str], Format]] = []
+    for suffix, fmt in FORMATS.items():
+        if groups and groups[-1][1] is fmt:
+            groups[-1][0].append(suffix)
+        else:
+            groups.append(([suffix], fmt))
+    return groups
+
+
+def _listed(items: list[str], last: str) -> str:
+    """``a, b and c`` (with ``last`` for ``and``)."""
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} {last} {items[-1]}"
+
+
+def formats_in_words(same: str = " or ", last: str = "and") -> str:
+    """The formats with their words, as messages and help name them, from :data:`FORMATS`.
+
+    ``same`` joins the suffixes of one format, ``last`` the last two formats.
+
+    Examples
+    --------
+    >>> print(formats_in_words(same="/", last="or"))  # doctest: +NORMALIZE_WHITESPACE
+    .toml (bikecore), .txt (BicycleParameters benchmark text) or .yml/.yaml
+    (BicycleParameters parameter set)
+    """
+    return _listed([f"{same.join(suffixes)} ({fmt.words})" for suffixes, fmt in _groups()],
+                   last)
+
+
+def suffixes_in_words(first_only: bool = False) -> str:
+    """The suffixes of :data:`FORMATS`, ``.toml, .txt, .yml or .yaml``.
+
+    With ``first_only``, the first suffix of each format: ``.toml, .txt or .yml``.
+    """
+    return _listed([suffix for suffixes, _ in _groups()
+                    for suffix in (suffixes[:1] if first_only else suffixes)], "or")
 
 
 def suffix_words(path: Path) -> str:
@@ -45,12 +100,13 @@ def read_parameter_file(path: PathLike, strict: bool = False) -> ParameterSet:
     Parameters
     ----------
     path : str or os.PathLike
-        ``.toml``: bikecore's format (:func:`read_toml`); ``.txt``:
+        ``.toml``: bikecore's format
+        (:func:`bikecore.parameters.formats.toml.read`); ``.txt``:
         BicycleParameters' benchmark text file
-        (:func:`read_bicycleparameters_txt`); ``.yml`` or ``.yaml``:
-        BicycleParameters' YAML parameter set
-        (:func:`read_bicycleparameters_yaml`). The suffix is matched
-        case-insensitively.
+        (:func:`bikecore.parameters.formats.txt.read`); ``.yml`` or
+        ``.yaml``: BicycleParameters' YAML parameter set
+        (:func:`bikecore.parameters.formats.yaml.read`); :data:`FORMATS`.
+        The suffix is matched case-insensitively.
     strict : bool
         Every broken physical-sense rule an error (:func:`validate`).
 
@@ -68,11 +124,54 @@ def read_parameter_file(path: PathLike, strict: bool = False) -> ParameterSet:
     path = as_path(path)
     if not path.exists():
         raise FileFormatError(f"parameter file {path} does not exist")
-    reader = _READERS.get(path.suffix.lower())
-    if reader is None:
-        raise FileFormatError(f"parameter file {path} has {suffix_words(path)}: bikecore "
-                              f"reads {FORMATS_IN_WORDS}")
-    return reader(path, strict)
+    return format_for(path, "parameter file", "reads").read(path, strict)
+
+
+def format_for(path: PathLike, noun: str = "output file", verb: str = "writes") -> Format:
+    """The format of ``path``'s suffix in :data:`FORMATS` (matched case-insensitively).
+
+    Raises
+    ------
+    FileFormatError
+        If the suffix is not one of :data:`FORMATS`; the message names the
+        file (``noun``), its suffix and the allowed ones.
+    """
+    path = as_path(path)
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        raise FileFormatError(f"{noun} {path} has {suffix_words(path)}: bikecore "
+                              f"{verb} {formats_in_words()}")
+    return fmt
+
+
+def write_parameter_file(pset: ParameterSet, path: PathLike, force: bool = False
+                         ) -> Path:
+    """Write ``pset`` to ``path`` in the format of its suffix, atomically.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+    path : str or os.PathLike
+        ``.toml``, ``.txt``, ``.yml`` or ``.yaml`` (:data:`FORMATS`).
+    force : bool, optional
+        Overwrite ``path`` if it exists. Default False.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    FileFormatError
+        If the suffix is not one of :data:`FORMATS`.
+    ParameterTypeError, ParameterError
+        If ``pset`` is not a ParameterSet, or its name or source cannot be
+        written.
+    OutputExistsError, OutputError
+        As :func:`bikecore.output.write_atomic`.
+    """
+    return format_for(path).write(pset, path, force)
 
 
 def _strictly(pset: ParameterSet, what: str) -> ParameterSet:
@@ -131,7 +230,7 @@ def load(bike: PathLike | ParameterSet, strict: bool = False) -> ParameterSet:
     raise ParameterError(
         f"bicycle {shown!r}{hint} is neither a shipped bicycle nor an "
         f"existing file: shipped bicycles are {', '.join(SHIPPED)}; or give "
-        f"the path of a .toml, .txt or .yml parameter file")
+        f"the path of a {suffixes_in_words(first_only=True)} parameter file")
 
 
-__all__ = ["FORMATS_IN_WORDS", "load", "read_parameter_file", "suffix_words"]
+__all__ = ["FORMATS", "Format", "load", "read_parameter_file", "write_parameter_file"]

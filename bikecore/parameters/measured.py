@@ -13,7 +13,7 @@ combined into body B (:meth:`MeasuredSet.to_benchmark`), and back
 (:meth:`MeasuredSet.from_benchmark`). The functions :func:`validate_measured`,
 :func:`measured_to_benchmark` and :func:`benchmark_to_measured` do the same on
 plain dictionaries. Reading measured sets from TOML is
-:mod:`bikecore.parameters.measured_format`.
+:mod:`bikecore.parameters.formats.measured`.
 
 Axes and conversion
 -------------------
@@ -62,8 +62,10 @@ from typing import Any
 import numpy as np
 
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.model import PARAMETERS, parameter_vector
 from bikecore.parameters.checks import finite_real
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.parameter_set import ParameterSet
+from bikecore.parameters.validation import validate
 
 #: Gravity used when a measured set gives none, m/s**2 (as the benchmark).
 DEFAULT_GRAVITY = 9.81
@@ -297,12 +299,9 @@ def _rear_frame_without(rider: Mapping[str, float], mB: float, rB: np.ndarray,
     return _body_from_tensor(r_f[0], r_f[2], m_f, I_f), r
 
 
-def _benchmark_floats(p: Mapping[str, float]) -> dict[str, float]:
-    vec = parameter_vector(p)
-    if vec.ndim != 1:
-        raise ParameterTypeError(
-            f"parameter array has shape {vec.shape}: give one bicycle")
-    return dict(zip(PARAMETERS, (float(x) for x in vec)))
+def _benchmark_floats(p: Mapping[str, float] | ParameterSet) -> dict[str, float]:
+    """The 26 parameters of ``p`` as floats, checked (a ParameterSet was when it was made)."""
+    return dict(p.values) if isinstance(p, ParameterSet) else validate(p)
 
 
 def _from_benchmark(q: Mapping[str, float], rider: Mapping[str, float] | None) -> Measured:
@@ -356,7 +355,7 @@ class MeasuredSet:
 
     Examples
     --------
-    >>> from bikecore.measured import shipped_measured
+    >>> from bikecore.parameters.shipped import shipped_measured
     >>> m = MeasuredSet.from_mapping(shipped_measured("lowracer"))
     >>> p = m.to_benchmark()
     >>> MeasuredSet.from_benchmark(p).to_benchmark()["mB"] == p["mB"]
@@ -509,7 +508,7 @@ def measured_to_benchmark(m: Mapping[str, Any]) -> dict[str, float]:
 
     Examples
     --------
-    >>> from bikecore.measured import shipped_measured
+    >>> from bikecore.parameters.shipped import shipped_measured
     >>> p = measured_to_benchmark(shipped_measured("lowracer"))
     >>> print(f"{p['mB']:.1f} {p['xB']:.4f} {p['zB']:.4f}")
     95.0 0.7789 -0.5447

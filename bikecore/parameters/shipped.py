@@ -10,21 +10,19 @@ paper-style set (the Raptobike recumbents, converted by
 :class:`~bikecore.parameters.measured.MeasuredSet`). :data:`SHIPPED` is
 the name -> loader mapping of :func:`bikecore.parameters.load`, and
 :data:`SHIPPED_MEASURED` the names of the measured sets
-(``bikecore.measured.SHIPPED``).
+(:func:`shipped_measured`).
 """
 
 from __future__ import annotations
 
-import importlib
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from bikecore.data import REFERENCE_FILE, data_text, load_reference
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
-from bikecore.parameters.measured import Measured
-from bikecore.parameters.measured_format import measured_from_text
+from bikecore.parameters.formats import measured as measured_format
+from bikecore.parameters.measured import Measured, MeasuredSet
 from bikecore.parameters.parameter_set import ParameterSet
 
 
@@ -74,6 +72,16 @@ BICYCLES: tuple[ShippedBicycle, ...] = (
 SHIPPED_MEASURED: tuple[str, ...] = tuple(b.name for b in BICYCLES if b.measured)
 
 
+def _measured_set(name: str) -> MeasuredSet:
+    """The shipped measured set ``name``, read from its file."""
+    found = [b for b in BICYCLES if b.measured and b.name == name]
+    if not found:
+        raise ParameterError(
+            f"unknown shipped measured set {name!r}: choose one of "
+            f"{', '.join(SHIPPED_MEASURED)}")
+    return measured_format.from_text(data_text(found[0].file), found[0].file)
+
+
 def shipped_measured(name: str) -> Measured:
     """Return one of the shipped measured sets, :data:`SHIPPED_MEASURED`.
 
@@ -86,12 +94,7 @@ def shipped_measured(name: str) -> Measured:
     >>> shipped_measured("midracer-long")["wheelbase"]
     1.3
     """
-    found = [b for b in BICYCLES if b.measured and b.name == name]
-    if not found:
-        raise ParameterError(
-            f"unknown shipped measured set {name!r}: choose one of "
-            f"{', '.join(SHIPPED_MEASURED)}")
-    return measured_from_text(data_text(found[0].file), found[0].file).to_dict()
+    return _measured_set(name).to_dict()
 
 
 def _benchmark(bike: ShippedBicycle) -> ParameterSet:
@@ -108,29 +111,14 @@ def _unavailable(name: str, why: str) -> ParameterError:
 
 
 def _measured(name: str) -> ParameterSet:
-    """A measured bicycle, through ``bikecore.measured`` (which may be left out)."""
+    """A shipped measured set, converted to benchmark parameters."""
     try:
-        measured = importlib.import_module("bikecore.measured")
-        shipped = measured.shipped_measured
-    except (ImportError, AttributeError) as err:
-        raise _unavailable(name, f"it needs bikecore.measured.shipped_measured "
-                                 f"({type(err).__name__}: {err})") from err
-    try:
-        data = shipped(name)
+        measured = _measured_set(name)
     except OSError as err:  # its data file is missing or unreadable
         raise _unavailable(name, f"its data cannot be read ({err})") from err
-    source = f"bikecore.measured.shipped_measured({name!r})"
-    if isinstance(data, Mapping) and isinstance(data.get("source"), str):
-        source = data["source"]
-    if isinstance(data, Mapping) and all(n in data for n in PARAMETERS):
-        return ParameterSet({n: data[n] for n in PARAMETERS}, name=name, source=source)
-    try:  # a measured, paper-style set: convert it
-        to_benchmark = measured.measured_to_benchmark
-    except AttributeError as err:
-        raise _unavailable(name, "bikecore.measured.shipped_measured gave no benchmark "
-                                 "parameters and there is no measured_to_benchmark to "
-                                 "convert them") from err
-    return ParameterSet(to_benchmark(data), name=name, source=source)
+    source = measured.source if measured.source is not None else (
+        f"bikecore.parameters.shipped.shipped_measured({name!r})")
+    return ParameterSet(measured.to_benchmark(), name=name, source=source)
 
 
 def load_shipped(name: str) -> ParameterSet:

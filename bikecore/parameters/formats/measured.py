@@ -2,11 +2,13 @@
 
 A file holds the fields of :data:`bikecore.parameters.measured.SCHEMA`:
 ``name``, ``source``, the top-level numbers, then the tables
-``[rear_wheel]`` and so on (``bikecore/docs/parameter-sets.md``).
-:func:`read_measured` reads one into a
-:class:`~bikecore.parameters.measured.MeasuredSet`; :func:`load_measured`
-returns it as a plain dictionary. Text, size and TOML errors are handled by
-:mod:`bikecore.parameters.source`.
+``[rear_wheel]`` and so on (``bikecore/docs/parameter-sets.md``). :func:`read`
+reads a file or the text itself into a
+:class:`~bikecore.parameters.measured.MeasuredSet` (its ``to_dict()`` is the
+plain dictionary). Text, size and TOML errors are handled by
+:mod:`bikecore.parameters.source`. A measured set is converted to benchmark
+parameters to be written (``MeasuredSet.to_benchmark``); the benchmark
+formats are those of :data:`bikecore.parameters.files.FORMATS`.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 from typing import Union
 
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.parameters.measured import Measured, MeasuredSet
+from bikecore.parameters.measured import MeasuredSet
 from bikecore.parameters.source import (
     describe_toml_problem_with_line,
     no_lines,
@@ -28,7 +30,7 @@ from bikecore.parameters.source import (
 PathOrText = Union[str, "os.PathLike[str]"]
 
 
-def measured_from_text(text: str, where: str) -> MeasuredSet:
+def from_text(text: str, where: str) -> MeasuredSet:
     """Parse and check measured-set TOML ``text``; errors start with ``where``."""
     data = parse_toml(text, where, describe_toml_problem_with_line)
     try:
@@ -37,27 +39,8 @@ def measured_from_text(text: str, where: str) -> MeasuredSet:
         raise relocate(err, where, no_lines) from err
 
 
-def read_measured(path_or_text: PathOrText) -> MeasuredSet:
+def read(path_or_text: PathOrText) -> MeasuredSet:
     """Read and check a measured set in TOML: a file, or the text itself.
-
-    See :func:`load_measured`, which returns the set as a dictionary.
-    """
-    if isinstance(path_or_text, os.PathLike) or (
-            isinstance(path_or_text, str) and "\n" not in path_or_text
-            and "=" not in path_or_text):
-        path = Path(path_or_text)
-        text = read_text(path, "a measured set", noun="measured set file",
-                         subject=f"cannot read measured set {str(path)!r}: the file")
-        return measured_from_text(text, str(path))
-    if isinstance(path_or_text, str):
-        return measured_from_text(path_or_text, "measured set")
-    raise ParameterTypeError(
-        f"path_or_text = {path_or_text!r} is a {type(path_or_text).__name__}: "
-        f"give a path or TOML text")
-
-
-def load_measured(path_or_text: PathOrText) -> Measured:
-    """Read and validate a measured set in TOML.
 
     Parameters
     ----------
@@ -70,10 +53,10 @@ def load_measured(path_or_text: PathOrText) -> Measured:
 
     Returns
     -------
-    dict
-        The validated measured set (see
-        :func:`~bikecore.parameters.measured.validate_measured`); pass it to
-        :func:`~bikecore.parameters.measured.measured_to_benchmark`.
+    MeasuredSet
+        The checked set; ``to_dict()`` gives it as a dictionary (see
+        :func:`~bikecore.parameters.measured.validate_measured`) and
+        ``to_benchmark()`` its benchmark parameters.
 
     Raises
     ------
@@ -84,7 +67,18 @@ def load_measured(path_or_text: PathOrText) -> Measured:
         If the content breaks the schema; the message starts with the file
         name.
     """
-    return read_measured(path_or_text).to_dict()
+    if isinstance(path_or_text, os.PathLike) or (
+            isinstance(path_or_text, str) and "\n" not in path_or_text
+            and "=" not in path_or_text):
+        path = Path(path_or_text)
+        text = read_text(path, "a measured set", noun="measured set file",
+                         subject=f"cannot read measured set {str(path)!r}: the file")
+        return from_text(text, str(path))
+    if isinstance(path_or_text, str):
+        return from_text(path_or_text, "measured set")
+    raise ParameterTypeError(
+        f"path_or_text = {path_or_text!r} is a {type(path_or_text).__name__}: "
+        f"give a path or TOML text")
 
 
-__all__ = ["load_measured", "measured_from_text", "read_measured"]
+__all__ = ["read"]

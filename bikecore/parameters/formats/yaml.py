@@ -1,4 +1,4 @@
-"""BicycleParameters' YAML parameter sets: reading them.
+"""BicycleParameters' YAML parameter sets: reading and writing them.
 
 Two layouts are read (``bikecore/docs/file-formats.md``): BicycleParameters'
 parameter set files, with ``parameterization``, ``parameters``, ``rider``,
@@ -17,9 +17,17 @@ from typing import Any
 import yaml
 
 from bikecore.errors import FileFormatError
-from bikecore.model import PARAMETERS
-from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
+from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show, suggest
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.formats.bicycleparameters import (
+    NUMBER,
+    check_derived,
+    check_set,
+    check_text,
+    split_entries,
+    split_plus_minus,
+)
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import (
     MAX_DEPTH,
@@ -205,7 +213,7 @@ def _layout(path: Path, doc: Mapping[Any, Any]) -> tuple[Mapping[Any, Any], Any,
     return doc["values"], doc.get("uncertainties", {}), name, source
 
 
-def read_bicycleparameters_yaml(path: PathLike, strict: bool = False) -> ParameterSet:
+def read(path: PathLike, strict: bool = False) -> ParameterSet:
     """Read a BicycleParameters YAML parameter set of the benchmark bicycle.
 
     Two layouts are read. BicycleParameters' parameter set files
@@ -215,7 +223,7 @@ def read_bicycleparameters_yaml(path: PathLike, strict: bool = False) -> Paramet
     ``values``, a mapping of parameter names to numbers. Older files are a
     flat mapping of parameter names to numbers. Both may include the forward
     speed ``v`` and the entries described in
-    :func:`read_bicycleparameters_txt`, kept in :attr:`ParameterSet.extras`.
+    :func:`bikecore.parameters.formats.txt.read`, kept in :attr:`ParameterSet.extras`.
     As extensions, a value may be the string ``"0.08+/-0.01"`` and the first
     layout may have an ``uncertainties`` mapping of standard deviations.
 
@@ -266,5 +274,79 @@ def read_bicycleparameters_yaml(path: PathLike, strict: bool = False) -> Paramet
     check_derived(pset, path, line_of)
     return pset
 
+_HEADER = ("# BicycleParameters parameter set: benchmark parameters of Meijaard et al.\n"
+           "# (2007), doi:10.1098/rspa.2007.1857, SI units and radians.\n")
 
-__all__ = ["TOP_LEVEL", "read_bicycleparameters_yaml"]
+
+def _document(pset: ParameterSet) -> dict[str, Any]:
+    values = {n: float(pset.values[n]) for n in PARAMETERS}
+    values.update({n: float(v) for n, v in pset.extras.items()})
+    doc: dict[str, Any] = {
+        "parameterization": "Meijaard2007",
+        "parameters": check_text(pset.name),
+        "rider": None,  # not recorded in a bikecore parameter set
+        "description": check_text(pset.source),
+        "values": values,
+    }
+    if pset.uncertainties:
+        doc["uncertainties"] = {n: float(v) for n, v in pset.uncertainties.items()}
+    return doc
+
+
+def text(pset: ParameterSet) -> str:
+    """Return ``pset`` as a BicycleParameters YAML parameter set.
+
+    ``parameters`` is the set's name, ``description`` its source, ``rider``
+    null (a bikecore set does not record it), ``values`` the 26 parameters
+    in :data:`bikecore.PARAMETERS` order and then the extras, and
+    ``uncertainties`` the standard deviations if there are any.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``pset`` is not a ParameterSet.
+    ParameterError
+        If its name or source holds a lone surrogate (not writable as UTF-8).
+    """
+    check_set(pset)
+    body = yaml.safe_dump(_document(pset), sort_keys=False, allow_unicode=True,
+                          default_flow_style=False, width=1 << 16)
+    return _HEADER + body
+
+
+def write(pset: ParameterSet, path: PathLike, force: bool = False
+                                 ) -> Path:
+    """Write ``pset`` to ``path`` as a BicycleParameters YAML parameter set, atomically.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+    path : str or os.PathLike
+        The file to write, ``.yml`` or ``.yaml``.
+    force : bool, optional
+        Overwrite ``path`` if it exists. Default False.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ParameterTypeError, ParameterError
+        As :func:`text`.
+    OutputExistsError, OutputError
+        As :func:`bikecore.output.write_atomic`.
+    """
+    return write_text_atomic(as_path(path), text(pset), force)
+
+
+__all__ = ["read", "text", "write"]

@@ -1,10 +1,15 @@
-"""BicycleParameters' benchmark text files, ``<Bike>Benchmark.txt``: reading them.
+"""BicycleParameters' benchmark text files, ``<Bike>Benchmark.txt``: reading and writing them.
 
 Each line is ``name = value`` or ``name = value+/-uncertainty``
-(``bikecore/docs/file-formats.md``); :func:`read_bicycleparameters_txt`
-reads one into a :class:`~bikecore.parameters.ParameterSet`, keeping the
-entries BicycleParameters writes besides the benchmark parameters
-(:mod:`bikecore.parameters.bp_entries`) as extras.
+(``bikecore/docs/file-formats.md``); :func:`read` reads one into a
+:class:`~bikecore.parameters.ParameterSet`, keeping the entries
+BicycleParameters writes besides the benchmark parameters
+(:mod:`bikecore.parameters.formats.bicycleparameters`) as extras.
+:func:`text` gives the text of a set, one ``name = value`` or
+``name = value+/-sigma`` line per parameter (floats written with ``repr``,
+the shortest decimal that reads back as the same double), then the extras;
+:func:`write` writes it atomically. Both :func:`read` and BicycleParameters'
+own ``io.load_parameter_text_file`` read it.
 """
 
 from __future__ import annotations
@@ -14,8 +19,16 @@ import re
 from pathlib import Path
 
 from bikecore.errors import FileFormatError
-from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
+from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.formats.bicycleparameters import (
+    NUMBER,
+    check_derived,
+    check_set,
+    split_entries,
+    split_plus_minus,
+)
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import PathLike, as_path, check_entries, read_text
 
@@ -91,7 +104,7 @@ def _entries(text: str, path: Path
     return entries, sds, lines
 
 
-def read_bicycleparameters_txt(path: PathLike, strict: bool = False) -> ParameterSet:
+def read(path: PathLike, strict: bool = False) -> ParameterSet:
     """Read a BicycleParameters ``<Bike>Benchmark.txt`` parameter file.
 
     Each line is ``name = value`` or ``name = value+/-uncertainty``, e.g.
@@ -151,4 +164,71 @@ def read_bicycleparameters_txt(path: PathLike, strict: bool = False) -> Paramete
     return pset
 
 
-__all__ = ["read_bicycleparameters_txt"]
+def _comment(text: str) -> str:
+    """``text`` on one line, any character UTF-8 cannot hold escaped."""
+    line = " ".join(text.split())
+    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def text(pset: ParameterSet) -> str:
+    """Return ``pset`` as BicycleParameters' benchmark text.
+
+    The name and source go into comment lines at the top (the reader takes
+    the name from the file's stem); every other line is ``name = value``, or
+    ``name = value+/-sigma`` for a parameter with an uncertainty, the 26
+    parameters in :data:`bikecore.PARAMETERS` order, then the extras. There
+    are no blank lines: BicycleParameters' reader does not skip them.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``pset`` is not a ParameterSet.
+    """
+    check_set(pset)
+    lines = [f"# {_comment(pset.name) or 'bicycle'}: benchmark parameters of Meijaard "
+             f"et al. (2007), doi:10.1098/rspa.2007.1857, SI units and radians",
+             f"# source: {_comment(pset.source)}"]
+    for n in PARAMETERS:
+        sd = pset.uncertainties.get(n)
+        value = repr(float(pset.values[n]))
+        lines.append(f"{n} = {value}" if sd is None else f"{n} = {value}+/-{float(sd)!r}")
+    lines += [f"{n} = {float(v)!r}" for n, v in pset.extras.items()]
+    return "\n".join(lines) + "\n"
+
+
+def write(pset: ParameterSet, path: PathLike, force: bool = False
+                                ) -> Path:
+    """Write ``pset`` to ``path`` as BicycleParameters' benchmark text, atomically.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+    path : str or os.PathLike
+        The file to write; name it ``<Bike>Benchmark.txt`` for BicycleParameters.
+    force : bool, optional
+        Overwrite ``path`` if it exists. Default False.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``pset`` is not a ParameterSet.
+    OutputExistsError, OutputError
+        As :func:`bikecore.output.write_atomic`.
+    """
+    return write_text_atomic(as_path(path), text(pset), force)
+
+
+__all__ = ["read", "text", "write"]

@@ -1,15 +1,17 @@
-"""What BicycleParameters' files hold besides the 26 benchmark parameters.
+"""What BicycleParameters' two formats share: entries beyond the 26 parameters, checks.
 
 BicycleParameters (github.com/moorepants/BicycleParameters) writes entries
 that follow from the benchmark parameters (``IRzz = IRxx``, zero lateral
 offsets and products of inertia, wheel centres; :data:`DERIVED`) and
 entries the benchmark model does not use (the speed ``v``, a separately
 measured handlebar and fork, a flywheel; :data:`IGNORED`). Both its text
-and its YAML readers (:mod:`~bikecore.parameters.txt_format`,
-:mod:`~bikecore.parameters.yaml_format`) keep them as extras
+and its YAML readers (:mod:`~bikecore.parameters.formats.txt`,
+:mod:`~bikecore.parameters.formats.yaml`) keep them as extras
 (:func:`split_entries`) and check the derived ones (:func:`check_derived`);
 both read numbers with an optional ``+/-`` uncertainty
-(:func:`split_plus_minus`, :data:`NUMBER`).
+(:func:`split_plus_minus`, :data:`NUMBER`). Both writers check first that
+they are given a set (:func:`check_set`) and, for YAML, writable text
+(:func:`check_text`).
 """
 
 from __future__ import annotations
@@ -20,8 +22,9 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
+from bikecore.errors import ParameterError, ParameterTypeError
+from bikecore.parameters.checks import show
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import LineOf, relocate
 
@@ -102,5 +105,20 @@ def check_derived(pset: ParameterSet, path: Path,
             raise relocate(err, path, line_of)
 
 
-__all__ = ["DERIVED", "IGNORED", "NUMBER", "PLUS_MINUS", "check_derived",
-           "split_entries", "split_plus_minus"]
+def check_set(pset: Any) -> ParameterSet:
+    """Return ``pset``; ParameterTypeError if it is not a ParameterSet."""
+    if not isinstance(pset, ParameterSet):
+        raise ParameterTypeError(
+            f"parameter set {show(pset)} is a {type(pset).__name__}: give a "
+            f"bikecore.parameters.ParameterSet")
+    return pset
+
+
+def check_text(text: str) -> str:
+    """Return ``text``; ParameterError if it holds a lone surrogate (not UTF-8)."""
+    for ch in text:
+        if 0xD800 <= ord(ch) <= 0xDFFF:
+            raise ParameterError(
+                f"text {show(text)} has a lone surrogate U+{ord(ch):04X}: it "
+                f"cannot be written as UTF-8")
+    return text
