@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -14,7 +15,7 @@ import pytest
 
 import bikecore
 from bikecore.errors import FileFormatError, ParameterError, ParameterTypeError
-from bikecore.parameters import checks, measured, shipped, source
+from bikecore.parameters import checks, files, measured, shipped, source
 from bikecore.parameters.formats import measured as measured_format
 from bikecore.parameters.measured import MeasuredSet
 
@@ -139,6 +140,32 @@ def test_read_measured_gives_the_class(tmp_path):
     (tmp_path / "e.toml").write_text("", encoding="utf-8")
     with pytest.raises(FileFormatError, match=r"e\.toml: the file is empty"):
         measured_format.read(tmp_path / "e.toml")
+
+
+# --------------------------------------------------------------------------
+# One table of file formats
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_one_table_of_formats_each_a_module_with_read_text_and_write():
+    assert list(files.FORMATS) == [".toml", ".txt", ".yml", ".yaml"]
+    for suffix, fmt in files.FORMATS.items():
+        module = sys.modules[fmt.read.__module__]
+        assert module.__name__.startswith("bikecore.parameters.formats.")
+        assert (fmt.read, fmt.text, fmt.write) == (module.read, module.text, module.write)
+        assert files.format_for(f"bike{suffix.upper()}") is fmt
+    assert files.FORMATS[".yml"] is files.FORMATS[".yaml"]
+    assert files.suffixes_in_words() == ".toml, .txt, .yml or .yaml"
+
+
+def test_the_docs_table_of_formats_is_the_table():
+    doc = next(p for p in (ROOT / "docs" / "file-formats.md",
+                           ROOT / "bikecore" / "docs" / "file-formats.md") if p.is_file())
+    rows = [line.split("|")[1] for line in doc.read_text(encoding="utf-8").splitlines()
+            if line.startswith("| `.")]
+    listed = [s.strip(" `") for row in rows for s in row.split(",")]
+    assert listed == list(files.FORMATS)
 
 
 # --------------------------------------------------------------------------
