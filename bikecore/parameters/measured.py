@@ -556,6 +556,6 @@ def benchmark_to_measured(p: Mapping[str, float], *,
 
 
 __all__ = [
-    "DEFAULT_GRAVITY", "Field", "Measured", "MeasuredSet", "SCHEMA", "TRIANGLE_SLACK",
+    "DEFAULT_GRAVITY", "Field", "Measured", "MeasuredSet", "SCHEMA",
     "benchmark_to_measured", "measured_to_benchmark", "validate_measured",
 ]

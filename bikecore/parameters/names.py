@@ -68,4 +68,4 @@ def check_name(text: str, what: str,
     return text
 
 
-__all__ = ["FORBIDDEN", "MAX_NAME", "check_name", "name_problem"]
+__all__: list[str] = []

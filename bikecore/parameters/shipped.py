@@ -144,5 +144,4 @@ def _loader(name: str) -> Callable[[], ParameterSet]:
 SHIPPED: dict[str, Callable[[], ParameterSet]] = {b.name: _loader(b.name) for b in BICYCLES}
 
 
-__all__ = ["BICYCLES", "SHIPPED", "SHIPPED_MEASURED", "ShippedBicycle", "load_shipped",
-           "shipped_measured"]
+__all__ = ["BICYCLES", "SHIPPED", "SHIPPED_MEASURED", "ShippedBicycle", "shipped_measured"]

@@ -429,9 +429,4 @@ def read_toml_text(path: PathLike, expected: str,
     return parse_toml(text, path, describe), toml_line_of(text)
 
 
-__all__ = [
-    "LineOf", "MAX_DEPTH", "MAX_ENTRIES", "MAX_FILE_BYTES", "PathLike", "TomlProblem", "as_path",
-    "check_entries", "check_limits", "read_bytes",
-    "describe_toml_problem", "describe_toml_problem_with_line", "no_lines",
-    "parse_toml", "read_text", "read_toml_text", "relocate", "toml_keys", "toml_line_of",
-]
+__all__ = ["MAX_DEPTH", "MAX_ENTRIES", "MAX_FILE_BYTES"]

@@ -221,4 +221,4 @@ def write(pset: ParameterSet, path: PathLike, force: bool = False
     return write_text_atomic(as_path(path), text(pset), force)
 
 
-__all__ = ["read", "text", "toml_key", "toml_string", "write"]
+__all__ = ["read", "text", "write"]
