@@ -35,7 +35,7 @@ from bikecore.errors import (
 )
 from bikecore.parameters.formats import toml, txt, yaml
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 NAMES = ", ".join(bikecore.PARAMETERS)
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[
     HealthCheck.function_scoped_fixture, HealthCheck.too_slow])

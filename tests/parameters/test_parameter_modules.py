@@ -145,7 +145,7 @@ def test_read_measured_gives_the_class(tmp_path):
 # --------------------------------------------------------------------------
 # One table of file formats
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_one_table_of_formats_each_a_module_with_read_text_and_write():
