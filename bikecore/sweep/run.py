@@ -191,7 +191,7 @@ def sweep(bike: Any, vary: Vary | None = None, *, out: PathLike,
     vary : mapping or sequence of pairs, optional
         Parameter name -> ``(start, stop, count)``: ``count`` values from
         ``start`` to ``stop`` as ``numpy.linspace`` gives them, in the
-        parameter's unit (:data:`bikecore.parameters.UNITS`). The grid is
+        parameter's unit (:data:`bikecore.parameters.facts.UNITS`). The grid is
         every combination; its dimensions are in this order. Points whose
         parameters are not physical (other than the range ends, which are
         checked first) have ``valid = 0`` and NaN speeds.
