@@ -142,6 +142,21 @@ def test_read_measured_gives_the_class(tmp_path):
         measured_format.read(tmp_path / "e.toml")
 
 
+@pytest.mark.parametrize("name", shipped.SHIPPED_MEASURED)
+def test_measured_sets_written_read_back_exactly(tmp_path, name):
+    m = MeasuredSet.from_mapping(shipped.shipped_measured(name))
+    assert measured_format.read(measured_format.text(m)) == m
+    path = measured_format.write(m, tmp_path / f"{name}.toml")
+    assert measured_format.read(path) == m and measured_format.read(path).to_benchmark() == (
+        m.to_benchmark())
+    with pytest.raises(FileExistsError):
+        measured_format.write(m, path)
+    riderless = dataclasses.replace(m, rider=None, name='a "b"\n[c]', source=None)
+    assert measured_format.read(measured_format.text(riderless)) == riderless
+    with pytest.raises(ParameterTypeError, match=r"^measured set \{.*\} is a dict: give a "):
+        measured_format.text(m.to_dict())
+
+
 # --------------------------------------------------------------------------
 # One table of file formats
 
