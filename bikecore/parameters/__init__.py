@@ -17,7 +17,7 @@ paper-style set is a :class:`MeasuredSet`, which converts itself to
 benchmark parameters. Every reader uses a safe parser (``tomllib``, a
 ``yaml.SafeLoader`` subclass) and raises only
 :class:`~bikecore.errors.BikecoreError` subclasses; no function changes its
-inputs. See ``bikecore/docs/file-formats.md`` for the formats.
+inputs. See ``docs/file-formats.md`` for the formats.
 
 One idea per module:
 

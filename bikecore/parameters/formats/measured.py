@@ -2,7 +2,7 @@
 
 A file holds the fields of :data:`bikecore.parameters.measured.SCHEMA`:
 ``name``, ``source``, the top-level numbers, then the tables
-``[rear_wheel]`` and so on (``bikecore/docs/parameter-sets.md``). :func:`read`
+``[rear_wheel]`` and so on (``docs/parameter-sets.md``). :func:`read`
 reads a file or the text itself into a
 :class:`~bikecore.parameters.measured.MeasuredSet` (its ``to_dict()`` is the
 plain dictionary). Text, size and TOML errors are handled by

@@ -2,7 +2,7 @@
 
 A file has a ``[parameters]`` table of the 26 benchmark parameters, optional
 top-level strings ``name`` and ``source``, and optional ``[uncertainties]``
-and ``[extras]`` tables (``bikecore/docs/file-formats.md``). :func:`read`
+and ``[extras]`` tables (``docs/file-formats.md``). :func:`read`
 reads it through :mod:`bikecore.parameters.source`; :func:`text` gives the
 text of a set (floats written as the shortest decimal that reads back as the
 same double, so that :func:`read` reads the set back exactly) and

@@ -1,7 +1,7 @@
 """BicycleParameters' benchmark text files, ``<Bike>Benchmark.txt``: reading and writing them.
 
 Each line is ``name = value`` or ``name = value+/-uncertainty``
-(``bikecore/docs/file-formats.md``); :func:`read` reads one into a
+(``docs/file-formats.md``); :func:`read` reads one into a
 :class:`~bikecore.parameters.ParameterSet`, keeping the entries
 BicycleParameters writes besides the benchmark parameters
 (:mod:`bikecore.parameters.formats.bicycleparameters`) as extras.

@@ -1,6 +1,6 @@
 """BicycleParameters' YAML parameter sets: reading and writing them.
 
-Two layouts are read (``bikecore/docs/file-formats.md``): BicycleParameters'
+Two layouts are read (``docs/file-formats.md``): BicycleParameters'
 parameter set files, with ``parameterization``, ``parameters``, ``rider``,
 ``description`` and a ``values`` mapping, and older flat mappings of
 parameter names to numbers. The parser is a ``yaml.SafeLoader`` subclass
