@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -13,9 +14,9 @@ import numpy as np
 import pytest
 
 import bikecore
-from bikecore import measured
 from bikecore.errors import FileFormatError, ParameterError, ParameterTypeError
-from bikecore.parameters import checks, shipped, source
+from bikecore.parameters import checks, files, measured, shipped, source
+from bikecore.parameters.formats import measured as measured_format
 from bikecore.parameters.measured import MeasuredSet
 
 # --------------------------------------------------------------------------
@@ -108,12 +109,12 @@ def test_relocate_keeps_class_and_fields():
 
 
 def test_measured_set_is_frozen_and_converts_both_ways():
-    m = MeasuredSet.from_mapping(measured.shipped_measured("lowracer"))
+    m = MeasuredSet.from_mapping(shipped.shipped_measured("lowracer"))
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.wheelbase = 2.0  # type: ignore[misc]
     with pytest.raises(TypeError):
         m.rider["mass"] = 1.0  # type: ignore[index]
-    assert m.to_dict() == measured.shipped_measured("lowracer")
+    assert m.to_dict() == shipped.shipped_measured("lowracer")
     assert m.to_benchmark() == measured.measured_to_benchmark(m.to_dict())
     assert MeasuredSet.from_mapping(m) is m and hash(m) == hash(MeasuredSet.from_mapping(m))
     p = bikecore.benchmark_parameters()
@@ -125,7 +126,7 @@ def test_measured_set_is_frozen_and_converts_both_ways():
 
 
 def test_measured_set_checks_its_fields():
-    fields = measured.shipped_measured("lowracer")
+    fields = shipped.shipped_measured("lowracer")
     with pytest.raises(ParameterError, match=r"^wheelbase = -1\.0: it must be positive \(m\)$"):
         MeasuredSet(**dict(fields, wheelbase=-1.0))
     with pytest.raises(ParameterError, match=r"parameter mH = -4\.0: a mass must not be negative"):
@@ -134,11 +135,52 @@ def test_measured_set_checks_its_fields():
 
 def test_read_measured_gives_the_class(tmp_path):
     text = resources.files("bikecore.data").joinpath("lowracer.toml").read_text("utf-8")
-    assert measured.read_measured(text) == MeasuredSet.from_mapping(
-        measured.shipped_measured("lowracer"))
+    assert measured_format.read(text) == MeasuredSet.from_mapping(
+        shipped.shipped_measured("lowracer"))
     (tmp_path / "e.toml").write_text("", encoding="utf-8")
     with pytest.raises(FileFormatError, match=r"e\.toml: the file is empty"):
-        measured.read_measured(tmp_path / "e.toml")
+        measured_format.read(tmp_path / "e.toml")
+
+
+@pytest.mark.parametrize("name", shipped.SHIPPED_MEASURED)
+def test_measured_sets_written_read_back_exactly(tmp_path, name):
+    m = MeasuredSet.from_mapping(shipped.shipped_measured(name))
+    assert measured_format.read(measured_format.text(m)) == m
+    path = measured_format.write(m, tmp_path / f"{name}.toml")
+    assert measured_format.read(path) == m and measured_format.read(path).to_benchmark() == (
+        m.to_benchmark())
+    with pytest.raises(FileExistsError):
+        measured_format.write(m, path)
+    riderless = dataclasses.replace(m, rider=None, name='a "b"\n[c]', source=None)
+    assert measured_format.read(measured_format.text(riderless)) == riderless
+    with pytest.raises(ParameterTypeError, match=r"^measured set \{.*\} is a dict: give a "):
+        measured_format.text(m.to_dict())
+
+
+# --------------------------------------------------------------------------
+# One table of file formats
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_one_table_of_formats_each_a_module_with_read_text_and_write():
+    assert list(files.FORMATS) == [".toml", ".txt", ".yml", ".yaml"]
+    for suffix, fmt in files.FORMATS.items():
+        module = sys.modules[fmt.read.__module__]
+        assert module.__name__.startswith("bikecore.parameters.formats.")
+        assert (fmt.read, fmt.text, fmt.write) == (module.read, module.text, module.write)
+        assert files.format_for(f"bike{suffix.upper()}") is fmt
+    assert files.FORMATS[".yml"] is files.FORMATS[".yaml"]
+    assert files.suffixes_in_words() == ".toml, .txt, .yml or .yaml"
+
+
+def test_the_docs_table_of_formats_is_the_table():
+    doc = next(p for p in (ROOT / "docs" / "file-formats.md",
+                           ROOT / "bikecore" / "docs" / "file-formats.md") if p.is_file())
+    rows = [line.split("|")[1] for line in doc.read_text(encoding="utf-8").splitlines()
+            if line.startswith("| `.")]
+    listed = [s.strip(" `") for row in rows for s in row.split(",")]
+    assert listed == list(files.FORMATS)
 
 
 # --------------------------------------------------------------------------
@@ -148,7 +190,7 @@ def test_read_measured_gives_the_class(tmp_path):
 def test_one_registry_behind_every_list_of_shipped_bicycles():
     names = tuple(b.name for b in shipped.BICYCLES)
     assert tuple(bikecore.parameters.SHIPPED) == names
-    assert measured.SHIPPED == tuple(b.name for b in shipped.BICYCLES if b.measured)
+    assert shipped.SHIPPED_MEASURED == tuple(b.name for b in shipped.BICYCLES if b.measured)
     folder = Path(str(resources.files("bikecore.data")))
     for bike in shipped.BICYCLES:
         assert (folder / bike.file).is_file()
