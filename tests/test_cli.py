@@ -157,7 +157,7 @@ def test_ctrl_c_is_one_line_and_exit_status_130(capsys):
 
     from bikecore.cli import _run
 
-    def interrupted(args):
+    def interrupted(args, run):
         raise KeyboardInterrupt
 
     args = argparse.Namespace(command="design", func=interrupted)
@@ -185,7 +185,7 @@ def test_a_long_error_message_is_cut_saying_so(capsys):
     from bikecore.cli import MAX_MESSAGE, _run
     from bikecore.errors import ParameterError
 
-    def long_error(args):
+    def long_error(args, run):
         raise ParameterError("x" * (MAX_MESSAGE + 50))
 
     assert _run(argparse.Namespace(command="speeds", func=long_error)) == 2

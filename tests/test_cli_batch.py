@@ -12,6 +12,7 @@ import pytest
 
 from bikecore.cli import main
 from bikecore.cli.batch import run_batched
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError, ParameterError
 from bikecore.parameters import ParameterSet
 
@@ -105,6 +106,6 @@ def test_a_failing_batch_is_repeated_one_bicycle_at_a_time():
     reported = []
     with pytest.raises(BikecoreError, match="the second bicycle fails"):
         run_batched(["benchmark", "lowracer", "midracer-long"], many, one,
-                    lambda bike, pset, r: reported.append((bike, r)))
+                    lambda bike, pset, r: reported.append((bike, r)), Run("speeds"))
     assert reported == [("benchmark", 1.02)]
     assert calls == [(26,), (26,)]

@@ -2,8 +2,8 @@
 
 Over many random bicycles, valid and broken in one to three parameters, the
 vectorized mask (``bikecore.parameters.rules.physical_mask``) must accept
-exactly the rows that ``validate`` accepts (the sweep uses this mask:
-``bikecore.sweep.physical_mask`` is the same function), and must agree with
+exactly the rows that ``validate`` accepts (the sweep uses this mask), and
+must agree with
 an independent statement of the rules: NumPy's eigenvalues of each inertia
 tensor, positive and satisfying the triangle inequality.
 """
@@ -21,7 +21,6 @@ from hypothesis import strategies as st
 from strategies import bicycles, random_bicycle
 
 import bikecore
-from bikecore import sweep
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.parameters import rules, scale, validate
 
@@ -145,10 +144,6 @@ def _tolerated_by_eigenvalues(row: np.ndarray, noise: float = 0.05) -> bool:
         if small < 0 and m[2] - m[1] - m[0] > noise * (m[1] + m[0]) + 1e-9 * sum(m):
             return False
     return _mass_matrix_definite(p)
-
-
-def test_the_sweep_uses_this_mask():
-    assert sweep.physical_mask is rules.physical_mask
 
 
 def test_mask_agrees_with_validate():

@@ -13,6 +13,7 @@ import xarray as xr
 import bikecore
 from bikecore import sweep as S
 from bikecore.cli import main
+from bikecore.cli import sweep as cli_sweep
 from bikecore.errors import (
     FileFormatError,
     OutputExistsError,
@@ -20,6 +21,7 @@ from bikecore.errors import (
     ParameterTypeError,
 )
 from bikecore.parameters import load, validate
+from bikecore.parameters.rules import physical_mask
 from bikecore.speeds import critical_speeds_batch
 from bikecore.sweep import local as sweep_local
 
@@ -69,7 +71,7 @@ def test_physical_mask_agrees_with_validate():
     ix, iy = bikecore.PARAMETERS.index("IRxx"), bikecore.PARAMETERS.index("IRyy")
     P[10, iy] = 2 * P[10, ix]  # on the edge of the triangle inequality: allowed
     P[11, iy] = 2 * P[11, ix] * (1 + 1e-9)  # beyond it
-    mask = S.physical_mask(P)
+    mask = physical_mask(P)
     expected = []
     for row in P:
         try:
@@ -356,7 +358,6 @@ def test_options_are_one_frozen_object():
 def test_long_names_and_units_are_the_parameter_facts(tmp_path):
     from bikecore.parameters import facts
 
-    assert S.PARAMETER_LONG_NAMES == dict(facts.LONG_NAMES)
     r = run_sweep(tmp_path, vary={"IBxz": (0.0, 1.0, 3)})
     with xr.open_dataset(r.path, engine="scipy") as ds:
         assert ds["IBxz"].attrs == {"long_name": facts.LONG_NAMES["IBxz"],
@@ -375,6 +376,8 @@ def test_bad_output_suffix(tmp_path):
 def test_figures(tmp_path):
     from matplotlib.figure import Figure
 
+    from bikecore.plots import sweep_figure
+
     two = run_sweep(tmp_path, "two.nc")
     one = run_sweep(tmp_path, "one.nc", vary={"c": (0.0, 0.2, 30)})
     three = run_sweep(tmp_path, "three.nc", vary={"lam": (0.2, 0.4, 4), "c": (0.05, 0.1, 3),
@@ -383,30 +386,20 @@ def test_figures(tmp_path):
                         samples=200)
     for path, at in ((two.path, None), (one.path, None), (samples.path, None),
                      (three.path, {"mB": 88.0})):
-        fig = S.sweep_figure(path, at=at)
+        fig = sweep_figure(path, at=at)
         assert isinstance(fig, Figure)
     assert "mB = 90 kg" in fig.axes[0].get_title()
     with pytest.raises(ParameterError, match="--at"):
-        S.sweep_figure(three.path)
+        sweep_figure(three.path)
 
 
 def test_figures_draw_into_given_axes(tmp_path):
-    from bikecore.plots import new_axes
+    from bikecore.plots import new_axes, sweep_figure
 
     one = run_sweep(tmp_path, "one.nc", vary={"c": (0.0, 0.2, 30)})
     fig, ax = new_axes(None, (4.0, 3.0))
-    assert S.sweep_figure(one.path, ax=ax) is fig
+    assert sweep_figure(one.path, ax=ax) is fig
     assert len(fig.axes) == 1 and ax.get_xlabel() == "trail c [m]"
-
-
-def test_sweep_figure_is_the_plots_one():
-    import bikecore.plots
-
-    assert S.sweep_figure is bikecore.plots.sweep_figure
-
-
-# --------------------------------------------------------------------------
-# The command line
 
 
 def cli(argv, capsys):
@@ -504,7 +497,7 @@ def test_add_parsers_uses_the_subparsers_parser_class(capsys):
 
     parser = Parser(prog="bikecore")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
-    S.add_parsers(sub)
+    cli_sweep.add_parsers(sub)
     args = parser.parse_args(["sweep-plot", "s.nc", "--out", "s.png"])
     assert args.func is not None and args.at is None
     with pytest.raises(SystemExit) as exit_:

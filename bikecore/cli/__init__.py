@@ -22,16 +22,45 @@ from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from bikecore.cli import app, bikes, demo, design, handling, sweep
-from bikecore.cli.design import design_json
-from bikecore.cli.options import parse_speeds
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
-
-SUBCOMMANDS = ("list", "matrices", "eig", "speeds", "sensitivity", "plot",
-               "convert", "demo", "design", "sweep", "sweep-plot", "handling", "app")
 
 
 class Parser(argparse.ArgumentParser):
-    """Argument parser whose errors are one line and exit status 2."""
+    """Argument parser whose errors are one line and exit status 2.
+
+    ``options(parser)``, if given, adds the parser's arguments when it is
+    first used, to parse or to print its help: building the parser of every
+    command then imports nothing that only one command needs.
+    """
+
+    def __init__(self, *args: Any,
+                 options: Callable[[argparse.ArgumentParser], None] | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._options = options
+
+    def _complete(self) -> None:
+        if self._options is not None:
+            options, self._options = self._options, None
+            options(self)
+
+    def parse_known_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
+        """Complete the arguments, then parse ``args`` as argparse does."""
+        self._complete()
+        return super().parse_known_args(args, namespace)
+
+    def format_usage(self) -> str:
+        """The usage line, of the complete arguments."""
+        self._complete()
+        return super().format_usage()
+
+    def format_help(self) -> str:
+        """The help, of the complete arguments."""
+        self._complete()
+        return super().format_help()
 
     def error(self, message: str) -> NoReturn:
         """Exit with status 2 and one line on standard error."""
@@ -94,29 +123,11 @@ def _attach_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def _one_line_warnings(command: str, given: set[str]) -> Callable[..., None]:
-    """A ``warnings.showwarning`` that prints ``bikecore COMMAND: warning: ...``.
-
-    Each warning once: not again when the analysis meets the same bicycle's
-    values again, nor when loading the bicycle already said it (``given``).
-    """
-    def show(message: Warning | str, *_: object, **__: object) -> None:
-        text = str(message)
-        if text in given or any(text.endswith(f": {note}") for note in given):
-            return
-        given.add(text)
-        print(f"bikecore {command}: warning: {text}", file=sys.stderr)
-    return show
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
-    with warnings.catch_warnings():
-        args.warned = set()  # what has been said, filled by load_bike too
-        warnings.showwarning = _one_line_warnings(args.command, args.warned)
-        return _run(args)
+    return _run(parser.parse_args(
+        _attach_negative_values(sys.argv[1:] if argv is None else argv)))
 
 
 #: The longest error message printed whole, in characters: longer ones
@@ -141,7 +152,10 @@ def _run(args: argparse.Namespace) -> int:
     Ctrl-C is one line too, and exit status 130, as from a shell.
     """
     try:
-        return int(args.func(args))
+        run = Run.of(args)
+        with warnings.catch_warnings():  # every warning goes through the run, said once
+            warnings.showwarning = run.show_warning
+            return int(args.func(args, run))
     except BikecoreError as err:
         print(f"bikecore {args.command}: error: {_shortened(str(err))}", file=sys.stderr)
         return 2
@@ -159,5 +173,4 @@ def _run(args: argparse.Namespace) -> int:
         return 2
 
 
-__all__ = ["SUBCOMMANDS", "Parser", "build_parser", "main", "parse_speeds", "design_json",
-           "version_line"]
+__all__ = ["main"]

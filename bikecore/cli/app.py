@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
-import sys
 from typing import Any
 
 from bikecore.cli.options import add_command
+from bikecore.cli.run import Run
 from bikecore.errors import ParameterError
 
 #: The defaults, as :mod:`bikecore.app.server` has them (not imported: Dash is slow to load).
@@ -38,15 +38,14 @@ def _loopback(host: str) -> bool:
         return False
 
 
-def _cmd_app(args: argparse.Namespace) -> int:
+def _cmd_app(args: argparse.Namespace, run: Run) -> int:
     try:
         from bikecore.app import serve
     except ImportError as err:
         raise ParameterError(f"the app needs Dash: {err}; install bikecore with its "
                              f"dependencies (pip install -e .)") from err
     if not _loopback(args.host):
-        print(f"bikecore app: warning: listening on {args.host}: other machines can reach "
-              f"the page", file=sys.stderr)
+        run.warn(f"listening on {args.host}: other machines can reach the page")
     serve(args.host, args.port)
     return 0
 
@@ -59,5 +58,3 @@ def add_parsers(sub: Any) -> None:
                    help=f"address to listen on (default {_HOST}: this machine only)")
     p.add_argument("--port", type=_port, default=_PORT, help=f"port (default {_PORT})")
 
-
-__all__ = ["add_parsers"]

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.cli.options import load_bike
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
 from bikecore.model import Canonical, Linearized, linearize
 
@@ -30,12 +31,12 @@ Evaluate = Callable[[NDArray[np.float64]], Any]
 Report = Callable[[str, Any, Any], None]
 
 
-def load_all(bikes: Sequence[str], args: Any = None) -> tuple[list[Any], Exception | None]:
+def load_all(bikes: Sequence[str], run: Run) -> tuple[list[Any], Exception | None]:
     """The parameter sets of ``bikes`` up to the first that fails, and its error."""
     sets = []
     for bike in bikes:
         try:
-            sets.append(load_bike(bike, args))
+            sets.append(load_bike(bike, run))
         except Exception as err:  # raised again once the ones before are reported
             return sets, err
     return sets, None
@@ -59,7 +60,7 @@ def _one(one: Callable[[Any], Any], bike: str, pset: Any) -> Any:
 
 
 def run_batched(bikes: Sequence[str], many: Evaluate, one: Callable[[Any], Any],
-                report: Report, args: Any = None) -> None:
+                report: Report, run: Run) -> None:
     """Load ``bikes``, evaluate them in one batch, and ``report`` each in order.
 
     Parameters
@@ -76,8 +77,8 @@ def run_batched(bikes: Sequence[str], many: Evaluate, one: Callable[[Any], Any],
         if ``many`` fails.
     report : callable
         ``report(bike, parameter_set, result)`` prints one bicycle.
-    args : argparse.Namespace, optional
-        The command's options (``--strict``; the command's name for warnings).
+    run : Run
+        The command's output state (``--strict``; its name for warnings).
 
     Raises
     ------
@@ -86,7 +87,7 @@ def run_batched(bikes: Sequence[str], many: Evaluate, one: Callable[[Any], Any],
         bicycles before it have been reported; or the error of the first
         bicycle whose evaluation fails on its own.
     """
-    sets, error = load_all(bikes, args)
+    sets, error = load_all(bikes, run)
     if sets:
         vectors = np.stack([s.vector() for s in sets])
         batch = _results(many, vectors)
@@ -103,5 +104,3 @@ def linearized_each(vectors: NDArray[np.float64]) -> list[Linearized]:
     return [Linearized(lin.vector[i], Canonical(*(m[i] for m in lin.matrices)))
             for i in range(lin.vector.shape[0])]
 
-
-__all__ = ["Evaluate", "Report", "load_all", "run_batched", "linearized_each"]

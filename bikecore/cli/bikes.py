@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import warnings
 from typing import Any
 
 from bikecore.cli.batch import linearized_each, run_batched
@@ -29,11 +28,11 @@ from bikecore.cli.options import (
     load_bike,
     num,
     num_dict,
-    output_format,
     parse_speeds,
     warnings_of,
 )
-from bikecore.errors import BikecoreError, PhysicalSenseWarning
+from bikecore.cli.run import Run
+from bikecore.errors import BikecoreError
 
 _MATRICES = ("M", "C1", "K0", "K2")
 #: The benchmark's names of the coordinates, the rows and columns of the matrices.
@@ -53,7 +52,7 @@ def _row(record: dict[str, Any], fields: dict[str, Any]) -> Row:
     return {**head, **fields, "warnings": "; ".join(record["warnings"])}
 
 
-def _list_entries() -> list[dict[str, Any]]:
+def _list_entries(run: Run) -> list[dict[str, Any]]:
     """The shipped bicycles and studies: kind, name and one-line description."""
     from bikecore.design.files import list_studies, load_study
     from bikecore.parameters import load
@@ -62,8 +61,7 @@ def _list_entries() -> list[dict[str, Any]]:
     entries = []
     for bike in BICYCLES:
         try:
-            with warnings.catch_warnings():  # listing is not analysing
-                warnings.simplefilter("ignore", PhysicalSenseWarning)
+            with run.holding():  # listing is not analysing: no warnings
                 load(bike.name)
             about: str | None = bike.about
         except BikecoreError:
@@ -90,13 +88,13 @@ def _as_rows(entry: dict[str, Any]) -> list[Row]:
     return [entry]
 
 
-def _cmd_list(args: argparse.Namespace) -> int:
-    entries = _list_entries()
-    if output_format(args) == "text":
+def _cmd_list(args: argparse.Namespace, run: Run) -> int:
+    entries = _list_entries(run)
+    if run.format == "text":
         print(_list_table(entries))
         return 0
     for e in entries:
-        emit(args, e, str, functools.partial(_as_rows, e))
+        emit(run, e, str, functools.partial(_as_rows, e))
     return 0
 
 
@@ -114,11 +112,11 @@ def matrix_columns() -> list[str]:
     return [f"{n}_{a}_{b}" for n in _MATRICES for a in _COORDINATES for b in _COORDINATES]
 
 
-def _matrices_report(args: argparse.Namespace, bike: str, pset: Any, mats: Any) -> None:
+def _matrices_report(run: Run, bike: str, pset: Any, mats: Any) -> None:
     obj = _record(bike, pset, {n: [[num(x) for x in row] for row in m]
                                for n, m in zip(_MATRICES, mats)})
     entries = [float(x) for m in mats for row in m for x in row]
-    emit(args, obj, functools.partial(_matrices_table, bike, mats),
+    emit(run, obj, functools.partial(_matrices_table, bike, mats),
          lambda: [_row(obj, dict(zip(matrix_columns(), entries)))])
 
 
@@ -128,16 +126,16 @@ def _matrices_each(vectors: Any) -> list[tuple[Any, ...]]:
     return list(zip(*canonical_matrices(vectors)))
 
 
-def _batch(args: argparse.Namespace, many: Any, one: Any, report: Any) -> int:
-    """Run ``report(args, ...)`` over ``args.bikes`` evaluated in one batch."""
-    run_batched(args.bikes, many, one, functools.partial(report, args), args)
+def _batch(args: argparse.Namespace, run: Run, many: Any, one: Any, report: Any) -> int:
+    """Run ``report(run, ...)`` over ``args.bikes`` evaluated in one batch."""
+    run_batched(args.bikes, many, one, functools.partial(report, run), run)
     return 0
 
 
-def _cmd_matrices(args: argparse.Namespace) -> int:
+def _cmd_matrices(args: argparse.Namespace, run: Run) -> int:
     from bikecore.model import canonical_matrices
 
-    return _batch(args, _matrices_each, canonical_matrices, _matrices_report)
+    return _batch(args, run, _matrices_each, canonical_matrices, _matrices_report)
 
 
 def _eig_table(bike: str, m: Any) -> str:
@@ -162,7 +160,7 @@ def _eig_rows(obj: dict[str, Any], m: Any) -> list[Row]:
     return rows
 
 
-def _eig_report(args: argparse.Namespace, speeds: Any, bike: str, pset: Any,
+def _eig_report(run: Run, speeds: Any, bike: str, pset: Any,
                 lin: Any) -> None:
     from bikecore.eig import modes
 
@@ -172,16 +170,16 @@ def _eig_report(args: argparse.Namespace, speeds: Any, bike: str, pset: Any,
         "eigenvalues": [[[float(z.real), float(z.imag)] for z in row]
                         for row in m.eigenvalues],
         "modes": [[str(x) for x in row] for row in m.labels]})
-    emit(args, obj, functools.partial(_eig_table, bike, m),
+    emit(run, obj, functools.partial(_eig_table, bike, m),
          functools.partial(_eig_rows, obj, m))
 
 
-def _cmd_eig(args: argparse.Namespace) -> int:
+def _cmd_eig(args: argparse.Namespace, run: Run) -> int:
     from bikecore.model import linearize
 
     speeds = parse_speeds(args.speeds)
     run_batched(args.bikes, linearized_each, linearize,
-                functools.partial(_eig_report, args, speeds), args)
+                functools.partial(_eig_report, run, speeds), run)
     return 0
 
 
@@ -226,7 +224,7 @@ def _speeds_table(bike: str, s: Any, sd: dict[str, float | None]) -> str:
     ])
 
 
-def _speeds_report(args: argparse.Namespace, bike: str, pset: Any, s: Any) -> None:
+def _speeds_report(run: Run, bike: str, pset: Any, s: Any) -> None:
     sd: dict[str, float | None] = {}
     if pset.uncertainties:
         from bikecore.sensitivity import speed_sensitivities
@@ -236,14 +234,14 @@ def _speeds_report(args: argparse.Namespace, bike: str, pset: Any, s: Any) -> No
     fields = _speeds_fields(s)
     fields["standard_deviations"] = {k: num(sd.get(k)) for k in _SPEEDS} if sd else None
     obj = _record(bike, pset, fields)
-    emit(args, obj, functools.partial(_speeds_table, bike, s, sd),
+    emit(run, obj, functools.partial(_speeds_table, bike, s, sd),
          functools.partial(_speeds_rows, obj, s, sd))
 
 
-def _cmd_speeds(args: argparse.Namespace) -> int:
+def _cmd_speeds(args: argparse.Namespace, run: Run) -> int:
     from bikecore.speeds import critical_speeds
 
-    return _batch(args, critical_speeds, critical_speeds, _speeds_report)
+    return _batch(args, run, critical_speeds, critical_speeds, _speeds_report)
 
 
 def _sensitivity_table(bike: str, sens: Any) -> str:
@@ -272,14 +270,14 @@ def _sensitivity_rows(obj: dict[str, Any], sens: Any) -> list[Row]:
     return rows
 
 
-def _cmd_sensitivity(args: argparse.Namespace) -> int:
+def _cmd_sensitivity(args: argparse.Namespace, run: Run) -> int:
     from bikecore.sensitivity import speed_sensitivities
 
     for bike in args.bikes:
-        pset = load_bike(bike, args)
+        pset = load_bike(bike, run)
         sens = speed_sensitivities(pset)
         obj = _record(bike, pset, {k: num_dict(getattr(sens, k)) for k in _SPEEDS})
-        emit(args, obj, functools.partial(_sensitivity_table, bike, sens),
+        emit(run, obj, functools.partial(_sensitivity_table, bike, sens),
              functools.partial(_sensitivity_rows, obj, sens))
     return 0
 
@@ -315,11 +313,11 @@ def _plot_speeds(text: str | None) -> Any:
     return speeds
 
 
-def _cmd_plot(args: argparse.Namespace) -> int:
+def _cmd_plot(args: argparse.Namespace, run: Run) -> int:
     from bikecore import plots
 
     speeds = _plot_speeds(args.speeds)
-    sets = [(bike, load_bike(bike, args)) for bike in args.bikes]
+    sets = [(bike, load_bike(bike, run)) for bike in args.bikes]
     # Legends and titles name the parameter set; the path only if it has no name.
     named = [(s.name or bike, s.values) for bike, s in sets]
     if args.kind == "eig":
@@ -335,11 +333,11 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_convert(args: argparse.Namespace) -> int:
+def _cmd_convert(args: argparse.Namespace, run: Run) -> int:
     from bikecore.parameters import writer_for
 
     write = writer_for(args.out)  # an unknown suffix fails before the bicycle is read
-    write(load_bike(args.bike, args), args.out, force=args.force)
+    write(load_bike(args.bike, run), args.out, force=args.force)
     print(f"wrote {args.out}")
     return 0
 
@@ -371,5 +369,3 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--out", required=True, help="file to write: .toml, .txt, .yml or .yaml")
     add_force(p)
 
-
-__all__ = ["add_parsers", "matrix_columns"]

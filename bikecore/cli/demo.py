@@ -14,12 +14,13 @@ import argparse
 from typing import Any
 
 from bikecore.cli.options import add_command, add_force
+from bikecore.cli.run import Run
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    from bikecore.demo import run
+def _cmd_demo(args: argparse.Namespace, run: Run) -> int:
+    from bikecore import demo
 
-    return run(args)
+    return demo.run(args)
 
 
 def add_parsers(sub: Any) -> None:
@@ -30,5 +31,3 @@ def add_parsers(sub: Any) -> None:
     add_force(p, "replace figures in the folder (without it, an existing figure ends "
               "the run before anything is computed)")
 
-
-__all__ = ["add_parsers"]

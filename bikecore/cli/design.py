@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from bikecore.cli.options import add_force, num
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
 
 _SOLVED_BY = ("Newton's method on the square system when the study has as many "
@@ -80,7 +81,7 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
     return result
 
 
-def _cmd_design(args: argparse.Namespace) -> int:
+def _cmd_design(args: argparse.Namespace, run: Run) -> int:
     from bikecore.design import load_study
 
     study = load_study(args.study)  # before the figures' imports: a bad study is told at once
@@ -120,5 +121,3 @@ def add_parsers(sub: Any) -> None:
                    help="do not run Nelder-Mead beside the solver in the report")
     p.set_defaults(func=_cmd_design)
 
-
-__all__ = ["design_json", "add_parsers"]

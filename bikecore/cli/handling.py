@@ -32,6 +32,7 @@ from bikecore.cli.options import (
     parse_speeds,
     warnings_of,
 )
+from bikecore.cli.run import Run
 from bikecore.errors import SpeedError
 
 _DEFAULT_SPEEDS = "2:10:9"
@@ -131,11 +132,11 @@ def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any
     print(f"wrote {paths[-1]}")
 
 
-def _cmd_handling(args: argparse.Namespace) -> int:
+def _cmd_handling(args: argparse.Namespace, run: Run) -> int:
     speeds = _speeds(args.speeds)
     # Every bicycle is read before the rider model and the figures are
     # imported (SciPy, matplotlib: about a second), so bad input is told at once.
-    psets = [load_bike(bike, args) for bike in args.bikes]
+    psets = [load_bike(bike, run) for bike in args.bikes]
     from bikecore.handling import handling
 
     if args.plot is not None:
@@ -147,7 +148,7 @@ def _cmd_handling(args: argparse.Namespace) -> int:
     for bike, pset in zip(args.bikes, psets):
         results = handling(pset.values, speeds)
         obj = handling_json(bike, pset, results)
-        emit(args, obj, functools.partial(_table, bike, results),
+        emit(run, obj, functools.partial(_table, bike, results),
              functools.partial(_rows, obj))
         done.append((bike, pset, results))
     if args.plot is not None:
@@ -168,5 +169,3 @@ def add_parsers(sub: Any) -> None:
                         "against speed into DIR")
     add_force(p, "overwrite existing figures")
 
-
-__all__ = ["add_parsers", "handling_json"]

@@ -18,20 +18,20 @@ import csv
 import json
 import math
 import sys
-import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from bikecore.errors import BikecoreError, SpeedError
+from bikecore.cli.run import Run
+from bikecore.errors import SpeedError
 
 #: The most speeds ``--speeds START:STOP:COUNT`` gives: ``bikecore eig`` prints
 #: 100,000 of them as 20 MB of JSON in about 2 s.
 MAX_SPEEDS = 100_000
 
-#: What a command function is: parsed arguments -> exit status.
-Command = Callable[[argparse.Namespace], int]
+#: What a command function is: parsed arguments and the run's output state -> exit status.
+Command = Callable[[argparse.Namespace, Run], int]
 
 #: The output formats of ``--format``; ``text`` is the default.
 FORMATS = ("text", "json", "csv")
@@ -93,26 +93,20 @@ def parse_speeds(text: str) -> np.ndarray:
     return arr
 
 
-def load_bike(bike: str, args: argparse.Namespace | None = None) -> Any:
+def load_bike(bike: str, run: Run) -> Any:
     """The parameter set of ``bike``, a shipped name or a parameter file.
 
-    With ``args.strict`` every broken physical-sense rule is an error;
-    otherwise each tolerated one is printed as one line on standard error,
-    ``bikecore COMMAND: warning: BIKE: ...``, and the command goes on.
+    With ``run.strict`` every broken physical-sense rule is an error;
+    otherwise each tolerated one is printed once, as one line on standard
+    error, ``bikecore COMMAND: warning: BIKE: ...``, and the command goes on.
     """
-    from bikecore.errors import PhysicalSenseWarning
     from bikecore.parameters import load
 
-    strict = bool(getattr(args, "strict", False))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhysicalSenseWarning)
-        pset = load(bike, strict=strict)
-    command = getattr(args, "command", None)
-    prefix = f"bikecore {command}" if command else "bikecore"
-    given: set[str] = getattr(args, "warned", set())
-    for note in pset.warnings:
-        print(f"{prefix}: warning: {bike}: {note}", file=sys.stderr)
-        given.add(note)
+    with run.holding() as held:  # the set's own notes, said below under BIKE
+        pset = load(bike, strict=run.strict)
+    run.loaded(bike, pset.warnings)
+    for text in held:
+        run.warn(text)
     return pset
 
 
@@ -153,17 +147,6 @@ def warnings_of(pset: Any) -> list[str]:
     return [str(w) for w in getattr(pset, "warnings", ())]
 
 
-def output_format(args: argparse.Namespace) -> str:
-    """``text``, ``json`` or ``csv``: ``--format``, or ``json`` for ``--json``."""
-    chosen = getattr(args, "format", None)
-    if getattr(args, "json", False):
-        if chosen not in (None, "json"):
-            raise BikecoreError(f"--json and --format {chosen} disagree: give one "
-                                f"(--json is --format json)")
-        return "json"
-    return chosen or "text"
-
-
 def csv_cell(x: Any) -> str:
     """A CSV field: empty for None or NaN, ``repr`` of a float (``inf`` too), text as is.
 
@@ -182,27 +165,26 @@ def csv_cell(x: Any) -> str:
     return "" if math.isnan(x) else repr(x)
 
 
-def _print_csv(args: argparse.Namespace, rows: Sequence[Row]) -> None:
+def _print_csv(run: Run, rows: Sequence[Row]) -> None:
     """Print ``rows``, with the header line before the command's first row."""
     writer = csv.writer(sys.stdout, lineterminator="\n")
     for row in rows:
-        if not getattr(args, "_csv_header_done", False):
+        if not run.csv_header:
             writer.writerow(list(row))
-            args._csv_header_done = True
+            run.csv_header = True
         writer.writerow([csv_cell(v) for v in row.values()])
 
 
-def emit(args: argparse.Namespace, obj: dict[str, Any], table: Callable[[], str],
+def emit(run: Run, obj: dict[str, Any], table: Callable[[], str],
          rows: Callable[[], Sequence[Row]] | None = None) -> None:
     """Print ``obj`` as one line of JSON, ``rows()`` as CSV, or ``table()``.
 
-    The format is :func:`output_format`'s; CSV needs ``rows``.
+    The format is the run's; CSV needs ``rows``.
     """
-    fmt = output_format(args)
-    if fmt == "json":
+    if run.format == "json":
         print(json.dumps(obj, allow_nan=False))
-    elif fmt == "csv" and rows is not None:
-        _print_csv(args, rows())
+    elif run.format == "csv" and rows is not None:
+        _print_csv(run, rows())
     else:
         print(table())
 
@@ -241,7 +223,3 @@ def add_force(p: argparse.ArgumentParser, helptext: str = "overwrite an existing
     """Add ``--force`` to ``p``."""
     p.add_argument("--force", action="store_true", help=helptext)
 
-
-__all__ = ["Command", "FORMATS", "Row", "parse_speeds", "load_bike", "num", "num_dict",
-           "bike_fields", "warnings_of", "output_format", "csv_cell", "emit",
-           "add_command", "add_force", "add_strict"]

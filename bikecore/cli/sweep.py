@@ -19,9 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from bikecore.cli.options import add_force, add_strict, load_bike
+from bikecore.cli.run import Run
 from bikecore.errors import OutputExistsError, ParameterError
-from bikecore.sweep.local import POOL_THRESHOLD
-from bikecore.sweep.plan import DEFAULT_CHUNK_SIZE
 
 
 def _summary(result: Any) -> str:
@@ -44,12 +43,14 @@ def _summary_json(result: Any) -> str:
         "seconds": round(result.seconds, 3)})
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
+def _cmd_sweep(args: argparse.Namespace, run: Run) -> int:
+    # The sweep's machinery (and through it Dask and xarray when used) is
+    # imported by this command only.
     from bikecore.sweep import parse_vary, sweep
     from bikecore.sweep.resume import parts_dir
 
     vary = [parse_vary(t) for t in args.vary or ()]
-    bike = load_bike(args.bike, args)  # its warnings once, and --strict
+    bike = load_bike(args.bike, run)  # its warnings once, and --strict
     try:
         result = sweep(bike, vary, samples=args.samples, seed=args.seed,
                        out=args.out, chunk_size=args.chunk_size,
@@ -74,9 +75,10 @@ def _parse_at(text: str) -> tuple[str, float]:
         raise ParameterError(f"--at {text!r}: give NAME=VALUE, e.g. mB=85") from None
 
 
-def _cmd_sweep_plot(args: argparse.Namespace) -> int:
-    from bikecore.plots import save, sweep_figure
-    from bikecore.plots.sweep import snapped_at
+def _cmd_sweep_plot(args: argparse.Namespace, run: Run) -> int:
+    # matplotlib, xarray and the sweep's file: imported by this command only.
+    from bikecore.plots import save
+    from bikecore.plots.sweep import snapped_at, sweep_figure
     from bikecore.sweep import open_sweep
 
     at = dict(_parse_at(t) for t in args.at or ())
@@ -86,7 +88,7 @@ def _cmd_sweep_plot(args: argparse.Namespace) -> int:
     ds = open_sweep(args.file)
     try:
         for line in snapped_at(ds, at):
-            print(f"bikecore sweep-plot: warning: {line}", file=sys.stderr)
+            run.warn(line)
         fig = sweep_figure(ds, at=at)
     finally:
         ds.close()
@@ -95,14 +97,12 @@ def _cmd_sweep_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_sweep(sub: Any) -> None:
-    text = ("critical speeds and self-stable range over a grid of parameters "
-            "or random draws, to NetCDF")
-    p = sub.add_parser(
-        "sweep", help=text,
-        description=text[0].upper() + text[1:] + ". Chunks are computed on local "
-        "cores or a Dask cluster; finished chunks are kept in OUT.parts, so "
-        "rerunning an interrupted sweep resumes it.")
+def _sweep_options(p: argparse.ArgumentParser) -> None:
+    """The options of ``sweep``, added when its parser is used (they quote the sweep's defaults)."""
+    # The sweep's machinery is imported only when the sweep command is parsed.
+    from bikecore.sweep.local import POOL_THRESHOLD
+    from bikecore.sweep.plan import DEFAULT_CHUNK_SIZE
+
     p.add_argument("bike", metavar="BIKE", help="shipped name or parameter file")
     add_strict(p)
     p.add_argument("--vary", action="append", metavar="NAME=START:STOP:COUNT",
@@ -123,6 +123,16 @@ def _add_sweep(sub: Any) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_force(p, "overwrite FILE; discard parts of a different sweep")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+
+
+def _add_sweep(sub: Any) -> None:
+    text = ("critical speeds and self-stable range over a grid of parameters "
+            "or random draws, to NetCDF")
+    p = sub.add_parser(
+        "sweep", help=text,
+        description=text[0].upper() + text[1:] + ". Chunks are computed on local "
+        "cores or a Dask cluster; finished chunks are kept in OUT.parts, so "
+        "rerunning an interrupted sweep resumes it.", options=_sweep_options)
     p.set_defaults(func=_cmd_sweep)
 
 
@@ -148,12 +158,11 @@ def add_parsers(sub: Any) -> None:
     """Add the ``sweep`` and ``sweep-plot`` subcommands to ``sub``.
 
     ``sub`` is what ``ArgumentParser.add_subparsers`` returned; the new
-    parsers are of the class given to it as ``parser_class``. Each sets
-    ``func`` to a function of the parsed arguments that returns the exit
-    status.
+    parsers are of the class given to it as ``parser_class``
+    (:class:`bikecore.cli.Parser`, which takes ``options``). Each sets
+    ``func`` to a function of the parsed arguments and the run that returns
+    the exit status.
     """
     _add_sweep(sub)
     _add_sweep_plot(sub)
 
-
-__all__ = ["add_parsers"]

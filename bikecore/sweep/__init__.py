@@ -19,7 +19,7 @@ finished chunk is kept in ``OUT.parts/`` beside the output until the whole
 file has been written, so an interrupted sweep is resumed by running it
 again. Parameters are generated per chunk and the output is written chunk by
 chunk, so the memory a sweep needs is set by its chunk size, not by its
-number of points. :func:`sweep_figure` (from :mod:`bikecore.plots.sweep`)
+number of points. :func:`bikecore.plots.sweep_figure`
 draws the self-stable speed range over one or two varied parameters. See
 ``bikecore/docs/sweeps.md``.
 
@@ -36,44 +36,18 @@ folder), :mod:`~bikecore.sweep.netcdf` (the NetCDF-3 writer),
 
 from __future__ import annotations
 
-from typing import Any
-
-from bikecore.parameters import facts
-from bikecore.parameters.rules import physical_mask
 from bikecore.sweep.chunk import RESULTS, compute_chunk
 from bikecore.sweep.file import open_sweep
 from bikecore.sweep.plan import (
     DEFAULT_CHUNK_SIZE,
     MAX_POINTS,
-    SAMPLE_BLOCK,
     SweepPlan,
     grid_values,
     parse_vary,
 )
 from bikecore.sweep.run import SweepOptions, SweepResult, sweep
 
-#: What each benchmark parameter is, for axis labels and ``long_name``
-#: (:data:`bikecore.parameters.facts.LONG_NAMES`).
-PARAMETER_LONG_NAMES: dict[str, str] = dict(facts.LONG_NAMES)
-
-
-def __getattr__(name: str) -> Any:
-    # The figure and the command line import matplotlib and argparse: load them
-    # only when asked for, so that worker processes stay small.
-    if name == "sweep_figure":
-        from bikecore.plots.sweep import sweep_figure
-
-        return sweep_figure
-    if name == "add_parsers":
-        from bikecore.cli.sweep import add_parsers
-
-        return add_parsers
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 __all__ = [
     "sweep", "SweepResult", "SweepOptions", "SweepPlan", "parse_vary", "grid_values",
-    "physical_mask", "compute_chunk", "open_sweep", "sweep_figure", "add_parsers",
-    "RESULTS", "DEFAULT_CHUNK_SIZE", "SAMPLE_BLOCK", "MAX_POINTS",
-    "PARAMETER_LONG_NAMES",
+    "compute_chunk", "open_sweep", "RESULTS", "DEFAULT_CHUNK_SIZE", "MAX_POINTS",
 ]
