@@ -15,7 +15,7 @@ import pytest
 
 import bikecore
 from bikecore.app import bicycle, controls, downloads, dynamics, figures, session, study
-from bikecore.app.layout import AS_LOADED, NO_REFERENCE
+from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
 from bikecore.app.uploads import MAX_UPLOAD_BYTES, UploadFolder, decode
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError

@@ -9,7 +9,6 @@ plain functions of the state; :func:`register` wires them to the page.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -20,7 +19,7 @@ from dash import ALL, Input, Output, ctx, html, no_update
 from bikecore.app import controls, rider, session, study
 from bikecore.app.session import State
 from bikecore.app.uploads import UploadFolder
-from bikecore.errors import BikecoreError, PhysicalSenseWarning
+from bikecore.errors import BikecoreError
 from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
 from bikecore.parameters.shipped import SHIPPED
@@ -62,9 +61,7 @@ def load_shipped(name: Any) -> Update:
         return Update(None, Message(error=f"bicycle {session.shown(name)}: choose a shipped "
                                           f"bicycle: {', '.join(SHIPPED)}"))
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicalSenseWarning)
-            pset = shipped_set(name)
+        pset = session.quietly(lambda: shipped_set(name))
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     return _loaded(pset, "shipped bicycle", str(name))
@@ -73,9 +70,7 @@ def load_shipped(name: Any) -> Update:
 def load_upload(folder: UploadFolder, contents: str, filename: str) -> Update:
     """Load an uploaded parameter file (see :mod:`bikecore.app.uploads`)."""
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicalSenseWarning)
-            pset = folder.read(contents, filename)
+        pset = session.quietly(lambda: folder.read(contents, filename))
     except BikecoreError as err:
         return Update(None, Message(error=str(err)))
     return _loaded(pset, "uploaded")
@@ -110,9 +105,8 @@ def load_optimum(name: Any, configuration: Any) -> Update:
                                           f"{session.shown(configuration)}"))
     source = (f"bikecore design {done.study.name}: {done.result.status}, "
               f"{', '.join(f'{k} = {v:.6g}' for k, v in done.result.variables.items())}")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhysicalSenseWarning)
-        pset = ParameterSet(params, name=f"{configuration} at the optimum", source=source)
+    pset = session.quietly(lambda: ParameterSet(
+        params, name=f"{configuration} at the optimum", source=source))
     # The configuration's shipped bicycle keeps its rider while its body B is unchanged.
     return _loaded(pset, "study", done.study.bicycles.get(str(configuration), ""))
 

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from dash import Input, Output, html, no_update
 
-from bikecore.app import figures, layout, session
+from bikecore.app import figures, session
 from bikecore.app.session import State
 from bikecore.eig import Modes, modes
 from bikecore.errors import BikecoreError, ParameterError, SpeedError
@@ -44,6 +44,10 @@ SPEEDS = np.linspace(0.0, TOP_SPEED, POINTS)
 DECIMALS = 4
 #: Rows of the sensitivity ranking.
 RANKED = 10
+#: The reference choice meaning "the bicycle as it was loaded".
+AS_LOADED = "loaded"
+#: The reference choice meaning "no reference".
+NO_REFERENCE = "none"
 
 
 @dataclass(frozen=True)
@@ -112,14 +116,14 @@ def reference(state: State, choice: Any, top: float = TOP_SPEED) -> Analysis | N
         If ``choice`` is none of these (only a shipped bicycle's exact name is
         taken, never a path).
     """
-    if choice in (None, layout.NO_REFERENCE):
+    if choice in (None, NO_REFERENCE):
         return None
-    if choice == layout.AS_LOADED:
+    if choice == AS_LOADED:
         loaded = session.loaded_values(state)
         return analyse(session.checked(loaded, state)[0].values, "as loaded", top)
     if not isinstance(choice, str) or choice not in SHIPPED:
-        raise ParameterError(f"reference {session.shown(choice)}: choose {layout.AS_LOADED}, "
-                             f"{layout.NO_REFERENCE} or a shipped bicycle: "
+        raise ParameterError(f"reference {session.shown(choice)}: choose {AS_LOADED}, "
+                             f"{NO_REFERENCE} or a shipped bicycle: "
                              f"{', '.join(SHIPPED)}")
     return analyse(_shipped(choice), choice, top)
 

@@ -19,7 +19,9 @@ from typing import Any
 from dash import dcc, html
 
 from bikecore.app import bicycle, controls, study_form
+from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
 from bikecore.app.rider import RIDER_TERMS
+from bikecore.app.study import POLL_MS, study_text
 from bikecore.app.uploads import BROWSER_MAX_BYTES, MAX_UPLOAD_BYTES
 from bikecore.design import list_studies
 from bikecore.parameters.facts import LONG_NAMES
@@ -27,10 +29,6 @@ from bikecore.parameters.shipped import BICYCLES
 
 #: The shipped bicycle the page starts with.
 START = "benchmark"
-#: The reference choice meaning "the bicycle as it was loaded".
-AS_LOADED = "loaded"
-#: The reference choice meaning "no reference".
-NO_REFERENCE = "none"
 
 #: The page's style sheet.
 CSS = """
@@ -136,8 +134,6 @@ def _downloads() -> html.Div:
 
 
 def _study_card() -> html.Div:
-    from bikecore.app.study import POLL_MS, study_text  # study imports dynamics, which imports this
-
     studies = list_studies()
     return html.Div([
         html.H2("Design study"),
@@ -233,4 +229,4 @@ def index_string() -> str:
             "<footer>{%config%}{%scripts%}{%renderer%}</footer></body></html>")
 
 
-__all__ = ["AS_LOADED", "CSS", "NO_REFERENCE", "START", "index_string", "page"]
+__all__ = ["page"]

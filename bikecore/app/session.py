@@ -23,7 +23,7 @@ path on the server.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from bikecore.errors import ParameterTypeError, PhysicalSenseWarning
@@ -151,11 +151,21 @@ def checked(values: Mapping[str, Any], state: State | None = None
     state = state or {}
     unc = {k: v for k, v in dict(state.get("uncertainties") or {}).items()
            if k in values and values[k] == (state.get("values") or {}).get(k)}
+    pset = quietly(lambda: ParameterSet(
+        dict(values), unc, str(state.get("name") or ""), str(state.get("source") or ""),
+        dict(state.get("extras") or {})))
+    return pset, pset.warnings
+
+
+def quietly(make: Callable[[], ParameterSet]) -> ParameterSet:
+    """``make()``, whose physical-sense warnings are read from its ``warnings``, not shown.
+
+    The one place the app catches them: the page shows a set's warnings in its
+    message area.
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicalSenseWarning)
-        pset = ParameterSet(dict(values), unc, str(state.get("name") or ""),
-                            str(state.get("source") or ""), dict(state.get("extras") or {}))
-    return pset, pset.warnings
+        return make()
 
 
 def parameter_set(state: State) -> ParameterSet:

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from bikecore.app import create_app, layout, study
+from bikecore.app import create_app, dynamics, layout, study
 from bikecore.app.bicycle import control_values, load_shipped
 from bikecore.app.controls import PAPER_TERMS
 from bikecore.app.dynamics import SPEEDS, TOP_SPEED
@@ -91,7 +91,7 @@ def _dynamics_request(key: str, state: dict[str, Any]) -> dict[str, Any]:
         ("sensitivities", "children"), ("differences", "children"))]
     return {"output": key, "outputs": outputs,
             "inputs": [{"id": "bike", "property": "data", "value": state},
-                       {"id": "reference", "property": "value", "value": layout.AS_LOADED},
+                       {"id": "reference", "property": "value", "value": dynamics.AS_LOADED},
                        {"id": "top-speed", "property": "value", "value": TOP_SPEED}],
             "changedPropIds": ["bike.data"], "state": []}
 
