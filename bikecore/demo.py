@@ -35,24 +35,10 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from bikecore.design.evaluation import named_designs
 from bikecore.errors import OutputError
-from bikecore.plots.design import design_eigenvalue_figure
 from bikecore.reports.bicycles import PAPER_SPEEDS, benchmark_report, raptobike_report
-from bikecore.reports.design import (
-    MAX_COMPARE_VARIABLES,
-    cheap_to_compare,
-    conditioning,
-    design_study_report,
-    design_table,
-    solver_comparison,
-)
-from bikecore.reports.figures import (
-    MAP_GRID,
-    check_writable,
-    design_figure_paths,
-    write_design_figures,
-)
+from bikecore.reports.design import design_study_report
+from bikecore.reports.figures import check_writable, design_figure_paths
 
 #: The study ``make demo`` works through (``bikecore/data/studies/midracer.toml``).
 DEMO_STUDY = "midracer"
@@ -186,10 +172,4 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["DEMO_STUDY", "HANDLING_FIGURE", "HANDLING_SPEEDS", "HANDLING_STUDY", "MAP_GRID",
-           "MAX_COMPARE_VARIABLES", "PAPER_SPEEDS",
-           "benchmark_report", "cheap_to_compare", "check_demo_output", "check_writable",
-           "conditioning", "demo_paths", "figure_paths", "handling_comparison",
-           "design_eigenvalue_figure", "design_figure_paths", "design_study_report",
-           "design_table", "named_designs", "raptobike_report", "run", "solver_comparison",
-           "write_design_figures", "write_figures"]
+__all__ = ["run"]

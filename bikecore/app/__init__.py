@@ -29,6 +29,6 @@ one idea per module:
 
 from __future__ import annotations
 
-from bikecore.app.server import DEFAULT_HOST, DEFAULT_PORT, create_app, serve
+from bikecore.app.server import create_app, serve
 
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "create_app", "serve"]
+__all__ = ["create_app", "serve"]

@@ -276,7 +276,3 @@ def register(app: Any, folder: UploadFolder) -> None:
         value = ctx.triggered[0]["value"] if ctx.triggered else None
         return _outputs(triggered(trigger, value, where), trigger)
 
-
-__all__ = ["Context", "Message", "Update", "control_values", "edit", "edit_paper", "edit_rider",
-           "load_optimum", "load_shipped", "load_upload", "message_children", "register",
-           "triggered"]

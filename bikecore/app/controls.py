@@ -115,6 +115,3 @@ def label(name: str) -> str:
     """``"lam [rad]"``: a parameter's name and unit."""
     return f"{name} [{unit(name)}]"
 
-
-__all__ = ["GROUPS", "PAPER_TERMS", "PaperTerm", "STEPS", "label", "paper_range", "rider_range",
-           "shown", "slider_range"]

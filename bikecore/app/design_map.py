@@ -106,5 +106,3 @@ def register(app: Any) -> None:
     def clicked(*args: Any) -> tuple[Any, Any]:
         return send(ctx.triggered_id, args[-1])
 
-
-__all__ = ["FORMATS", "figure", "file_name", "has_map", "map_image", "register", "send", "show"]

@@ -29,7 +29,8 @@ from bikecore.app import dynamics, session
 from bikecore.app.session import State as SessionState
 from bikecore.errors import BikecoreError
 from bikecore.parameters import format_bicycleparameters_txt, format_toml
-from bikecore.plots import DEFAULT_SPEEDS, eigenvalue_figure, side_view_figure
+from bikecore.plots import eigenvalue_figure, side_view_figure
+from bikecore.plots.bicycle import DEFAULT_SPEEDS
 
 
 def file_stem(state: SessionState) -> str:
@@ -174,6 +175,3 @@ def register(app: Any) -> None:
     def clicked(*args: Any) -> tuple[Any, Any]:
         return send(ctx.triggered_id, args[-3], View(args[-2], args[-1]))
 
-
-__all__ = ["DOWNLOADS", "View", "bicycleparameters_text", "eigenvalue_image", "eigenvalues_csv",
-           "file_stem", "register", "send", "side_image", "speeds_csv", "toml_text"]

@@ -263,8 +263,3 @@ def register(app: Any) -> None:
                  Input("bike", "data"), Input("reference", "value"),
                  Input("top-speed", "value"))(update)
 
-
-__all__ = ["Analysis", "DECIMALS", "POINTS", "RANKED", "SPEEDS", "TOP_SPEED", "TOP_SPEEDS",
-           "analyse", "top_speed", "differences", "label",
-           "ranked_sensitivities", "reference", "register", "sensitivity_table", "speed_grid",
-           "speeds_rows", "speeds_table", "update"]

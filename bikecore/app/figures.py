@@ -279,6 +279,3 @@ def side_view(q: Mapping[str, float], label: str,
     }
     return {"data": traces, "layout": layout}
 
-
-__all__ = ["DASHES", "Drawn", "EIGENVALUE_RANGE", "branch_lines", "eigenvalue_figure",
-           "side_view"]

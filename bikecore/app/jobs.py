@@ -180,4 +180,3 @@ class Jobs:
 
 _UNKNOWN = Outcome("unknown", message="no study is running for this page")
 
-__all__ = ["Jobs", "KEPT", "MAX_RUNNING", "MAX_SECONDS", "Outcome"]

@@ -228,5 +228,3 @@ def index_string() -> str:
             "{%favicon%}{%css%}<style>" + CSS + "</style></head><body>{%app_entry%}"
             "<footer>{%config%}{%scripts%}{%renderer%}</footer></body></html>")
 
-
-__all__ = ["page"]

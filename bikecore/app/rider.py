@@ -102,6 +102,3 @@ def with_rider(values: Mapping[str, float], rider: Rider, term: str, value: floa
     combined = MeasuredSet(**measured).to_benchmark()
     return {**values, **{n: combined[n] for n in BODY_B}}, new
 
-
-__all__ = ["BODY_B", "RIDER_TERMS", "Rider", "no_rider", "of_state", "shipped_rider",
-           "with_rider"]

@@ -134,5 +134,3 @@ def _stop(signum: int, frame: Any) -> None:
     """SIGTERM: stop as Ctrl-C does, so that the server's folder is removed."""
     raise KeyboardInterrupt
 
-
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "address", "create_app", "serve"]

@@ -197,6 +197,3 @@ def with_values(state: State, pset: ParameterSet, rider: Mapping[str, Any] | Non
     return state_of(pset, loaded_values(state), rider if rider is not None
                     else state.get("rider"), state.get("rider_loaded"))
 
-
-__all__ = ["MAX_CHARS", "MAX_EXTRAS", "RIDER_FIELDS", "State", "checked", "from_browser",
-           "loaded_values", "parameter_set", "shown", "state_of", "with_values"]

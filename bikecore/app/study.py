@@ -357,8 +357,3 @@ def register(app: Any, jobs: Jobs) -> None:
                  Input("download-study", "n_clicks"),
                  State("study-text", "value"), prevent_initial_call=True)(download)
 
-
-__all__ = ["MAX_CONFIGURATIONS", "MAX_TEXT", "MAX_VARIABLES", "POLL_MS", "StudyRun", "WHERE",
-           "check", "download", "file_name", "optimum_figure", "page_study", "read_text",
-           "register", "run", "run_text", "shipped_study", "solve_text", "solved",
-           "study_text", "summary", "text_update", "update", "with_current"]

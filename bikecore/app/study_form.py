@@ -248,6 +248,3 @@ def register(app: Any) -> None:
     app.callback(Output("form-term-hint", "children"), Input("form-term", "value"))(
         term_fields)
 
-
-__all__ = ["Entry", "FIELDS", "FIELD_IDS", "KINDS", "NUMBERS", "add", "added", "entry_of",
-           "form", "register", "term_fields"]

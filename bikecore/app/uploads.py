@@ -130,5 +130,3 @@ def _read(path: Path, shown: str) -> ParameterSet:
     return ParameterSet(measured.to_benchmark(), name=measured.name or PurePath(shown).stem,
                         source=measured.source or f"uploaded measured set {shown}")
 
-
-__all__ = ["BROWSER_MAX_BYTES", "MAX_UPLOAD_BYTES", "UploadFolder", "decode", "local_name"]

@@ -296,7 +296,7 @@ def _plot_speeds(text: str | None) -> Any:
     if text is None:
         return None
     from bikecore.errors import SpeedError
-    from bikecore.plots import DEFAULT_SPEEDS
+    from bikecore.plots.bicycle import DEFAULT_SPEEDS
 
     colons = text.count(":")
     if colons not in (1, 2):

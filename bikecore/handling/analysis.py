@@ -110,4 +110,4 @@ def hqm_curve(p: ParameterInput, speed: float, omega: ArrayLike
     return metric.hqm(plant(p, speed), result.gains, omega)
 
 
-__all__ = ["SpeedHandling", "closed_loop_poles", "at_speed", "handling", "hqm_curve"]
+__all__ = ["SpeedHandling", "handling", "hqm_curve"]

@@ -32,5 +32,3 @@ def crossover_gain(loop: Loop, omega: float, sqrt: Any = None) -> Any:
     ratio = (dr * dr + di * di) / (nr * nr + ni * ni)
     return ratio ** 0.5 if sqrt is None else sqrt(ratio)
 
-
-__all__ = ["FREQUENCIES", "crossover_gain"]

@@ -155,5 +155,4 @@ def derivatives(p: ParameterInput, speed: float) -> HandlingDerivatives | None:
     return HandlingDerivatives(float(speed), values, grads)
 
 
-__all__ = ["QUANTITIES", "UNKNOWNS", "HandlingDerivatives", "implicit_equations",
-           "unknowns", "derivatives"]
+__all__ = ["HandlingDerivatives", "derivatives"]

@@ -109,4 +109,4 @@ def peak_figure(series: Sequence[tuple[str, Sequence[SpeedHandling]]],
     return fig
 
 
-__all__ = ["LEVEL_COLORS", "SPEED_CMAP", "hqm_figure", "peak_figure"]
+__all__ = ["hqm_figure", "peak_figure"]

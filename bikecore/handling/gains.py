@@ -195,6 +195,3 @@ def outer_gains(plant: Plant, k_steer: float, k_rollrate: float) -> loops.Gains:
     k_lateral = crossover_gain(loops.lateral_loop(plant, partial), FREQUENCIES["lateral"])
     return partial._replace(lateral=k_lateral)
 
-
-__all__ = ["STEER_DAMPING", "ROLL_RATE_DAMPING", "PolePlacement", "InnerGains", "ray",
-           "ray_roots", "follow", "inner_gains", "outer_gains"]

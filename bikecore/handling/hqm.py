@@ -136,7 +136,6 @@ def level(peak_value: float | None) -> int | None:
     return 1 + sum(peak_value > b for b in LEVEL_BOUNDARIES)
 
 
-__all__ = ["FILTER_NUMERATOR", "FILTER_DENOMINATOR", "LEVEL_BOUNDARIES", "Peak",
-           "metric_transfer", "hqm", "peak", "level"]
+__all__ = ["LEVEL_BOUNDARIES"]
 
 

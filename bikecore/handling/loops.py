@@ -121,6 +121,4 @@ def closed(plant: Plant, gains: Gains) -> Poly:
     return add(loop.denominator, scale(loop.numerator, gains.lateral))
 
 
-__all__ = ["Gains", "Loop", "steer_parts", "roll_rate_parts", "roll_rate_closed",
-           "roll_loop", "roll_closed", "heading_loop", "heading_closed", "lateral_loop",
-           "closed"]
+__all__ = ["Gains"]

@@ -28,5 +28,3 @@ def pole() -> complex:
     """The neuromuscular pole in the upper half plane, 1/s."""
     return complex(-DAMPING * FREQUENCY, FREQUENCY * math.sqrt(1 - DAMPING ** 2))
 
-
-__all__ = ["FREQUENCY", "DAMPING", "NUMERATOR", "DENOMINATOR", "pole"]

@@ -217,5 +217,4 @@ def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
                          nfev, ngev, seconds, dict(zip(VARIABLES, x0.tolist(), strict=True)))
 
 
-__all__ = ["CMA_STDS", "VARIABLES", "STABILITY_MARGIN", "OptimalDesign", "bounds", "penalized_peak",
-           "minimize_peak"]
+__all__ = ["OptimalDesign", "minimize_peak"]

@@ -81,5 +81,3 @@ def symbolic_plant(p: ca.SX, v: ca.SX) -> Plant:
     return _assemble(whipple.canonical_expressions(p), p[_G], v, p[_W], p[_C],
                      ca.cos(p[_LAM]))
 
-
-__all__ = ["Plant", "plant", "symbolic_plant"]

@@ -82,6 +82,3 @@ def squared_magnitude_in_x(a: NDArray[np.float64], scale_omega: float = 1.0
         np.polynomial.polynomial.polymul(odd, odd))
     return np.asarray(square[::2], dtype=float)
 
-
-__all__ = ["Poly", "add", "scale", "mul", "times_s", "evaluate", "on_axis", "array",
-           "squared_magnitude_in_x"]

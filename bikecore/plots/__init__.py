@@ -18,18 +18,13 @@ interface on the Agg canvas, so it runs headless and touches no pyplot state.
 
 from __future__ import annotations
 
-from bikecore.plots.bicycle import (
-    DEFAULT_SPEEDS,
-    eigenvalue_figure,
-    side_view_figure,
-    track_eigenvalues,
-)
-from bikecore.plots.canvas import FORMATS, new_axes, save
+from bikecore.plots.bicycle import eigenvalue_figure, track_eigenvalues
+from bikecore.plots.canvas import new_axes, save
 from bikecore.plots.design import design_eigenvalue_figure, design_figure
-from bikecore.plots.style import IMAG_COLOR, LINE_STYLES, REAL_COLOR
+from bikecore.plots.side_view import side_view_figure
 from bikecore.plots.sweep import sweep_figure
 
-__all__ = ["eigenvalue_figure", "side_view_figure", "sweep_figure", "save",
-           "design_figure", "design_eigenvalue_figure",
-           "track_eigenvalues", "new_axes", "LINE_STYLES", "REAL_COLOR", "IMAG_COLOR",
-           "FORMATS", "DEFAULT_SPEEDS"]
+__all__ = [
+    "eigenvalue_figure", "side_view_figure", "sweep_figure", "save", "design_figure",
+    "design_eigenvalue_figure", "new_axes", "track_eigenvalues",
+]

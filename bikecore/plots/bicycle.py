@@ -38,7 +38,6 @@ from bikecore.model import (
 )
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.plots.canvas import new_axes
-from bikecore.plots.side_view import side_view_figure  # its own module; kept importable here
 from bikecore.plots.style import (
     FIGSIZES,
     IMAG_COLOR,
@@ -336,4 +335,4 @@ def _label_modes(ax: Axes, v: NDArray, labelled: tuple[list[str], NDArray],
     put(v[j] - 0.02 * (v[-1] - v[0]), branches[j, caster].real, "castering",
         ha="right", va="top")
 
-__all__ = ["DEFAULT_SPEEDS", "eigenvalue_figure", "side_view_figure", "track_eigenvalues"]
+__all__ = ["eigenvalue_figure", "track_eigenvalues"]

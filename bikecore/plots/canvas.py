@@ -98,4 +98,4 @@ def save(fig: Figure, path: str | os.PathLike[str], force: bool = False) -> Path
     return write_atomic(path, write, force)
 
 
-__all__ = ["FORMATS", "new_axes", "save"]
+__all__ = ["new_axes", "save"]

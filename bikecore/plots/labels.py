@@ -93,5 +93,3 @@ def place_labels(ax: Axes, labels: Sequence[Label], avoid: Sequence[Artist] = ()
             label.text.set(**best[1])
             placed.append(best[2])
 
-
-__all__ = ["DIRECTIONS", "DISTANCES", "Label", "around", "place_labels"]

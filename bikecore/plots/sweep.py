@@ -448,5 +448,4 @@ def sweep_figure(sweep_file: Any, at: Mapping[str, float] | None = None,
         f"shows one or two; fix the others with --at NAME=VALUE")
 
 
-__all__ = ["sweep_figure", "figure_1d", "figure_2d", "figure_samples", "snapped_at",
-           "width_scale", "WidthScale", "SCALE_PERCENTILE", "TAIL_FACTOR"]
+__all__ = ["sweep_figure"]

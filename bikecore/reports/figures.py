@@ -141,5 +141,4 @@ def write_design_figures(study: Study, result: DesignResult, folder: str | Path,
     return written
 
 
-__all__ = ["MAP_GRID", "FigureInputs", "check_writable", "design_figure_paths",
-           "write_design_figures"]
+__all__ = ["write_design_figures"]

@@ -70,4 +70,4 @@ def chunk_keys(plan: SweepPlan) -> tuple[str, ...]:
     return (*RESULTS, "valid", *plan.sampled)
 
 
-__all__ = ["RESULTS", "compute_chunk", "chunk_keys"]
+__all__ = ["RESULTS", "compute_chunk"]

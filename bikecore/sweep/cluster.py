@@ -108,5 +108,3 @@ def run_distributed(plan: SweepPlan, pending: list[int], client: Any,
         client.cancel(futures)
         raise
 
-
-__all__ = ["connected", "run_distributed"]

@@ -200,4 +200,4 @@ def open_sweep(path: PathLike) -> Any:
     return ds
 
 
-__all__ = ["RESULT_ATTRS", "assemble", "open_sweep"]
+__all__ = ["open_sweep"]

@@ -110,5 +110,3 @@ def run_local(plan: SweepPlan, pending: list[int], workers: int, store: Store,
         return
     _run_pool(plan, pending, workers, store, hook)
 
-
-__all__ = ["POOL_THRESHOLD", "Store", "Hook", "local_workers", "run_local"]

@@ -114,5 +114,3 @@ class NetCDF3:
         self.handle.seek(v.begin + first * dtype.itemsize)
         self.handle.write(np.ascontiguousarray(values, dtype=dtype).tobytes())
 
-
-__all__ = ["NC_BYTE", "NC_CHAR", "NC_INT", "NC_DOUBLE", "NcVar", "NetCDF3"]

@@ -327,5 +327,4 @@ def draws(plan: SweepPlan, index: NDArray[np.int64]) -> NDArray[np.float64]:
     return out
 
 
-__all__ = ["DEFAULT_CHUNK_SIZE", "SAMPLE_BLOCK", "MAX_POINTS", "FORMAT", "SweepPlan",
-           "parse_vary", "check_int", "define", "grid_values", "draws"]
+__all__ = ["DEFAULT_CHUNK_SIZE", "MAX_POINTS", "SweepPlan", "parse_vary", "grid_values"]

@@ -366,6 +366,3 @@ def load_chunk(parts: Path, plan: SweepPlan, index: int, digest: str) -> dict[st
             f"chunk {index} anew") from None
     return arrays
 
-
-__all__ = ["MANIFEST", "MANIFEST_BYTES", "PART_FORMAT", "STAMP", "Resume", "inspect_parts",
-           "load_chunk", "parts_dir", "prepare_parts", "save_chunk", "sweep_digest"]
