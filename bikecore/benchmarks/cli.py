@@ -15,10 +15,12 @@ measures CPU time (``time.process_time``, medians of ``--repeat`` runs):
    critical speeds, its bifurcation, one JSON line.
 
 It checks that 2 and 3 print the same text, and prints every ratio, those
-under 1x as well. It then measures the same two commands as whole programs
-(``python -m bikecore speeds`` and a ``python -c`` that only loads the
-files), whose CPU time also counts starting Python and importing NumPy and
-CasADi. The target of issue 10 is ``speeds`` at most 2x parsing.
+under 1x as well. It then measures whole programs, whose CPU time also
+counts starting Python and its imports, taking turns in one run: a bare
+Python process that parses the same files (:mod:`tomllib`, the 26 numbers
+of each as floats), one that loads them with bikecore, ``python -m bikecore
+speeds ... --json`` and ``python -m bikecore --version`` (the start-up
+alone). The target is ``speeds`` at most 2x the bare parsing.
 
 Run: ``make bench-cli`` or ``python -m bikecore.benchmarks.cli``.
 """
@@ -108,15 +110,29 @@ def _cpu(func: Callable[[list[str]], str], paths: list[str], repeat: int
     return statistics.median(runs), out
 
 
-def _child_cpu(argv: list[str], repeat: int) -> float:
-    """Median CPU time (user + system) of running ``argv`` as a program."""
-    runs = []
+def _child_cpus(programs: list[list[str]], repeat: int) -> list[float]:
+    """Median CPU time (user + system) of running each of ``programs``.
+
+    The programs take turns, one run of each per round, so that a machine
+    busy with something else slows them alike.
+    """
+    runs: list[list[float]] = [[] for _ in programs]
     for _ in range(repeat):
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        runs.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
-    return statistics.median(runs)
+        for argv, times in zip(programs, runs):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            times.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return [statistics.median(times) for times in runs]
+
+
+#: A bare Python process parsing the files: each file's TOML, its 26 numbers as floats.
+BARE_PARSE = """\
+import sys, tomllib
+for path in sys.argv[1:]:
+    with open(path, "rb") as f:
+        values = [float(x) for x in tomllib.load(f)["parameters"].values()]
+"""
 
 
 def _parts(paths: list[str]) -> list[tuple[str, float]]:
@@ -163,13 +179,23 @@ def _in_process(paths: list[str], repeat: int) -> float:
 
 
 def _programs(paths: list[str], repeat: int) -> None:
-    parse = _child_cpu([sys.executable, "-c", "import sys\nfrom bikecore.parameters "
-                        "import load\nfor p in sys.argv[1:]:\n    load(p)", *paths], repeat)
-    now = _child_cpu([sys.executable, "-m", "bikecore", "speeds", *paths, "--json"], repeat)
-    print(f"whole programs (start, imports and all), CPU time, medians of {repeat}:")
-    print(f"  python -c 'load each file'                    {parse:8.3f} s")
-    print(f"  python -m bikecore speeds ... --json          {now:8.3f} s")
-    print(f"  speeds / parsing:           {now / parse:6.2f}x")
+    bare, load, speeds, version = _child_cpus([
+        [sys.executable, "-c", BARE_PARSE, *paths],
+        [sys.executable, "-c", "import sys\nfrom bikecore.parameters import load\n"
+         "for p in sys.argv[1:]:\n    load(p)", *paths],
+        [sys.executable, "-m", "bikecore", "speeds", *paths, "--json"],
+        [sys.executable, "-m", "bikecore", "--version"]], repeat)
+    print(f"whole programs (start, imports and all), CPU time, medians of {repeat}, "
+          f"taking turns:")
+    for label, t in [("python -c 'tomllib, each file' (bare)", bare),
+                     ("python -c 'bikecore load, each file'", load),
+                     ("python -m bikecore speeds ... --json", speeds),
+                     ("python -m bikecore --version (start-up)", version)]:
+        print(f"  {label:<46}{t:8.3f} s")
+    print(f"  speeds / bare parsing:        {speeds / bare:6.2f}x  (target <= 2x)")
+    print(f"  speeds / bikecore load:       {speeds / load:6.2f}x")
+    print(f"  bikecore load / bare parsing: {load / bare:6.2f}x")
+    print(f"  start-up / bare parsing:      {version / bare:6.2f}x")
 
 
 def main(argv: list[str] | None = None) -> int:
