@@ -25,6 +25,8 @@ from __future__ import annotations
 
 from typing import Any
 
+__version__ = "0.1.0"
+
 from bikecore.eig import Modes, modes
 from bikecore.errors import (
     BikecoreError,
@@ -49,8 +51,6 @@ from bikecore.model import (
 from bikecore.parameters import ParameterSet, load
 from bikecore.sensitivity import SpeedSensitivities, speed_sensitivities
 from bikecore.speeds import CriticalSpeeds, critical_speeds
-
-__version__ = "0.1.0"
 
 
 def __getattr__(name: str) -> Any:

@@ -51,16 +51,16 @@ def test_many_bicycles_print_what_each_prints_alone(capsys, bikes, command):
 
 
 def test_speeds_are_computed_in_one_call(capsys, monkeypatch, bikes):
-    import bikecore.speeds
+    from bikecore.cli import bikes as cli_bikes
 
     shapes = []
-    real = bikecore.speeds.critical_speeds
+    real = cli_bikes.critical_speeds
 
     def counting(p):
         shapes.append(np.shape(p))
         return real(p)
 
-    monkeypatch.setattr(bikecore.speeds, "critical_speeds", counting)
+    monkeypatch.setattr(cli_bikes, "critical_speeds", counting)
     out = out_of(capsys, "speeds", *bikes, "--json")
     assert shapes == [(len(bikes), 26)]
     assert [json.loads(line)["bike"] for line in out.splitlines()] == bikes

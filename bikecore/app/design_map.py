@@ -8,9 +8,9 @@ the variables' bounds (:func:`bikecore.design.objective_map` at
 configuration's curve of designs meeting its weave target
 (:func:`bikecore.design.weave_curves`), the optimum and the named designs,
 drawn by :func:`bikecore.plots.design.design_figure` and tidied by
-:func:`bikecore.plots.design.tidy_design_map`. The map takes about a second
-for the Midracer (an 81 by 81 grid of objectives), so it is drawn only when
-asked; a drawn map is cached with its study.
+:func:`bikecore.plots.design.tidy_design_map`. The map evaluates a grid of
+objectives (81 by 81 for the Midracer), so it is drawn only when asked; a
+drawn map is cached with its study.
 """
 
 from __future__ import annotations

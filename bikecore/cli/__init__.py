@@ -21,6 +21,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
+from bikecore import __version__
 from bikecore.cli import app, bikes, demo, design, handling, sweep
 from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
@@ -69,20 +70,20 @@ class Parser(argparse.ArgumentParser):
 
 def version_line() -> str:
     """``bikecore <version>``, the version from the installed package's metadata."""
-    from importlib import metadata
+    from importlib import metadata  # imports zipfile, email and more: only for --version
 
     try:
         version = metadata.version("bikecore")
     except metadata.PackageNotFoundError:  # run from a source tree, not installed
-        from bikecore import __version__ as version
+        version = __version__
     return f"bikecore {version}"
 
 
 class _Version(argparse.Action):
     """``--version``: print :func:`version_line` and exit with status 0.
 
-    The metadata is read only when the option is given (reading it takes
-    tens of milliseconds, which every other command would pay).
+    The metadata is read only when the option is given, so that no other
+    command pays for reading it.
     """
 
     def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:

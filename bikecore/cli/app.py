@@ -14,7 +14,7 @@ from bikecore.cli.options import add_command
 from bikecore.cli.run import Run
 from bikecore.errors import ParameterError
 
-#: The defaults, as :mod:`bikecore.app.server` has them (not imported: Dash is slow to load).
+#: The defaults, as :mod:`bikecore.app.server` has them (not imported: it imports Dash).
 _HOST, _PORT = "127.0.0.1", 8050
 
 
@@ -40,7 +40,7 @@ def _loopback(host: str) -> bool:
 
 def _cmd_app(args: argparse.Namespace, run: Run) -> int:
     try:
-        from bikecore.app import serve
+        from bikecore.app import serve  # Dash: only for the app
     except ImportError as err:
         raise ParameterError(f"the app needs Dash: {err}; install bikecore with its "
                              f"dependencies (pip install -e .)") from err

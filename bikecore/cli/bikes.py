@@ -32,7 +32,13 @@ from bikecore.cli.options import (
     warnings_of,
 )
 from bikecore.cli.run import Run
-from bikecore.errors import BikecoreError
+from bikecore.eig import modes
+from bikecore.errors import BikecoreError, SpeedError
+from bikecore.model import PARAMETERS, canonical_matrices, linearize
+from bikecore.parameters import load, writer_for
+from bikecore.parameters.shipped import BICYCLES
+from bikecore.sensitivity import speed_sensitivities
+from bikecore.speeds import critical_speeds
 
 _MATRICES = ("M", "C1", "K0", "K2")
 #: The benchmark's names of the coordinates, the rows and columns of the matrices.
@@ -54,9 +60,9 @@ def _row(record: dict[str, Any], fields: dict[str, Any]) -> Row:
 
 def _list_entries(run: Run) -> list[dict[str, Any]]:
     """The shipped bicycles and studies: kind, name and one-line description."""
+    # The design studies' machinery (their objective terms, CasADi's solvers):
+    # only for listing them.
     from bikecore.design.files import list_studies, load_study
-    from bikecore.parameters import load
-    from bikecore.parameters.shipped import BICYCLES
 
     entries = []
     for bike in BICYCLES:
@@ -121,8 +127,6 @@ def _matrices_report(run: Run, bike: str, pset: Any, mats: Any) -> None:
 
 
 def _matrices_each(vectors: Any) -> list[tuple[Any, ...]]:
-    from bikecore.model import canonical_matrices
-
     return list(zip(*canonical_matrices(vectors)))
 
 
@@ -133,8 +137,6 @@ def _batch(args: argparse.Namespace, run: Run, many: Any, one: Any, report: Any)
 
 
 def _cmd_matrices(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.model import canonical_matrices
-
     return _batch(args, run, _matrices_each, canonical_matrices, _matrices_report)
 
 
@@ -162,8 +164,6 @@ def _eig_rows(obj: dict[str, Any], m: Any) -> list[Row]:
 
 def _eig_report(run: Run, speeds: Any, bike: str, pset: Any,
                 lin: Any) -> None:
-    from bikecore.eig import modes
-
     m = modes(lin, speeds)
     obj = _record(bike, pset, {
         "speeds": [float(v) for v in m.speeds],
@@ -175,8 +175,6 @@ def _eig_report(run: Run, speeds: Any, bike: str, pset: Any,
 
 
 def _cmd_eig(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.model import linearize
-
     speeds = parse_speeds(args.speeds)
     run_batched(args.bikes, linearized_each, linearize,
                 functools.partial(_eig_report, run, speeds), run)
@@ -227,8 +225,6 @@ def _speeds_table(bike: str, s: Any, sd: dict[str, float | None]) -> str:
 def _speeds_report(run: Run, bike: str, pset: Any, s: Any) -> None:
     sd: dict[str, float | None] = {}
     if pset.uncertainties:
-        from bikecore.sensitivity import speed_sensitivities
-
         sd = speed_sensitivities(pset).standard_deviations(pset.uncertainties)
     # The bifurcation is printed in every form; it is found here, one bicycle at a time.
     fields = _speeds_fields(s)
@@ -239,14 +235,10 @@ def _speeds_report(run: Run, bike: str, pset: Any, s: Any) -> None:
 
 
 def _cmd_speeds(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.speeds import critical_speeds
-
     return _batch(args, run, critical_speeds, critical_speeds, _speeds_report)
 
 
 def _sensitivity_table(bike: str, sens: Any) -> str:
-    from bikecore.model import PARAMETERS
-
     lines = [f"{bike}: d(speed)/d(parameter)",
              f"  {'parameter':<10}{'weave':>18}{'capsize':>18}"]
     for n in PARAMETERS:
@@ -258,8 +250,6 @@ def _sensitivity_table(bike: str, sens: Any) -> str:
 
 def _sensitivity_rows(obj: dict[str, Any], sens: Any) -> list[Row]:
     """One row per parameter: ``parameter``, then the derivative of each speed."""
-    from bikecore.model import PARAMETERS
-
     rows = []
     for n in PARAMETERS:
         cells: dict[str, Any] = {"parameter": n}
@@ -271,8 +261,6 @@ def _sensitivity_rows(obj: dict[str, Any], sens: Any) -> list[Row]:
 
 
 def _cmd_sensitivity(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.sensitivity import speed_sensitivities
-
     for bike in args.bikes:
         pset = load_bike(bike, run)
         sens = speed_sensitivities(pset)
@@ -295,8 +283,7 @@ def _plot_speeds(text: str | None) -> Any:
     """
     if text is None:
         return None
-    from bikecore.errors import SpeedError
-    from bikecore.plots.bicycle import DEFAULT_SPEEDS
+    from bikecore.plots.bicycle import DEFAULT_SPEEDS  # matplotlib: only for plot
 
     colons = text.count(":")
     if colons not in (1, 2):
@@ -314,7 +301,7 @@ def _plot_speeds(text: str | None) -> Any:
 
 
 def _cmd_plot(args: argparse.Namespace, run: Run) -> int:
-    from bikecore import plots
+    from bikecore import plots  # matplotlib: only for plot
 
     speeds = _plot_speeds(args.speeds)
     sets = [(bike, load_bike(bike, run)) for bike in args.bikes]
@@ -334,8 +321,6 @@ def _cmd_plot(args: argparse.Namespace, run: Run) -> int:
 
 
 def _cmd_convert(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.parameters import writer_for
-
     write = writer_for(args.out)  # an unknown suffix fails before the bicycle is read
     write(load_bike(args.bike, run), args.out, force=args.force)
     print(f"wrote {args.out}")

@@ -18,7 +18,7 @@ from bikecore.cli.run import Run
 
 
 def _cmd_demo(args: argparse.Namespace, run: Run) -> int:
-    from bikecore import demo
+    from bikecore import demo  # the figures (matplotlib) and the design study's machinery
 
     return demo.run(args)
 

@@ -37,8 +37,7 @@ from bikecore.errors import SpeedError
 
 _DEFAULT_SPEEDS = "2:10:9"
 
-#: The most speeds one command closes the rider's loops at: each takes some
-#: tens of milliseconds, so that 1,000 take about half a minute.
+#: The most speeds one command closes the rider's loops at.
 MAX_HANDLING_SPEEDS = 1000
 
 
@@ -120,7 +119,7 @@ def _figure_paths(bikes: list[str], folder: str) -> list[Path]:
 
 
 def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any]]]) -> None:
-    from bikecore.handling.figures import hqm_figure, peak_figure
+    from bikecore.handling.figures import hqm_figure, peak_figure  # matplotlib
     from bikecore.plots import save
 
     paths = _figure_paths([b for b, _, _ in done], args.plot)
@@ -135,12 +134,12 @@ def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any
 def _cmd_handling(args: argparse.Namespace, run: Run) -> int:
     speeds = _speeds(args.speeds)
     # Every bicycle is read before the rider model and the figures are
-    # imported (SciPy, matplotlib: about a second), so bad input is told at once.
+    # imported (SciPy, matplotlib), so that bad input is told at once.
     psets = [load_bike(bike, run) for bike in args.bikes]
     from bikecore.handling import handling
 
     if args.plot is not None:
-        from bikecore.reports.figures import check_writable
+        from bikecore.reports.figures import check_writable  # matplotlib: only with --plot
 
         check_writable(_figure_paths(list(args.bikes), args.plot), args.force,
                        hint="pass --force")

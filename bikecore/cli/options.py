@@ -25,9 +25,10 @@ import numpy as np
 
 from bikecore.cli.run import Run
 from bikecore.errors import SpeedError
+from bikecore.parameters import SHIPPED, load
 
 #: The most speeds ``--speeds START:STOP:COUNT`` gives: ``bikecore eig`` prints
-#: 100,000 of them as 20 MB of JSON in about 2 s.
+#: 100,000 of them as 20 MB of JSON.
 MAX_SPEEDS = 100_000
 
 #: What a command function is: parsed arguments and the run's output state -> exit status.
@@ -100,8 +101,6 @@ def load_bike(bike: str, run: Run) -> Any:
     otherwise each tolerated one is printed once, as one line on standard
     error, ``bikecore COMMAND: warning: BIKE: ...``, and the command goes on.
     """
-    from bikecore.parameters import load
-
     with run.holding() as held:  # the set's own notes, said below under BIKE
         pset = load(bike, strict=run.strict)
     run.loaded(bike, pset.warnings)
@@ -136,8 +135,6 @@ def bike_fields(bike: str, pset: Any) -> dict[str, Any]:
     ``file`` the parameter file as given, or None for a shipped bicycle
     (a name :func:`bikecore.parameters.load` resolves in ``SHIPPED``).
     """
-    from bikecore.parameters import SHIPPED
-
     shipped = bike in SHIPPED or bike.lower() in SHIPPED  # load's rule
     return {"bike": bike, "name": pset.name, "file": None if shipped else bike}
 

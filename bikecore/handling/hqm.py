@@ -36,7 +36,15 @@ from numpy.typing import ArrayLike, NDArray
 from bikecore.handling import loops
 from bikecore.handling import neuromuscular as nm
 from bikecore.handling.plant import Plant
-from bikecore.handling.polynomials import Poly, add, array, mul, scale, times_s
+from bikecore.handling.polynomials import (
+    Poly,
+    add,
+    array,
+    mul,
+    scale,
+    squared_magnitude_in_x,
+    times_s,
+)
 
 #: The command filter of the metric, 400 / (s**2 + 40 s + 400) (ascending powers).
 FILTER_NUMERATOR: Poly = [400.0]
@@ -88,8 +96,6 @@ def _stationary_frequencies(num: NDArray[np.float64], den: NDArray[np.float64]
 
 
 def _mag2(a: NDArray[np.float64]) -> NDArray[np.float64]:
-    from bikecore.handling.polynomials import squared_magnitude_in_x
-
     return squared_magnitude_in_x(a, _OMEGA_SCALE)
 
 

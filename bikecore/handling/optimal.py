@@ -165,7 +165,7 @@ CMA_STDS = (0.05, 0.2, 0.2, 0.1)
 def _solve_cma(vec: NDArray[np.float64], x0: NDArray[np.float64], speed: float,
                bnds: Any, max_evaluations: int = 4000) -> tuple[Any, int, int]:
     try:
-        import cma
+        import cma  # an optional dependency, only for this search
     except ImportError as err:
         raise ParameterError("method 'cma-es' needs the cma package: pip install cma "
                              "(it is in bikecore's bench extra)") from err

@@ -76,7 +76,7 @@ def plant(p: Any, speed: float) -> Plant:
 
 def symbolic_plant(p: ca.SX, v: ca.SX) -> Plant:
     """The plant as CasADi expressions of the parameter vector ``p`` and speed ``v``."""
-    from bikecore.generated import whipple
+    from bikecore.generated import whipple  # CasADi's generated functions: only for derivatives
 
     return _assemble(whipple.canonical_expressions(p), p[_G], v, p[_W], p[_C],
                      ca.cos(p[_LAM]))

@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from matplotlib.colors import to_rgb
+
 #: Colour of the real parts of the eigenvalues.
 REAL_COLOR = "black"
 #: Colour of the imaginary parts of the eigenvalues.
@@ -65,7 +67,6 @@ def bike_look(k: int, n: int) -> BikeLook:
     style = LINE_STYLES[k % len(LINE_STYLES)]
     if n <= MONOCHROME_BIKES:
         return BikeLook(REAL_COLOR, IMAG_COLOR, style, STABLE_EDGE_COLOR)
-    from matplotlib.colors import to_rgb
 
     color = BIKE_COLORS[k % len(BIKE_COLORS)]
     imag = tuple(IMAG_LIGHTEN + (1 - IMAG_LIGHTEN) * x for x in to_rgb(color))

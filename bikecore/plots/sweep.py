@@ -17,10 +17,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.axes import Axes
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
 from bikecore.errors import ParameterError
@@ -41,6 +44,7 @@ from bikecore.plots.style import (
     WIDER_COLOR,
     WIDTH_CMAP_CLIPPED_TOP,
 )
+from bikecore.sweep.file import open_sweep
 
 _SPEEDS = ("weave", "capsize")
 
@@ -107,8 +111,6 @@ def figure_1d(ds: Any, name: str, title: str, ax: Axes | None = None) -> Figure:
 
 def _width_levels(wmax: float) -> NDArray:
     """Round contour levels from 0 to at least ``wmax``."""
-    from matplotlib.ticker import MaxNLocator
-
     levels = np.asarray(MaxNLocator(10).tick_values(0.0, wmax if wmax > 0 else 1.0))
     levels = levels[levels >= 0]
     if levels[-1] < wmax:
@@ -207,9 +209,6 @@ def _fill_regions(ax: Axes, xy: tuple[NDArray, NDArray], low: NDArray,
 
 def _width_cmap(scale: WidthScale) -> Any:
     """The bands' colours; the lighter part of the map and an extension if clipped."""
-    from matplotlib import colormaps
-    from matplotlib.colors import ListedColormap
-
     base = colormaps[STABLE_WIDTH_CMAP]
     if not scale.clipped:
         return base
@@ -260,8 +259,6 @@ def _speed_contours(ax: Axes, xy: tuple[NDArray, NDArray],
     extreme points near its edge would otherwise take all the levels).
     Returns the legend entries of the speeds drawn.
     """
-    from matplotlib.ticker import MaxNLocator
-
     values = np.concatenate([z.compressed() for z in lines.values()])
     if values.size < 4:
         return []
@@ -422,9 +419,7 @@ def sweep_figure(sweep_file: Any, at: Mapping[str, float] | None = None,
         speeds; over one: the weave and capsize speeds with the self-stable
         band shaded; for samples: histograms of both speeds.
     """
-    import xarray as xr
-
-    from bikecore.sweep.file import open_sweep
+    import xarray as xr  # heavy (pandas): only to draw a sweep
 
     ds = sweep_file if isinstance(sweep_file, xr.Dataset) else open_sweep(sweep_file)
     bike = ds.attrs.get("bike", "")

@@ -16,6 +16,7 @@ import numpy as np
 from bikecore.data import load_reference
 from bikecore.eig import modes
 from bikecore.model import canonical_matrices
+from bikecore.parameters import load
 from bikecore.reports.names import ROUND_OFF_PUBLISHED, below
 from bikecore.speeds import critical_speeds
 
@@ -107,8 +108,6 @@ def benchmark_report() -> str:
 
 def raptobike_report() -> str:
     """Return the critical speeds of the paper's three recumbents as text."""
-    from bikecore.parameters import load
-
     lines = ["Raptobike recumbents (the paper's Tables 1-3, resolved as recorded "
              "in their data files):",
              f"  {'bicycle':<16}{'weave':>10}{'paper':>8}{'capsize':>10}{'paper':>8}"

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from bikecore.crossings import CHOSEN
 from bikecore.model import PARAMETERS
+from bikecore.speeds import evaluate
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
 #: The result variables of a sweep, each float64 with one value per point:
@@ -48,8 +49,6 @@ def compute_chunk(plan: SweepPlan, index: int) -> dict[str, NDArray]:
     sampled sweep, the drawn value of each sampled parameter, one entry per
     point of the chunk.
     """
-    from bikecore.speeds import evaluate
-
     first, last = plan.bounds(index)
     flat = np.arange(first, last, dtype=np.int64)
     out: dict[str, NDArray] = {}

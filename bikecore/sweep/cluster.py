@@ -31,7 +31,10 @@ def _check_address(address: str) -> None:
     (A client made for such an address fails inside Dask and prints a
     traceback as the program exits.)
     """
-    from distributed.comm.addressing import get_address_host_port, parse_address
+    from distributed.comm.addressing import (  # Dask: only for a cluster's sweep
+        get_address_host_port,
+        parse_address,
+    )
 
     try:
         scheme, _ = parse_address(address)
@@ -48,7 +51,7 @@ def _check_address(address: str) -> None:
 
 def _connect(scheduler: Any) -> tuple[Any, bool]:
     """A client for ``scheduler`` (an address or a client); True if it is ours."""
-    from distributed import Client
+    from distributed import Client  # Dask: only for a cluster's sweep
 
     if isinstance(scheduler, Client):
         return scheduler, False
@@ -91,7 +94,7 @@ def run_distributed(plan: SweepPlan, pending: list[int], client: Any,
     finished chunk is passed to ``store(index, arrays)``, then
     ``hook(index)`` is called.
     """
-    from distributed import as_completed
+    from distributed import as_completed  # Dask: only for a cluster's sweep
 
     tag = uuid.uuid4().hex[:8]
     keys = [f"bikecore-sweep-{tag}-chunk-{k:06d}" for k in pending]

@@ -25,6 +25,7 @@ import numpy as np
 
 from bikecore.errors import FileFormatError
 from bikecore.model import PARAMETERS
+from bikecore.output import write_atomic
 from bikecore.parameters import facts
 from bikecore.sweep.chunk import RESULTS
 from bikecore.sweep.netcdf import NC_BYTE, NC_DOUBLE, NcVar, NetCDF3
@@ -150,8 +151,6 @@ def _write_axes(nc: NetCDF3, plan: SweepPlan) -> None:
 def assemble(out: Path, parts: Path, plan: SweepPlan, definition: Mapping[str, Any],
              force: bool) -> tuple[int, int]:
     """Write the output from the parts; return the physical and stable counts."""
-    from bikecore.output import write_atomic
-
     counts = [0, 0]
     digest = sweep_digest(definition)
 
@@ -178,7 +177,7 @@ def open_sweep(path: PathLike) -> Any:
 
     Raises FileFormatError if the file is not a NetCDF file bikecore wrote.
     """
-    import xarray as xr
+    import xarray as xr  # heavy (pandas): only to open a sweep's file
 
     path = Path(path)
     if not path.exists():

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, Future
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ThreadPoolExecutor, wait
 from typing import Any
 
 from numpy.typing import NDArray
@@ -66,8 +66,6 @@ def _submit(pool: Executor, plan: SweepPlan, todo: Iterator[int],
 def _drain(pool: Executor, plan: SweepPlan, todo: Iterator[int],
            running: dict[Future[Any], int], store: Store, hook: Hook) -> None:
     """Store chunks as they finish, submitting one from ``todo`` for each."""
-    from concurrent.futures import FIRST_COMPLETED, wait
-
     while running:
         done, _ = wait(running, return_when=FIRST_COMPLETED)
         for fut in sorted(done, key=lambda f: running[f]):
@@ -79,8 +77,6 @@ def _drain(pool: Executor, plan: SweepPlan, todo: Iterator[int],
 
 def _run_pool(plan: SweepPlan, pending: list[int], workers: int, store: Store,
               hook: Hook) -> None:
-    from concurrent.futures import ThreadPoolExecutor
-
     running: dict[Future[Any], int] = {}
     with ThreadPoolExecutor(workers, thread_name_prefix="bikecore-sweep") as pool:
         try:

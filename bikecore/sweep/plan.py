@@ -22,10 +22,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import __version__
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
 from bikecore.parameters.checks import real, show, suggest
+from bikecore.parameters.validation import checked
 
 #: Points per chunk unless told otherwise (about 70 MB of work memory each).
 DEFAULT_CHUNK_SIZE = 50_000
@@ -227,8 +229,6 @@ def _check_grid(pset: Any, axes: tuple[Axis, ...]) -> None:
     Each range's ends, with the other parameters at the bicycle's values,
     must be physical; other points that are not are flagged (valid = 0).
     """
-    from bikecore.parameters.validation import checked
-
     if not axes:
         raise ParameterError(
             "nothing to sweep: vary at least one parameter "
@@ -248,8 +248,6 @@ def _check_grid(pset: Any, axes: tuple[Axis, ...]) -> None:
 
 def _definition(pset: Any, plan: SweepPlan) -> dict[str, Any]:
     """The sweep's definition: what the manifest holds and the file records."""
-    from bikecore import __version__
-
     return {
         "format": FORMAT,
         "bikecore_version": __version__,

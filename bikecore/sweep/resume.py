@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import FileFormatError, OutputError, OutputExistsError
+from bikecore.output import write_atomic
 from bikecore.parameters.source import MAX_FILE_BYTES, check_limits, read_bytes
 from bikecore.sweep.chunk import RESULTS, chunk_keys
 from bikecore.sweep.plan import SweepPlan
@@ -209,8 +210,6 @@ def prepare_parts(resume: Resume) -> None:
 
 def save_chunk(parts: Path, index: int, arrays: Mapping[str, NDArray], digest: str) -> None:
     """Write chunk ``index`` into ``parts`` atomically, stamped with the sweep's ``digest``."""
-    from bikecore.output import write_atomic
-
     stamp = {"format": PART_FORMAT, "sweep": digest, "chunk": index,
              "points": len(arrays["valid"])}
     entries: dict[str, Any] = {**arrays, STAMP: np.array(json.dumps(stamp))}

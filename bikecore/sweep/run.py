@@ -25,6 +25,7 @@ from typing import Any
 from numpy.typing import NDArray
 
 from bikecore.errors import FileFormatError, OutputError, OutputExistsError, ParameterError
+from bikecore.parameters import load
 from bikecore.sweep.cluster import connected, run_distributed
 from bikecore.sweep.file import assemble
 from bikecore.sweep.local import local_workers, run_local
@@ -147,7 +148,7 @@ class _Parts:
     """Keeps finished chunks in the parts folder and counts them on a progress bar."""
 
     def __init__(self, resume: Resume, plan: SweepPlan, out: Path, progress: bool) -> None:
-        from tqdm import tqdm
+        from tqdm import tqdm  # the progress bar's package, only for a run that shows it
 
         self.parts, self.plan, self.computed = resume.folder, plan, 0
         self.digest = sweep_digest(resume.definition)
@@ -220,8 +221,6 @@ def sweep(bike: Any, vary: Vary | None = None, *, out: PathLike,
     TypeError
         An unknown keyword option.
     """
-    from bikecore.parameters import load
-
     opts = SweepOptions.from_keywords(options)
     t0 = time.perf_counter()
     pset = load(bike)
