@@ -7,9 +7,14 @@ the program with exit status 2 and one line naming the problem.
 
 The commands come in groups, one module each: :mod:`bikecore.cli.bikes`
 (list, matrices, eig, speeds, sensitivity, plot, convert),
-:mod:`bikecore.cli.demo`, :mod:`bikecore.cli.design` and
-:mod:`bikecore.cli.sweep` (sweep, sweep-plot); what they share is in
-:mod:`bikecore.cli.options`.
+:mod:`bikecore.cli.demo`, :mod:`bikecore.cli.design`,
+:mod:`bikecore.cli.sweep` (sweep, sweep-plot), :mod:`bikecore.cli.handling`
+and :mod:`bikecore.cli.app`; what they share is in
+:mod:`bikecore.cli.options`, and the output state of one run, its warnings
+said once, in :mod:`bikecore.cli.run`. Each command is called with the
+parsed arguments and the :class:`~bikecore.cli.run.Run`, and imports what
+only it needs (the design studies, the sweep, the rider model, matplotlib,
+Dash) when it runs.
 """
 
 from __future__ import annotations
