@@ -22,9 +22,7 @@ is there already, the demo stops before computing anything unless
 This module only runs the demo (:func:`run`). The reports are in
 :mod:`bikecore.reports` (:mod:`~bikecore.reports.bicycles`,
 :mod:`~bikecore.reports.design`, :mod:`~bikecore.reports.figures`) and the
-design figures in :mod:`bikecore.plots.design`; the names this module had
-before (``check_writable``, ``design_figure_paths``, ``write_design_figures``,
-``design_study_report``, ...) are re-exported from there.
+design figures in :mod:`bikecore.plots.design`.
 """
 
 from __future__ import annotations

@@ -16,11 +16,12 @@ import pytest
 import bikecore
 from bikecore.app import bicycle, controls, downloads, dynamics, figures, session, study
 from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
-from bikecore.app.uploads import MAX_UPLOAD_BYTES, UploadFolder, decode
+from bikecore.app.uploads import UploadFolder, decode
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet, load, read_parameter_file, read_toml
+from bikecore.parameters.source import MAX_FILE_BYTES
 from bikecore.speeds import critical_speeds
 
 DATA = Path(__file__).parent / "data"
@@ -135,7 +136,7 @@ def test_bad_uploads_name_the_users_file_not_the_temporary_one(folder):
     u = bicycle.load_upload(folder, _url(b"w 1"), "bike.exe")
     assert u.state is None and "bike.exe has suffix '.exe'" in u.message.error
     with pytest.raises(FileFormatError, match="larger than"):
-        decode(_url(b"x" * (MAX_UPLOAD_BYTES + 10)), "big.toml")
+        decode(_url(b"x" * (MAX_FILE_BYTES + 10)), "big.toml")
     with pytest.raises(FileFormatError, match="base64"):
         decode("data:text/plain;base64,@@@", "bad.toml")
     assert list(folder.path.iterdir()) == []

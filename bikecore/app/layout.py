@@ -22,10 +22,11 @@ from bikecore.app import bicycle, controls, study_form
 from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
 from bikecore.app.rider import RIDER_TERMS
 from bikecore.app.study import POLL_MS, study_text
-from bikecore.app.uploads import BROWSER_MAX_BYTES, MAX_UPLOAD_BYTES
+from bikecore.app.uploads import BROWSER_MAX_BYTES
 from bikecore.design import list_studies
 from bikecore.parameters.facts import LONG_NAMES
 from bikecore.parameters.shipped import BICYCLES
+from bikecore.parameters.source import MAX_FILE_BYTES
 
 #: The shipped bicycle the page starts with.
 START = "benchmark"
@@ -108,7 +109,7 @@ def _bicycle_card() -> html.Div:
                    children=html.Div(["Drop or ", html.A("choose"), " a parameter file: "
                                       ".toml (bikecore's or a measured set), .txt or .yml "
                                       "(BicycleParameters), at most "
-                                      f"{MAX_UPLOAD_BYTES // 1024} KiB"])),
+                                      f"{MAX_FILE_BYTES // 1024} KiB"])),
         html.Div(id="message"),
     ], className="card")
 

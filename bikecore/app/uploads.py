@@ -1,7 +1,7 @@
 """Uploaded parameter files: read by bikecore's readers from the app's own folder.
 
 An upload arrives as a base64 ``data:`` URL with the browser's file name. At
-most :data:`MAX_UPLOAD_BYTES` are accepted; the file is written under a fresh
+most :data:`MAX_FILE_BYTES` are accepted; the file is written under a fresh
 folder inside the app's temporary folder (:class:`UploadFolder`) under the
 browser's name reduced to letters, digits, ``_ . -`` (:func:`local_name`: it
 is never a path), read with
@@ -27,11 +27,11 @@ from bikecore.parameters import ParameterSet, read_parameter_file
 from bikecore.parameters.measured_format import read_measured
 from bikecore.parameters.source import MAX_FILE_BYTES, parse_toml, read_text
 
-#: The largest upload accepted, bytes: an upload is read as a file, within the readers' cap.
-MAX_UPLOAD_BYTES = MAX_FILE_BYTES
-#: The largest file the browser sends at all: larger than :data:`MAX_UPLOAD_BYTES`,
-#: so that a file a little too large is answered with a message, not ignored.
-BROWSER_MAX_BYTES = 4 * MAX_UPLOAD_BYTES
+#: The largest file the browser sends at all: larger than the largest upload
+#: accepted (an upload is read as a file, within the readers' cap
+#: :data:`~bikecore.parameters.source.MAX_FILE_BYTES`), so that a file a little
+#: too large is answered with a message, not ignored.
+BROWSER_MAX_BYTES = 4 * MAX_FILE_BYTES
 _SUFFIX = re.compile(r"^\.[a-z0-9]{1,8}$")
 
 
@@ -86,21 +86,21 @@ def local_name(shown: str) -> str:
 
 
 def decode(contents: str, shown: str) -> bytes:
-    """The bytes of a ``data:...;base64,...`` URL, at most :data:`MAX_UPLOAD_BYTES`."""
+    """The bytes of a ``data:...;base64,...`` URL, at most :data:`MAX_FILE_BYTES`."""
     head, sep, body = str(contents).partition(",")
     if not sep or not head.endswith(";base64"):
         raise FileFormatError(f"upload {shown!r} is not a file the browser sent as base64")
-    if len(body) > 4 * (MAX_UPLOAD_BYTES // 3 + 1):
+    if len(body) > 4 * (MAX_FILE_BYTES // 3 + 1):
         raise FileFormatError(
-            f"upload {shown!r} is larger than {MAX_UPLOAD_BYTES // 1024} KiB: parameter "
+            f"upload {shown!r} is larger than {MAX_FILE_BYTES // 1024} KiB: parameter "
             f"files are a few KiB")
     try:
         data = base64.b64decode(body, validate=True)
     except (binascii.Error, ValueError) as err:
         raise FileFormatError(f"upload {shown!r} is not valid base64: {err}") from None
-    if len(data) > MAX_UPLOAD_BYTES:
+    if len(data) > MAX_FILE_BYTES:
         raise FileFormatError(
-            f"upload {shown!r} has {len(data)} bytes: at most {MAX_UPLOAD_BYTES} are "
+            f"upload {shown!r} has {len(data)} bytes: at most {MAX_FILE_BYTES} are "
             f"accepted")
     return data
 
