@@ -12,6 +12,7 @@ import pytest
 
 from bikecore.cli import main
 from bikecore.cli.batch import run_batched
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError, ParameterError
 from bikecore.parameters import ParameterSet
 
@@ -50,16 +51,16 @@ def test_many_bicycles_print_what_each_prints_alone(capsys, bikes, command):
 
 
 def test_speeds_are_computed_in_one_call(capsys, monkeypatch, bikes):
-    import bikecore.speeds
+    from bikecore.cli import bikes as cli_bikes
 
     shapes = []
-    real = bikecore.speeds.critical_speeds
+    real = cli_bikes.critical_speeds
 
     def counting(p):
         shapes.append(np.shape(p))
         return real(p)
 
-    monkeypatch.setattr(bikecore.speeds, "critical_speeds", counting)
+    monkeypatch.setattr(cli_bikes, "critical_speeds", counting)
     out = out_of(capsys, "speeds", *bikes, "--json")
     assert shapes == [(len(bikes), 26)]
     assert [json.loads(line)["bike"] for line in out.splitlines()] == bikes
@@ -105,6 +106,6 @@ def test_a_failing_batch_is_repeated_one_bicycle_at_a_time():
     reported = []
     with pytest.raises(BikecoreError, match="the second bicycle fails"):
         run_batched(["benchmark", "lowracer", "midracer-long"], many, one,
-                    lambda bike, pset, r: reported.append((bike, r)))
+                    lambda bike, pset, r: reported.append((bike, r)), Run("speeds"))
     assert reported == [("benchmark", 1.02)]
     assert calls == [(26,), (26,)]

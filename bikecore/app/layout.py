@@ -19,19 +19,18 @@ from typing import Any
 from dash import dcc, html
 
 from bikecore.app import bicycle, controls, study_form
+from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
 from bikecore.app.rider import RIDER_TERMS
-from bikecore.app.uploads import BROWSER_MAX_BYTES, MAX_UPLOAD_BYTES
+from bikecore.app.study import POLL_MS, study_text
+from bikecore.app.uploads import BROWSER_MAX_BYTES
 from bikecore.design import list_studies
 from bikecore.parameters.facts import LONG_NAMES
 from bikecore.parameters.files import formats_in_words
 from bikecore.parameters.shipped import BICYCLES
+from bikecore.parameters.source import MAX_FILE_BYTES
 
 #: The shipped bicycle the page starts with.
 START = "benchmark"
-#: The reference choice meaning "the bicycle as it was loaded".
-AS_LOADED = "loaded"
-#: The reference choice meaning "no reference".
-NO_REFERENCE = "none"
 
 #: The page's style sheet.
 CSS = """
@@ -111,7 +110,7 @@ def _bicycle_card() -> html.Div:
                    children=html.Div(["Drop or ", html.A("choose"), " a parameter file: "
                                       f"{formats_in_words(same='/', last='or')}, or a "
                                       "measured set in .toml; at most "
-                                      f"{MAX_UPLOAD_BYTES // 1024} KiB"])),
+                                      f"{MAX_FILE_BYTES // 1024} KiB"])),
         html.Div(id="message"),
     ], className="card")
 
@@ -137,8 +136,6 @@ def _downloads() -> html.Div:
 
 
 def _study_card() -> html.Div:
-    from bikecore.app.study import POLL_MS, study_text  # study imports dynamics, which imports this
-
     studies = list_studies()
     return html.Div([
         html.H2("Design study"),
@@ -233,5 +230,3 @@ def index_string() -> str:
             "{%favicon%}{%css%}<style>" + CSS + "</style></head><body>{%app_entry%}"
             "<footer>{%config%}{%scripts%}{%renderer%}</footer></body></html>")
 
-
-__all__ = ["AS_LOADED", "CSS", "NO_REFERENCE", "START", "index_string", "page"]

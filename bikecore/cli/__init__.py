@@ -7,9 +7,14 @@ the program with exit status 2 and one line naming the problem.
 
 The commands come in groups, one module each: :mod:`bikecore.cli.bikes`
 (list, matrices, eig, speeds, sensitivity, plot, convert),
-:mod:`bikecore.cli.demo`, :mod:`bikecore.cli.design` and
-:mod:`bikecore.cli.sweep` (sweep, sweep-plot); what they share is in
-:mod:`bikecore.cli.options`.
+:mod:`bikecore.cli.demo`, :mod:`bikecore.cli.design`,
+:mod:`bikecore.cli.sweep` (sweep, sweep-plot), :mod:`bikecore.cli.handling`
+and :mod:`bikecore.cli.app`; what they share is in
+:mod:`bikecore.cli.options`, and the output state of one run, its warnings
+said once, in :mod:`bikecore.cli.run`. Each command is called with the
+parsed arguments and the :class:`~bikecore.cli.run.Run`, and imports what
+only it needs (the design studies, the sweep, the rider model, matplotlib,
+Dash) when it runs.
 """
 
 from __future__ import annotations
@@ -21,17 +26,47 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
+from bikecore import __version__
 from bikecore.cli import app, bikes, demo, design, handling, sweep
-from bikecore.cli.design import design_json
-from bikecore.cli.options import parse_speeds
+from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
-
-SUBCOMMANDS = ("list", "matrices", "eig", "speeds", "sensitivity", "plot",
-               "convert", "demo", "design", "sweep", "sweep-plot", "handling", "app")
 
 
 class Parser(argparse.ArgumentParser):
-    """Argument parser whose errors are one line and exit status 2."""
+    """Argument parser whose errors are one line and exit status 2.
+
+    ``options(parser)``, if given, adds the parser's arguments when it is
+    first used, to parse or to print its help: building the parser of every
+    command then imports nothing that only one command needs.
+    """
+
+    def __init__(self, *args: Any,
+                 options: Callable[[argparse.ArgumentParser], None] | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._options = options
+
+    def _complete(self) -> None:
+        if self._options is not None:
+            options, self._options = self._options, None
+            options(self)
+
+    def parse_known_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
+        """Complete the arguments, then parse ``args`` as argparse does."""
+        self._complete()
+        return super().parse_known_args(args, namespace)
+
+    def format_usage(self) -> str:
+        """The usage line, of the complete arguments."""
+        self._complete()
+        return super().format_usage()
+
+    def format_help(self) -> str:
+        """The help, of the complete arguments."""
+        self._complete()
+        return super().format_help()
 
     def error(self, message: str) -> NoReturn:
         """Exit with status 2 and one line on standard error."""
@@ -40,20 +75,20 @@ class Parser(argparse.ArgumentParser):
 
 def version_line() -> str:
     """``bikecore <version>``, the version from the installed package's metadata."""
-    from importlib import metadata
+    from importlib import metadata  # imports zipfile, email and more: only for --version
 
     try:
         version = metadata.version("bikecore")
     except metadata.PackageNotFoundError:  # run from a source tree, not installed
-        from bikecore import __version__ as version
+        version = __version__
     return f"bikecore {version}"
 
 
 class _Version(argparse.Action):
     """``--version``: print :func:`version_line` and exit with status 0.
 
-    The metadata is read only when the option is given (reading it takes
-    tens of milliseconds, which every other command would pay).
+    The metadata is read only when the option is given, so that no other
+    command pays for reading it.
     """
 
     def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
@@ -94,29 +129,11 @@ def _attach_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def _one_line_warnings(command: str, given: set[str]) -> Callable[..., None]:
-    """A ``warnings.showwarning`` that prints ``bikecore COMMAND: warning: ...``.
-
-    Each warning once: not again when the analysis meets the same bicycle's
-    values again, nor when loading the bicycle already said it (``given``).
-    """
-    def show(message: Warning | str, *_: object, **__: object) -> None:
-        text = str(message)
-        if text in given or any(text.endswith(f": {note}") for note in given):
-            return
-        given.add(text)
-        print(f"bikecore {command}: warning: {text}", file=sys.stderr)
-    return show
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
-    with warnings.catch_warnings():
-        args.warned = set()  # what has been said, filled by load_bike too
-        warnings.showwarning = _one_line_warnings(args.command, args.warned)
-        return _run(args)
+    return _run(parser.parse_args(
+        _attach_negative_values(sys.argv[1:] if argv is None else argv)))
 
 
 #: The longest error message printed whole, in characters: longer ones
@@ -141,7 +158,10 @@ def _run(args: argparse.Namespace) -> int:
     Ctrl-C is one line too, and exit status 130, as from a shell.
     """
     try:
-        return int(args.func(args))
+        run = Run.of(args)
+        with warnings.catch_warnings():  # every warning goes through the run, said once
+            warnings.showwarning = run.show_warning
+            return int(args.func(args, run))
     except BikecoreError as err:
         print(f"bikecore {args.command}: error: {_shortened(str(err))}", file=sys.stderr)
         return 2
@@ -159,5 +179,4 @@ def _run(args: argparse.Namespace) -> int:
         return 2
 
 
-__all__ = ["SUBCOMMANDS", "Parser", "build_parser", "main", "parse_speeds", "design_json",
-           "version_line"]
+__all__ = ["main"]

@@ -32,12 +32,12 @@ from bikecore.cli.options import (
     parse_speeds,
     warnings_of,
 )
+from bikecore.cli.run import Run
 from bikecore.errors import SpeedError
 
 _DEFAULT_SPEEDS = "2:10:9"
 
-#: The most speeds one command closes the rider's loops at: each takes some
-#: tens of milliseconds, so that 1,000 take about half a minute.
+#: The most speeds one command closes the rider's loops at.
 MAX_HANDLING_SPEEDS = 1000
 
 
@@ -119,7 +119,7 @@ def _figure_paths(bikes: list[str], folder: str) -> list[Path]:
 
 
 def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any]]]) -> None:
-    from bikecore.handling.figures import hqm_figure, peak_figure
+    from bikecore.handling.figures import hqm_figure, peak_figure  # matplotlib
     from bikecore.plots import save
 
     paths = _figure_paths([b for b, _, _ in done], args.plot)
@@ -131,15 +131,15 @@ def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any
     print(f"wrote {paths[-1]}")
 
 
-def _cmd_handling(args: argparse.Namespace) -> int:
+def _cmd_handling(args: argparse.Namespace, run: Run) -> int:
     speeds = _speeds(args.speeds)
     # Every bicycle is read before the rider model and the figures are
-    # imported (SciPy, matplotlib: about a second), so bad input is told at once.
-    psets = [load_bike(bike, args) for bike in args.bikes]
+    # imported (SciPy, matplotlib), so that bad input is told at once.
+    psets = [load_bike(bike, run) for bike in args.bikes]
     from bikecore.handling import handling
 
     if args.plot is not None:
-        from bikecore.reports.figures import check_writable
+        from bikecore.reports.figures import check_writable  # matplotlib: only with --plot
 
         check_writable(_figure_paths(list(args.bikes), args.plot), args.force,
                        hint="pass --force")
@@ -147,7 +147,7 @@ def _cmd_handling(args: argparse.Namespace) -> int:
     for bike, pset in zip(args.bikes, psets):
         results = handling(pset.values, speeds)
         obj = handling_json(bike, pset, results)
-        emit(args, obj, functools.partial(_table, bike, results),
+        emit(run, obj, functools.partial(_table, bike, results),
              functools.partial(_rows, obj))
         done.append((bike, pset, results))
     if args.plot is not None:
@@ -168,5 +168,3 @@ def add_parsers(sub: Any) -> None:
                         "against speed into DIR")
     add_force(p, "overwrite existing figures")
 
-
-__all__ = ["add_parsers", "handling_json"]

@@ -165,7 +165,7 @@ CMA_STDS = (0.05, 0.2, 0.2, 0.1)
 def _solve_cma(vec: NDArray[np.float64], x0: NDArray[np.float64], speed: float,
                bnds: Any, max_evaluations: int = 4000) -> tuple[Any, int, int]:
     try:
-        import cma
+        import cma  # an optional dependency, only for this search
     except ImportError as err:
         raise ParameterError("method 'cma-es' needs the cma package: pip install cma "
                              "(it is in bikecore's bench extra)") from err
@@ -217,5 +217,4 @@ def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
                          nfev, ngev, seconds, dict(zip(VARIABLES, x0.tolist(), strict=True)))
 
 
-__all__ = ["CMA_STDS", "VARIABLES", "STABILITY_MARGIN", "OptimalDesign", "bounds", "penalized_peak",
-           "minimize_peak"]
+__all__ = ["OptimalDesign", "minimize_peak"]

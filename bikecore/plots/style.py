@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from matplotlib.colors import to_rgb
+
 #: Colour of the real parts of the eigenvalues.
 REAL_COLOR = "black"
 #: Colour of the imaginary parts of the eigenvalues.
@@ -65,7 +67,6 @@ def bike_look(k: int, n: int) -> BikeLook:
     style = LINE_STYLES[k % len(LINE_STYLES)]
     if n <= MONOCHROME_BIKES:
         return BikeLook(REAL_COLOR, IMAG_COLOR, style, STABLE_EDGE_COLOR)
-    from matplotlib.colors import to_rgb
 
     color = BIKE_COLORS[k % len(BIKE_COLORS)]
     imag = tuple(IMAG_LIGHTEN + (1 - IMAG_LIGHTEN) * x for x in to_rgb(color))
@@ -123,12 +124,3 @@ FIGSIZES: Mapping[str, tuple[float, float]] = types.MappingProxyType({
     "sweep_samples": (7.0, 4.4),
 })
 
-__all__ = [
-    "REAL_COLOR", "IMAG_COLOR", "LINE_STYLES", "MONOCHROME_BIKES", "BIKE_COLORS",
-    "IMAG_LIGHTEN", "BikeLook", "bike_look", "STABLE_COLOR", "STABLE_EDGE_COLOR",
-    "STABLE_WIDTH_CMAP", "UNBOUNDED_COLOR", "WIDER_COLOR", "WIDTH_CMAP_CLIPPED_TOP",
-    "NO_STABLE_HATCH", "NO_STABLE_EDGE",
-    "NOT_PHYSICAL_COLOR", "SPEED_COLORS", "SPEED_STYLES", "HISTOGRAM_COLORS",
-    "NOMINAL_COLOR", "NOMINAL_LINE_COLOR", "GYRATION_COLOR", "NOTE_COLOR", "FIGSIZES",
-    "DESIGN_CURVE_COLORS", "UNDEFINED_COLOR",
-]
