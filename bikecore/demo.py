@@ -128,7 +128,7 @@ def handling_comparison(optima: dict[str, dict[str, float]], path: Path, force: 
     """
     from bikecore import plots
     from bikecore.design import load_study
-    from bikecore.design.designs import design_parameters
+    from bikecore.design.study import design_parameters
     from bikecore.handling import handling
     from bikecore.handling.figures import peak_figure
     from bikecore.parameters import load

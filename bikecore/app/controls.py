@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from bikecore.design.variables import from_parameter, to_parameter
+from bikecore.design.study import from_parameter, to_parameter
 from bikecore.model import PARAMETERS
 from bikecore.parameters.facts import BODIES, FACTS, unit
 

@@ -6,8 +6,8 @@ The study is a TOML text on the page, in the format of study files
 own reader (:func:`bikecore.design.study_from_text`, as
 :func:`bikecore.design.load_study` reads a file), so that each error the
 page shows is the library's. A study is solved by
-:func:`bikecore.design.solve` when asked (what is built from a text is
-cached with it), in a process of its own (:mod:`bikecore.app.jobs`): the
+:func:`bikecore.design.solve` when asked (its compiled functions are kept
+on disk, keyed by their expressions), in a process of its own (:mod:`bikecore.app.jobs`): the
 page stays usable while it runs, a run can be cancelled, and one is ended
 past :data:`bikecore.app.jobs.MAX_SECONDS`. A study of more than
 :data:`MAX_CONFIGURATIONS` configurations or :data:`MAX_VARIABLES` free

@@ -5,14 +5,14 @@ short version's head angle and trail such that both Midracer versions weave
 at the Lowracer's speed, eq. 3 of "On the design of a recumbent bicycle with
 a perspective on handling qualities") from the study's start with
 
-1. :func:`bikecore.design.run_study` as it runs by default: where an exact
+1. :func:`bikecore.design.solve` as it runs by default: where an exact
    match can exist (the objective is a sum of as many squared target
    residuals as there are free variables) it solves the square system
    ``[defining equations; residuals] = 0`` by Newton's method with the
    exact Jacobian (falling back to 2 if that fails);
-2. ``run_study(method="least_squares")``: IPOPT through CasADi on the
+2. ``solve(study, "ipopt")``: IPOPT through CasADi on the
    least-squares problem, exact gradients, Jacobians and Hessians;
-3. :func:`bikecore.design.nelder_mead`: scipy's Nelder-Mead, the algorithm of
+3. ``solve(study, "nelder-mead")``: scipy's Nelder-Mead, the algorithm of
    the paper's ``fminsearch``, with ``fminsearch``'s tolerances
    (``TolX = TolFun = 1e-4``);
 4. the same with tight tolerances (``xatol = 1e-10, fatol = 1e-16``);
@@ -42,22 +42,25 @@ Model evaluations are counted three ways.
   (it evaluates the start and the solution again, see below).
 * Every evaluation of the model in the whole call, counted in one extra,
   untimed call: the solver's calls, plus the direct evaluations of the
-  critical speeds of all configurations (``run_study`` at the start, for the
+  critical speeds of all configurations (the exact solvers at the start, for the
   auxiliary variables' start values, and at the solution, to check it; for
   Nelder-Mead at the solution again), plus the CasADi calls of the study's
-  expressions outside the solver (``run_study``'s scaling at the start for
+  expressions outside the solver (the scaling at the start for
   IPOPT; the call of the exact reduced gradient and Hessian at the solution,
   for every method).
 
-Wall time is that of the whole call (for ``run_study`` the evaluation and
+Wall time is that of the whole call of the solver on the study's
+:class:`~bikecore.design.Problem`, built once and passed to each call as
+``solve_<name>(problem, x0)`` (for the exact solvers the evaluation and
 checks of the start; the solve; and, the same for every method, the direct
 evaluation and exact reduced Hessian of the solution); the solver time is
 the ``solve_time`` of each result (Newton's iterations or IPOPT's solve,
-without building them; Nelder-Mead's ``minimize``). The study's functions
-are loaded from disk or built once per study shape, and IPOPT's NLP and
-solver built when first needed, in the first calls, which are timed
-separately; the cold times (fresh interpreters, first ever and with the
-functions on disk) are :mod:`bikecore.benchmarks.design_cold`'s.
+without building them; Nelder-Mead's ``minimize``). The problem's functions
+are loaded from disk or built, and IPOPT's NLP and solver built when first
+needed, in the first calls of :func:`bikecore.design.solve` (which builds
+a problem each time), timed separately; the cold times (fresh interpreters,
+first ever and with the functions on disk) are
+:mod:`bikecore.benchmarks.design_cold`'s.
 
 Run: ``make bench-design`` or ``python -m bikecore.benchmarks.design``.
 """
@@ -85,6 +88,8 @@ from bikecore import design
 from bikecore import speeds as bikecore_speeds
 from bikecore.benchmarks.design_cold import print_cold_warm
 from bikecore.design import problem as design_problem
+from bikecore.design.results import SQUARE_CALLS
+from bikecore.design.study import design_vector
 
 #: The target the comparison checks.
 TARGET_OBJECTIVE = 1e-12
@@ -96,7 +101,7 @@ TIGHT = {"xatol": 1e-10, "fatol": 1e-16}
 _FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
-def ipopt_design_points(study_name: str, method: str = "least_squares"
+def ipopt_design_points(study_name: str, method: str = "ipopt"
                         ) -> tuple[int, int, design.DesignResult]:
     """Distinct design points and NLP calls of one IPOPT solve, from CasADi's monitor.
 
@@ -118,16 +123,13 @@ def ipopt_design_points(study_name: str, method: str = "least_squares"
 
     study = design.load_study(study_name)
     log = io.StringIO()
-    # The shape's functions and solvers are shared: build them anew, monitored,
-    # and drop them after.
-    design_problem.functions_of.cache_clear()
+    # solve builds the study's problem, and its NLP and solver, anew: monitored.
     setattr(design_problem.ca, "nlpsol", monitored)  # noqa: B010  (.ca is casadi)
     try:
         with contextlib.redirect_stdout(log):
-            result = design.run_study(study, method=method)
+            result = design.solve(study, method)
     finally:
         setattr(design_problem.ca, "nlpsol", original)  # noqa: B010
-        design_problem.functions_of.cache_clear()
     text = log.getvalue()
     calls = re.findall(r'(nlp_\w+) input nonzeros:\s*0 \(x\): \[([^\]]*)\]', text)
     f_values = re.findall(r'nlp_f output nonzeros:\s*0 \(f\): \[([^\]]*)\]', text)
@@ -154,9 +156,10 @@ def square_design_points(study_name: str) -> tuple[int, int, design.DesignResult
     system.
     """
     study = design.load_study(study_name)
-    prob = design.problem_of(study)
+    prob = design.Problem(study)
+    x0 = design_vector(study, None)
     if prob.square is None:
-        return 0, 0, design.run_study(study)
+        return 0, 0, design.solve_auto(prob, x0)
     inner = prob.square
     seen: list[tuple[float, ...]] = []
 
@@ -164,11 +167,8 @@ def square_design_points(study_name: str) -> tuple[int, int, design.DesignResult
         seen.append(tuple(float(a) for a in np.asarray(w_ref).ravel()[:prob.n_x]))
         return inner(w_ref)
 
-    prob.square = recording
-    try:
-        result = design.run_study(study)
-    finally:
-        prob.square = inner
+    prob.functions["square"] = recording
+    result = design.solve_auto(prob, x0)
     return len(set(seen)), len(seen), result
 
 
@@ -187,17 +187,16 @@ class WholeCall:
         return self.solver + self.direct + self.casadi
 
 
-def whole_call_evaluations(study: design.Study,
+def whole_call_evaluations(prob: design.Problem,
                            func: Callable[[], design.DesignResult]) -> WholeCall:
     """Count every evaluation of the model in one call of ``func`` (untimed).
 
     Wraps (for this call only) the compiled critical speeds
     (:func:`bikecore.speeds.evaluate`, counting the bicycles of each call)
-    and the CasADi functions of the study's problem that are called outside
-    a solver, internals of :mod:`bikecore.design`.
+    and the CasADi functions of the problem ``func`` solves that are called
+    outside a solver, internals of :mod:`bikecore.design`.
     """
-    prob = design.problem_of(study)
-    n_cfg = len(study.configurations)
+    n_cfg = len(prob.study.configurations)
     counts = {"bicycles": 0, "casadi": 0, "square": 0}
     evaluate = bikecore_speeds.evaluate
 
@@ -211,25 +210,26 @@ def whole_call_evaluations(study: design.Study,
             return fn(*args, **kwargs)
         return wrapped
 
-    # The symbolic build's functions (made here if they were not) and the
-    # problem's own, each replaced by a counting one for this call.
-    owners = {"derivatives": prob.symbolic.get(), "jac_G_y": prob.symbolic.get(),
-              "reduced": prob, "square": prob}
-    saved = {name: getattr(owner, name) for name, owner in owners.items()}
+    # The functions built from the expressions (made here if they were not)
+    # and the stored ones, each replaced by a counting one for this call.
+    built = {name: getattr(prob, name) for name in ("derivatives", "jac_G_y")}
+    stored = dict(prob.functions)
     setattr(bikecore_speeds, "evaluate", counted_evaluate)  # noqa: B010
-    for name in ("derivatives", "reduced", "jac_G_y"):
-        setattr(owners[name], name, counter(saved[name], "casadi"))
-    if saved["square"] is not None:
-        prob.square = counter(saved["square"], "square")
+    for name, fn in built.items():
+        setattr(prob, name, counter(fn, "casadi"))
+    prob.functions["reduced"] = counter(stored["reduced"], "casadi")
+    if stored["square"] is not None:
+        prob.functions["square"] = counter(stored["square"], "square")
     try:
         result = func()
     finally:
         setattr(bikecore_speeds, "evaluate", evaluate)  # noqa: B010
-        for name, fn in saved.items():
-            setattr(owners[name], name, fn)
+        for name, fn in built.items():
+            setattr(prob, name, fn)
+        prob.functions.update(stored)
     reported = _calls(result)
     # The square system's calls are the solver's, reported in its counts.
-    assert counts["square"] == result.evaluations.get(design.SQUARE_CALLS, 0)
+    assert counts["square"] == result.evaluations.get(SQUARE_CALLS, 0)
     direct, rest = divmod(counts["bicycles"], n_cfg)
     assert rest == 0
     if result.solver == design.METHOD_NELDER_MEAD:
@@ -245,12 +245,12 @@ def nelder_mead_first_reaching(study: design.Study, threshold: float,
     ``None`` if even ``upper`` evaluations do not reach it.
     """
     lo, hi = len(study.variables) + 1, upper
-    best = design.nelder_mead(study, maxfev=hi, xatol=0.0, fatol=0.0)
+    best = design.solve(study, "nelder-mead", maxfev=hi, xatol=0.0, fatol=0.0)
     if not best.objective <= threshold:
         return None
     while lo < hi:
         mid = (lo + hi) // 2
-        r = design.nelder_mead(study, maxfev=mid, xatol=0.0, fatol=0.0)
+        r = design.solve(study, "nelder-mead", maxfev=mid, xatol=0.0, fatol=0.0)
         if r.objective <= threshold:
             hi, best = mid, r
         else:
@@ -258,14 +258,14 @@ def nelder_mead_first_reaching(study: design.Study, threshold: float,
     return best
 
 
-def _nlp_function_time(study: design.Study) -> float | None:
-    """Wall time IPOPT's last solve of ``study`` spent in the NLP's functions.
+def _nlp_function_time(prob: design.Problem) -> float | None:
+    """Wall time IPOPT's last solve of ``prob`` spent in the NLP's functions.
 
-    Read from the statistics of the CasADi solver the study keeps (an
-    internal of :mod:`bikecore.design`); None if they are not there.
+    Read from the statistics of the CasADi solver the problem keeps; None if
+    they are not there.
     """
     try:
-        solvers = list(design.problem_of(study).solvers.values())
+        solvers = list(prob.solvers.values())
         stats = solvers[-1].stats()
         return float(sum(stats[f"t_wall_{f}"] for f in _FUNCTIONS))
     except (AttributeError, IndexError, KeyError):
@@ -309,8 +309,9 @@ class Bench:
 
     study: design.Study
     repeat: int
-    first: tuple[float, design.DesignResult]  #: first run_study call, fresh study
-    first_ls: tuple[float, design.DesignResult]  #: first least-squares call
+    prob: design.Problem  #: the problem every timed call solves
+    first: tuple[float, design.DesignResult]  #: first solve call, fresh study
+    first_ls: tuple[float, design.DesignResult]  #: first IPOPT call
     results: dict[str, design.DesignResult]
     walls: dict[str, list[float]]
     solves: dict[str, list[float]]
@@ -319,35 +320,36 @@ class Bench:
     counted: dict[str, Any] | None = None
 
 
-def _methods(study: design.Study) -> dict[str, Callable[[], design.DesignResult]]:
+def _methods(prob: design.Problem) -> dict[str, Callable[[], design.DesignResult]]:
+    study, x0 = prob.study, design_vector(prob.study, None)
     methods: dict[str, Callable[[], design.DesignResult]] = {
-        "auto": lambda: design.run_study(study),
-        "ls": lambda: design.run_study(study, method="least_squares"),
-        "nm": lambda: design.nelder_mead(study),
-        "nm_tight": lambda: design.nelder_mead(study, xatol=TIGHT["xatol"],
-                                               fatol=TIGHT["fatol"]),
+        "auto": lambda: design.solve_auto(prob, x0),
+        "ls": lambda: design.solve_ipopt(prob, x0),
+        "nm": lambda: design.solve_nelder_mead(prob, x0),
+        "nm_tight": lambda: design.solve_nelder_mead(prob, x0, **TIGHT),
     }
     # Nelder-Mead's first evaluation count reaching the target (untimed search).
     upper = max(_calls(methods["nm"]()), _calls(methods["nm_tight"]()))
     first_reach = nelder_mead_first_reaching(study, TARGET_OBJECTIVE, upper)
     if first_reach is not None:
         fev = _calls(first_reach)
-        methods["nm_reach"] = lambda: design.nelder_mead(study, maxfev=fev, xatol=0.0,
-                                                         fatol=0.0)
+        methods["nm_reach"] = lambda: design.solve_nelder_mead(prob, x0, maxfev=fev,
+                                                               xatol=0.0, fatol=0.0)
     return methods
 
 
 def _measure(name: str, repeat: int) -> tuple[Bench, dict[str, Callable[[], Any]]]:
     """The timed runs, interleaved, so that every method sees the same load."""
     study = design.load_study(name)
-    # First calls, each on a fresh study: they build its expressions and solvers.
-    first = _timed(lambda: design.run_study(study))
-    ls_study = design.load_study(name)
-    first_ls = _timed(lambda: design.run_study(ls_study, method="least_squares"))
-    design.run_study(study, method="least_squares")  # builds IPOPT for `study` too
-    design.nelder_mead(study)  # warm-up
-    methods = _methods(study)
-    bench = Bench(study, repeat, first, first_ls, {}, {k: [] for k in methods},
+    # First calls: solve builds the study's problem, its functions and solvers.
+    first = _timed(lambda: design.solve(study))
+    first_ls = _timed(lambda: design.solve(study, "ipopt"))
+    prob = design.Problem(study)
+    x0 = design_vector(study, None)
+    design.solve_ipopt(prob, x0)  # builds IPOPT for the timed calls' problem
+    design.solve_nelder_mead(prob, x0)  # warm-up
+    methods = _methods(prob)
+    bench = Bench(study, repeat, prob, first, first_ls, {}, {k: [] for k in methods},
                   {k: [] for k in methods})
     for _ in range(repeat):
         for key, func in methods.items():
@@ -366,13 +368,13 @@ def _count(bench: Bench, name: str, methods: dict[str, Callable[[], Any]]) -> No
         assert auto_calls == _calls(auto), (auto_calls, auto.evaluations)
     else:  # the square system is not used or failed: IPOPT gave the result
         auto_points, _, recorded = ipopt_design_points(name, method="auto")
-        auto_points += auto.evaluations.get(design.SQUARE_CALLS, 0)
+        auto_points += auto.evaluations.get(SQUARE_CALLS, 0)
     ls_points, ls_monitored, monitored = ipopt_design_points(name)
-    whole = {k: whole_call_evaluations(bench.study, f) for k, f in methods.items()}
+    whole = {k: whole_call_evaluations(bench.prob, f) for k, f in methods.items()}
     med = {k: statistics.median(v) for k, v in bench.walls.items()}
     med_solve = {k: statistics.median(v) for k, v in bench.solves.items()}
-    labels = {"auto": f"run_study: {auto.solver}",
-              "ls": "run_study(method='least_squares'): IPOPT",
+    labels = {"auto": f"solve: {auto.solver}",
+              "ls": "solve(method='ipopt'): IPOPT",
               "nm": "Nelder-Mead, TolX = TolFun = 1e-4",
               "nm_tight": "Nelder-Mead, xatol 1e-10, fatol 1e-16",
               "nm_reach": f"Nelder-Mead, stopped at first J <= {TARGET_OBJECTIVE:g}"}
@@ -409,10 +411,10 @@ def _print_notes(bench: Bench) -> None:
     study, rows, auto, ls = bench.study, bench.rows, bench.results["auto"], bench.results["ls"]
     n_cfg = len(study.configurations)
     (first_wall, first), (first_ls_wall, first_ls) = bench.first, bench.first_ls
-    print(f"First calls in this process: run_study {_ms(first_wall)} (loads the study "
+    print(f"First calls in this process: solve {_ms(first_wall)} (loads the study "
           f"shape's stored functions, or builds and stores them; {first.solver}, "
           f"{first.status}); "
-          f"run_study(method='least_squares') on a new study of the same shape "
+          f"solve(method='ipopt') "
           f"{_ms(first_ls_wall)} (builds the NLP from the expressions and IPOPT's solver; "
           f"{first_ls.status}).")
     print("Warm, Newton against Nelder-Mead: Newton's calls evaluate the square system "
@@ -422,12 +424,12 @@ def _print_notes(bench: Bench) -> None:
           "bikecore.speeds.evaluate (what critical_speeds runs for an (n, 26) array; no "
           "CasADi, no derivatives), and both start from the study's start.")
     if auto.solver == design.METHOD_SQUARE:
-        print(f"run_study solved the square system: {_calls(auto)} calls, each evaluating "
+        print(f"solve solved the square system: {_calls(auto)} calls, each evaluating "
               f"the residuals of all {n_cfg} configurations and their exact Jacobian, at "
               f"{rows['auto'].points} distinct design points (one recorded solve, status "
               f"{bench.counted['recorded'].status}); {auto.iterations} Newton iterations.")
     else:
-        print(f"run_study did not solve a square system ({auto.message}); its calls: "
+        print(f"solve did not solve a square system ({auto.message}); its calls: "
               + ", ".join(f"{k} {v}" for k, v in auto.evaluations.items()) + ".")
     print("IPOPT's NLP calls (least squares): "
           + ", ".join(f"{k} {v}" for k, v in ls.evaluations.items())
@@ -435,7 +437,7 @@ def _print_notes(bench: Bench) -> None:
           f"design points: {rows['ls'].points} (one monitored solve, "
           f"{bench.counted['ls_monitored']} calls, status "
           f"{bench.counted['monitored'].status}).")
-    inside = _nlp_function_time(study)
+    inside = _nlp_function_time(bench.prob)
     if inside is not None:
         print(f"Of IPOPT's solver time in the last solve ({_ms(ls.solve_time)}), "
               f"{_ms(inside)} is spent in the NLP's functions, the rest in IPOPT itself.")
@@ -456,7 +458,7 @@ def _nm_rows(rows: dict[str, Row]) -> list[str]:
 def _print_ratios(bench: Bench) -> None:
     assert bench.rows is not None
     rows = bench.rows
-    for key, name in (("auto", f"run_study ({bench.results['auto'].solver})"),
+    for key, name in (("auto", f"solve ({bench.results['auto'].solver})"),
                       ("ls", "least squares (IPOPT)")):
         base = rows[key]
         print(f"{'Ratios Nelder-Mead / ' + name:<62}{'solver calls':>13}{'points':>8}"
@@ -498,7 +500,7 @@ def _print_target(bench: Bench) -> None:
     assert bench.rows is not None
     rows, auto = bench.rows, bench.results["auto"]
     base = rows["auto"]
-    print(f"Target: the exact-gradient solve (run_study, as it runs by default) reaches "
+    print(f"Target: the exact-gradient solve (solve, as it runs by default) reaches "
           f"J <= {TARGET_OBJECTIVE:g} with >= {TARGET_RATIO:g}x fewer model evaluations "
           f"and >= {TARGET_RATIO:g}x less wall time than Nelder-Mead from the same start.")
     print("  Fairness: Nelder-Mead evaluates its objective with bikecore's compiled critical "

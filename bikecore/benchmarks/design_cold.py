@@ -3,17 +3,17 @@
 Measured in fresh interpreters (``python -c``, one per repeat), each:
 
 * ``import bikecore.design`` (with NumPy, SciPy and CasADi);
-* cold: the first ``load_study`` and ``run_study`` in the process. The
+* cold: the first ``load_study`` and ``solve`` in the process. The
   study shape's compiled functions are on disk (:mod:`bikecore.design.store`,
   written by an earlier process), so nothing is built;
 * new study, same shape: ``load_study`` again (a new study object) and
-  ``run_study`` on it; the functions loaded for the first are reused, only
-  the study's numbers and bounds are new;
+  ``solve`` on it; its problem's functions are loaded from the store again,
+  only the study's numbers and bounds are new;
 * other bicycles, same shape: the study with every configuration's rear
   frame 5 % heavier (``mB``; ``dataclasses.replace``, no file read) and
-  ``run_study`` on it: the bicycles are inputs of the shape's functions,
+  ``solve`` on it: the bicycles are inputs of the shape's functions,
   so nothing is built either;
-* warm: ``run_study`` on the same study again (median of the repeats in the
+* warm: ``solve`` on the same study again (median of the repeats in the
   process).
 
 Apart from these, in fresh interpreters too:
@@ -24,7 +24,7 @@ Apart from these, in fresh interpreters too:
 * where the cold time goes: the first load of the compiled critical speeds
   (``bikecore.compiled``, its library and cache key) timed on its own
   before ``load_study``, then the loading of the shape's stored functions
-  (``functions_of``) apart from the rest of ``run_study``.
+  (``load_functions``) apart from the rest of ``solve``.
 
 Run as part of ``make bench-design`` (``python -m bikecore.benchmarks.design``).
 """
@@ -49,20 +49,20 @@ from bikecore import design
 t1 = time.perf_counter()
 study = design.load_study(sys.argv[1])
 t2 = time.perf_counter()
-r = design.run_study(study)
+r = design.solve(study)
 t3 = time.perf_counter()
 again = design.load_study(sys.argv[1])
 t4 = time.perf_counter()
-r2 = design.run_study(again)
+r2 = design.solve(again)
 t5 = time.perf_counter()
 other = dataclasses.replace(again, configurations={
     c: {**p, "mB": 1.05 * p["mB"]} for c, p in again.configurations.items()})
-r3 = design.run_study(other)
+r3 = design.solve(other)
 t6 = time.perf_counter()
 warm = []
 for _ in range(int(sys.argv[2])):
     t = time.perf_counter()
-    design.run_study(study)
+    design.solve(study)
     warm.append(time.perf_counter() - t)
 warm.sort()
 print(json.dumps({"import": t1 - t0, "load": t2 - t1, "solve": t3 - t2,
@@ -70,7 +70,7 @@ print(json.dumps({"import": t1 - t0, "load": t2 - t1, "solve": t3 - t2,
                   "other_status": str(r3.status),
                   "warm": warm[len(warm) // 2], "status": str(r.status),
                   "same_status": str(r2.status), "solver": r.solver,
-                  "kind": design.problem_of(study).reduced.class_name(),
+                  "kind": design.Problem(study).reduced.class_name(),
                   "identical": r.variables == r2.variables}))
 """
 
@@ -79,15 +79,16 @@ print(json.dumps({"import": t1 - t0, "load": t2 - t1, "solve": t3 - t2,
 _PARTS = r"""
 import json, sys, time
 from bikecore import compiled, design
-from bikecore.design import problem, shape
+from bikecore.design import problem
+from bikecore.design.study import shape_of
 t0 = time.perf_counter()
 compiled.available()
 t1 = time.perf_counter()
 study = design.load_study(sys.argv[1])
 t2 = time.perf_counter()
-problem.functions_of(shape.shape_of(study))
+problem.load_functions(shape_of(study))
 t3 = time.perf_counter()
-r = design.run_study(study)
+r = design.solve(study)
 t4 = time.perf_counter()
 print(json.dumps({"compiled": t1 - t0, "load": t2 - t1, "functions": t3 - t2,
                   "solve": t4 - t3, "status": str(r.status)}))
@@ -148,26 +149,26 @@ def print_cold_warm(study: str, processes: int = 5) -> None:
     print(f"Cold and warm, study {study} (medians of {processes} fresh interpreters; the "
           f"first-ever of {len(firsts)}):")
     print(f"  import bikecore.design (NumPy, SciPy, CasADi)             {_ms(med('import')):>10}")
-    print(f"  first ever: load_study + run_study, nothing stored         {_ms(first):>10}  "
+    print(f"  first ever: load_study + solve, nothing stored         {_ms(first):>10}  "
           f"(load {_ms(_median(firsts, 'load'))}, solve {_ms(_median(firsts, 'solve'))}: "
           f"builds the shape's functions and compiles them into the cache; "
           f"{firsts[0]['stored']} entry written)")
-    print(f"  cold: first load_study + run_study, functions on disk      {_ms(cold):>10}  "
+    print(f"  cold: first load_study + solve, functions on disk      {_ms(cold):>10}  "
           f"(load {_ms(med('load'))}, solve {_ms(med('solve'))}; {runs[0]['solver']}, "
           f"{runs[0]['status']}; functions: {runs[0]['kind']})")
-    print(f"  new study of the same shape: load_study + run_study        "
+    print(f"  new study of the same shape: load_study + solve        "
           f"{_ms(med('same_load') + med('same_solve')):>10}  (load "
           f"{_ms(med('same_load'))}, solve {_ms(med('same_solve'))}; functions reused; "
           f"same result: {all(r['identical'] for r in runs)})")
-    print(f"  other bicycles, same shape (mB 5 % up): run_study          "
+    print(f"  other bicycles, same shape (mB 5 % up): solve          "
           f"{_ms(med('other_solve')):>10}  (functions reused; {runs[0]['other_status']})")
-    print(f"  warm: run_study again on the same study                   {_ms(med('warm')):>10}")
+    print(f"  warm: solve again on the same study                   {_ms(med('warm')):>10}")
     lib, load, fns, rest = (_median(parts, k) for k in ("compiled", "load", "functions",
                                                         "solve"))
     print(f"  Where the cold time goes (fresh interpreters, each part timed on its own): "
           f"first load of the compiled critical speeds (bikecore.compiled: its library and "
           f"cache key) {_ms(lib)}; load_study after it {_ms(load)}; the shape's stored "
-          f"functions {_ms(fns)}; the rest of run_study {_ms(rest)}.")
+          f"functions {_ms(fns)}; the rest of solve {_ms(rest)}.")
     target = 10e-3
     after = load + fns + rest
     print(f"  Target: the study from a cold start (load and solve) in <= {_ms(target)}: "

@@ -58,11 +58,10 @@ def design_json(study: Any, result: Any, figures: Sequence[str] | None = None
 
 def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
     """Solve ``study``, print the JSON object or the report; return the result."""
-    from bikecore.design import run_study
-    from bikecore.reports.design import design_study_report
-
     if args.json:
-        result = run_study(study)
+        from bikecore.design import solve  # CasADi: deferred to the command that solves
+
+        result = solve(study)
         written = None
         if args.plot is not None:
             from bikecore.reports.figures import write_design_figures  # matplotlib: deferred
@@ -71,6 +70,8 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
                 study, result, args.plot, force=args.force)]
         print(json.dumps(design_json(study, result, written), allow_nan=False))
         return result
+    from bikecore.reports.design import design_study_report  # CasADi, SciPy: deferred
+
     result, report, pairs = design_study_report(
         study, args.plot, force=args.force,
         compare=False if args.no_compare else None)

@@ -15,73 +15,69 @@ constraints are built from critical speeds and eigenvalues of
 Raptobike Midracer design (eq. 3 of "On the design of a recumbent bicycle
 with a perspective on handling qualities"), targets, weave-frequency and
 eigenvalue matches to a reference bicycle, and quantities to minimize or
-maximize. :func:`solve` (and the older :func:`run_study`) solves a study
-with exact derivatives: Newton's method on the square system where the
-study is one, else IPOPT on the least-squares problem; or with Nelder-Mead
-(:func:`nelder_mead`), as the paper did with ``fminsearch``.
-:func:`evaluate` gives the objective of any design with its exact gradient
-and Hessian; :func:`weave_curves`, :func:`objective_map` and
-:func:`design_figure` show the families of designs of a two-variable study.
+maximize. :func:`solve` builds the study's :class:`Problem` once and solves
+it by ``method``: with exact derivatives, Newton's method on the square
+system where the study is one, else IPOPT on the least-squares problem; or
+with Nelder-Mead, as the paper did with ``fminsearch``. :func:`evaluate`
+gives the objective of any design with its exact gradient and Hessian;
+:func:`weave_curves` and :func:`objective_map` show the families of designs
+of a two-variable study (drawn by :mod:`bikecore.plots.design`).
 
-The package, one idea per module: :mod:`~bikecore.design.variables`,
-:mod:`~bikecore.design.study`, :mod:`~bikecore.design.files`,
-:mod:`~bikecore.design.tables`, :mod:`~bikecore.design.terms`,
-:mod:`~bikecore.design.designs`, :mod:`~bikecore.design.measure`,
-:mod:`~bikecore.design.cache`, :mod:`~bikecore.design.expressions`,
-:mod:`~bikecore.design.problem`, :mod:`~bikecore.design.store`,
-:mod:`~bikecore.design.evaluation`, :mod:`~bikecore.design.checks`,
-:mod:`~bikecore.design.results`, :mod:`~bikecore.design.solvers`,
-:mod:`~bikecore.design.solve`, :mod:`~bikecore.design.exploration`. Its
-figures are in :mod:`bikecore.plots.design` (:func:`design_figure` is
-re-exported here).
+The package, one idea per module, from the bottom up:
+:mod:`~bikecore.design.tables` (the tables of a study file, the quantities
+and the solver options they name), :mod:`~bikecore.design.terms`,
+:mod:`~bikecore.design.study` (the description, its designs' bicycles and
+its shape), :mod:`~bikecore.design.files`, :mod:`~bikecore.design.measure`
+(quantities computed directly), :mod:`~bikecore.design.expressions`,
+:mod:`~bikecore.design.store`, :mod:`~bikecore.design.problem`,
+:mod:`~bikecore.design.results`, :mod:`~bikecore.design.solvers` (with
+:func:`solve`), :mod:`~bikecore.design.evaluation`,
+:mod:`~bikecore.design.exploration`.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
-from bikecore.design.designs import design_parameters
 from bikecore.design.evaluation import Evaluation, evaluate, named_designs
 from bikecore.design.exploration import (
     Crossing,
     ObjectiveMap,
     WeaveCurves,
-    conditioning,
     has_weave_target,
     objective_map,
     weave_curves,
 )
 from bikecore.design.files import list_studies, load_study, study_from_dict, study_from_text
-from bikecore.design.problem import OMEGA2_MIN, problem_of
+from bikecore.design.problem import Problem
 from bikecore.design.results import (
-    COUNTERS,
-    IPOPT_STATUS,
     METHOD_LEAST_SQUARES,
     METHOD_NELDER_MEAD,
     METHOD_SQUARE,
-    SQUARE_CALLS,
     STATUS_MESSAGES,
     DesignResult,
     Status,
+    conditioning,
 )
-from bikecore.design.solve import METHODS, nelder_mead, run_study, solve
-from bikecore.design.solvers.exact import IPOPT_DEFAULTS
-from bikecore.design.solvers.nelder_mead import UNDEFINED_PENALTY, NelderMeadOptions
-from bikecore.design.solvers.newton import SQUARE_MAX_HALVINGS, SQUARE_MAX_ITER
+from bikecore.design.solvers import (
+    IPOPT_DEFAULTS,
+    METHODS,
+    solve,
+    solve_auto,
+    solve_ipopt,
+    solve_nelder_mead,
+    solve_newton,
+)
 from bikecore.design.study import (
-    EIGENVALUE_MODES,
-    QUANTITIES,
+    DESIGN_ALIASES,
     Constraint,
     Coupling,
-    Quantity,
     Study,
     Variable,
+    design_parameters,
 )
-from bikecore.design.terms import TARGET_TOLERANCE, TERM_KINDS, TERMS, Term
-from bikecore.design.variables import DESIGN_ALIASES, PARAMETER_UNITS
+from bikecore.design.tables import EIGENVALUE_MODES, QUANTITIES, Quantity
+from bikecore.design.terms import TERM_KINDS, TERMS, Term
 
 __all__ = [
-    "COUNTERS",
     "Constraint",
     "Coupling",
     "Crossing",
@@ -90,54 +86,36 @@ __all__ = [
     "EIGENVALUE_MODES",
     "Evaluation",
     "IPOPT_DEFAULTS",
-    "IPOPT_STATUS",
     "METHODS",
     "METHOD_LEAST_SQUARES",
     "METHOD_NELDER_MEAD",
     "METHOD_SQUARE",
-    "NelderMeadOptions",
-    "OMEGA2_MIN",
     "ObjectiveMap",
-    "PARAMETER_UNITS",
+    "Problem",
     "QUANTITIES",
     "Quantity",
-    "SQUARE_CALLS",
-    "SQUARE_MAX_HALVINGS",
-    "SQUARE_MAX_ITER",
     "STATUS_MESSAGES",
     "Status",
     "Study",
-    "TARGET_TOLERANCE",
     "TERMS",
     "TERM_KINDS",
     "Term",
-    "UNDEFINED_PENALTY",
     "Variable",
     "WeaveCurves",
     "conditioning",
-    "design_figure",
     "design_parameters",
     "evaluate",
     "has_weave_target",
     "list_studies",
     "load_study",
     "named_designs",
-    "nelder_mead",
     "objective_map",
-    "problem_of",
-    "run_study",
     "solve",
+    "solve_auto",
+    "solve_ipopt",
+    "solve_nelder_mead",
+    "solve_newton",
     "study_from_dict",
     "study_from_text",
     "weave_curves",
 ]
-
-
-def __getattr__(name: str) -> Any:
-    # The design map is drawn by bikecore.plots.design; importing it only when
-    # asked keeps matplotlib out of the optimization's import.
-    if name == "design_figure":
-        from bikecore.plots.design import design_figure
-
-        return design_figure
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

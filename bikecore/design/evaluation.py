@@ -12,27 +12,16 @@ define the auxiliary variables (:mod:`bikecore.design.problem`): with
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 from numpy.typing import NDArray
 
-from bikecore.design.designs import design_vector
-from bikecore.design.measure import (
-    State,
-    critical_values,
-    missing_reference,
-    reference_values,
-    reference_vector,
-    state,
-    used_quantities,
-)
-from bikecore.design.problem import problem_of, y_vector
-from bikecore.design.study import Quantity, Study
-from bikecore.model import PARAMETERS
+from bikecore.design.measure import quantity_table, speeds_of
+from bikecore.design.problem import Problem
+from bikecore.design.results import reduced_or_none
+from bikecore.design.study import Study, design_vector
 
 
 @dataclass(frozen=True)
@@ -77,66 +66,6 @@ class Evaluation:
     missing: tuple[str, ...] = ()
 
 
-def numeric_objective(study: Study, at: State, ref: Mapping[Quantity, Any]
-                      ) -> tuple[float, tuple[float, ...], list[str]]:
-    """Objective, each term's value and the missing quantities, at a design."""
-    missing: list[str] = []
-    q = at.q_or_nan(missing)
-    terms = tuple(float(t.objective(q, ref)) for t in study.objective)
-    missing += missing_reference(ref)
-    value = math.nan if missing else float(sum(terms))
-    return value, terms, list(dict.fromkeys(missing))
-
-
-def speeds_of(at: State) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Each configuration's weave and capsize speeds at a design.
-
-    Those the design's state does not hold are computed, for all those
-    configurations in one call.
-    """
-    values = dict(at.values)
-    missing = [cfg for cfg in at.parameters if ("weave_speed",) not in values[cfg]]
-    if missing:
-        vecs = np.array([[at.parameters[cfg][n] for n in PARAMETERS] for cfg in missing])
-        values.update(zip(missing, critical_values(vecs)))
-    return ({cfg: values[cfg][("weave_speed",)] for cfg in at.parameters},
-            {cfg: values[cfg][("capsize_speed",)] for cfg in at.parameters})
-
-
-def quantity_table(study: Study, at: State, ref: Mapping[Quantity, Any]) -> dict[str, Any]:
-    """Label -> value of every quantity used, and of the reference's."""
-    out = {q.label: at.q(q) for q in dict.fromkeys(used_quantities(study))}
-    out.update({q.label: v for q, v in ref.items()})
-    return out
-
-
-def reduced(study: Study, x: NDArray, y: NDArray, ref: Mapping[Quantity, Any]
-            ) -> tuple[float, NDArray, NDArray]:
-    """Objective, gradient and Hessian of the objective as a function of x alone.
-
-    ``y(x)`` is defined by ``G(x, y) = 0`` (see the module docstring), all in
-    one call of the problem's ``reduced`` function. Raises
-    ``numpy.linalg.LinAlgError`` where they are not finite (``G_y`` singular).
-    """
-    prob = problem_of(study)
-    n = prob.n_x
-    numbers = prob.numbers(reference_vector(study, ref))
-    out = prob.reduced(np.concatenate([x, y, numbers])).full().ravel()
-    if not np.all(np.isfinite(out)):
-        raise np.linalg.LinAlgError("the equations defining y(x) are singular")
-    return float(out[0]), out[1:n + 1], out[n + 1:].reshape(n, n, order="F")
-
-
-def reduced_or_none(study: Study, x: NDArray, y: NDArray, ref: Mapping[Quantity, Any]
-                    ) -> tuple[dict[str, float] | None, NDArray | None]:
-    """Reduced gradient (by key) and Hessian, or None where y(x) is singular."""
-    try:
-        _, g, h = reduced(study, x, y, ref)
-    except np.linalg.LinAlgError:  # e.g. at a double eigenvalue
-        return None, None
-    return dict(zip(study.keys, (float(a) for a in g))), h
-
-
 def evaluate(study: Study, variables: Mapping[str, float] | None = None,
              derivatives: bool = True) -> Evaluation:
     """Evaluate the study's objective at a design.
@@ -172,17 +101,22 @@ def evaluate(study: Study, variables: Mapping[str, float] | None = None,
     4.550 4.514
     """
     x = design_vector(study, variables)
-    at = state(study, x)
-    ref = reference_values(study)
-    value, terms, missing = numeric_objective(study, at, ref)
+    return evaluate_at(Problem(study), x, derivatives)
+
+
+def evaluate_at(problem: Problem, x: NDArray, derivatives: bool = True) -> Evaluation:
+    """:func:`evaluate` of the design ``x`` (a vector of the free variables) of a problem."""
+    at = problem.state(x)
+    value, terms, missing = problem.objective(at)
     weave, capsize = speeds_of(at)
     gradient = hessian = None
     if derivatives and not missing:
-        y, _ = y_vector(study, at)
+        y, _ = problem.y_vector(at)
         assert y is not None
-        gradient, hessian = reduced_or_none(study, x, y, ref)
+        gradient, hessian = reduced_or_none(problem, x, y)
+    study = problem.study
     return Evaluation(dict(zip(study.keys, (float(a) for a in x))), value, terms,
-                      quantity_table(study, at, ref), weave, capsize,
+                      quantity_table(study, at, problem.reference), weave, capsize,
                       at.parameters, gradient, hessian, tuple(missing))
 
 
@@ -191,5 +125,6 @@ def named_designs(study: Study) -> dict[str, Evaluation]:
 
     Returns name -> :class:`~bikecore.design.Evaluation` (no derivatives).
     """
-    return {name: evaluate(study, values, derivatives=False)
+    problem = Problem(study)
+    return {name: evaluate_at(problem, design_vector(study, values), derivatives=False)
             for name, values in study.designs.items()}

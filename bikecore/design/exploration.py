@@ -1,10 +1,10 @@
-"""Exploring a study's designs: weave curves, objective maps and conditioning.
+"""Exploring a study's designs: weave curves and objective maps.
 
 For two free variables, :func:`weave_curves` traces each configuration's
 curve of designs meeting its weave target (Newton's method with the exact
 derivative ``dv/dx = -H_x / H_v``, continued along the curve) and refines
 where two curves cross; :func:`objective_map` evaluates the objective on a
-grid. :func:`conditioning` describes the exact reduced Hessian at a design.
+grid.
 """
 
 from __future__ import annotations
@@ -16,12 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore.design.designs import config_vector
-from bikecore.design.evaluation import evaluate, numeric_objective
-from bikecore.design.measure import reference_values, state
-from bikecore.design.problem import problem_of
-from bikecore.design.study import Study, Variable
+from bikecore.design.evaluation import evaluate_at
+from bikecore.design.problem import Problem
+from bikecore.design.study import Study, Variable, config_vector
 from bikecore.errors import ParameterError
+from bikecore.speeds import critical_speeds
 
 
 @dataclass(frozen=True)
@@ -69,19 +68,6 @@ class ObjectiveMap:
     objective: NDArray[np.float64]
 
 
-def conditioning(study: Study, hessian: NDArray | None
-                 ) -> tuple[NDArray | None, dict[str, float] | None, float | None]:
-    """Eigenvalues, flattest direction (by key) and condition number of a Hessian."""
-    if hessian is None or not np.all(np.isfinite(hessian)):
-        return None, None, None
-    vals, vecs = np.linalg.eigh(0.5 * (hessian + hessian.T))
-    k = int(np.argmin(np.abs(vals)))
-    d = vecs[:, k] * (1.0 if vecs[np.argmax(np.abs(vecs[:, k])), k] >= 0 else -1.0)
-    small = float(np.min(np.abs(vals)))
-    cond = float(np.max(np.abs(vals)) / small) if small > 0 else math.inf
-    return vals, dict(zip(study.keys, (float(a) for a in d))), cond
-
-
 def two_variables(study: Study, what: str) -> tuple[Variable, Variable]:
     """The study's two free variables; refuse a study with another number."""
     if len(study.variables) != 2:
@@ -91,19 +77,18 @@ def two_variables(study: Study, what: str) -> tuple[Variable, Variable]:
     return study.variables[0], study.variables[1]
 
 
-def weave_targets(study: Study) -> dict[str, float]:
+def weave_targets(problem: Problem) -> dict[str, float]:
     """Configuration -> weave-speed target, from the terms that set one."""
-    ref = reference_values(study)
     out: dict[str, float] = {}
-    for t in study.objective:
-        for cfg, value in t.weave_targets(ref).items():
+    for t in problem.study.objective:
+        for cfg, value in t.weave_targets(problem.reference).items():
             out.setdefault(cfg, value)
     return {c: v for c, v in out.items() if v is not None}
 
 
 def has_weave_target(study: Study) -> bool:
     """Whether a term of the study sets a weave-speed target."""
-    ref = reference_values(study)
+    ref = Problem(study).reference
     return any(t.weave_targets(ref) for t in study.objective)
 
 
@@ -113,15 +98,12 @@ def _default_grid(v: Variable, n: int) -> NDArray:
     return np.linspace(lo, hi, n)
 
 
-def _weave_and_slope(study: Study, cfg: str, x: NDArray) -> tuple[float | None, NDArray]:
+def _weave_and_slope(problem: Problem, cfg: str, x: NDArray) -> tuple[float | None, NDArray]:
     """Weave speed of ``cfg`` at design x and its exact gradient dv/dx."""
-    from bikecore.speeds import critical_speeds
-
-    v = critical_speeds(config_vector(study, cfg, x)).weave
+    v = critical_speeds(config_vector(problem.study, cfg, x)).weave
     if v is None:
         return None, np.full(len(x), np.nan)
-    prob = problem_of(study)  # (H does not use the reference's values: 0 for them)
-    _, hx, hv = (np.asarray(a) for a in prob.weave_jac[cfg](x, v, prob.numbers()))
+    _, hx, hv = (np.asarray(a) for a in problem.weave_jac[cfg](x, v, problem.numbers))
     return v, -hx.ravel() / hv.item()
 
 
@@ -134,11 +116,11 @@ class _Curve:
     span: float
 
 
-def _solve_second(study: Study, c: _Curve, x1: float, guess: float) -> float | None:
+def _solve_second(problem: Problem, c: _Curve, x1: float, guess: float) -> float | None:
     """Newton on weave(x1, x2) - target = 0 for x2, from ``guess``."""
     x2 = guess
     for _ in range(40):
-        v, slope = _weave_and_slope(study, c.cfg, np.array([x1, x2]))
+        v, slope = _weave_and_slope(problem, c.cfg, np.array([x1, x2]))
         if v is None or not math.isfinite(slope[1]) or slope[1] == 0:
             return None
         step = (v - c.target) / slope[1]
@@ -149,19 +131,19 @@ def _solve_second(study: Study, c: _Curve, x1: float, guess: float) -> float | N
     return None
 
 
-def _trace(study: Study, c: _Curve, xs: NDArray, first: int, seed: float) -> NDArray:
+def _trace(problem: Problem, c: _Curve, xs: NDArray, first: int, seed: float) -> NDArray:
     """Continue a curve from ``xs[first]`` outward, along its tangent."""
     ys = np.full(xs.shape, np.nan)
     ys[first] = seed
     for order in (range(first + 1, xs.size), range(first - 1, -1, -1)):
         last_x, last_y = xs[first], seed
         for i in order:
-            _, slope = _weave_and_slope(study, c.cfg, np.array([last_x, last_y]))
+            _, slope = _weave_and_slope(problem, c.cfg, np.array([last_x, last_y]))
             tangent = -slope[0] / slope[1] if slope[1] else 0.0
             guess = last_y + tangent * (xs[i] - last_x)
-            found = _solve_second(study, c, xs[i], guess)
+            found = _solve_second(problem, c, xs[i], guess)
             if found is None:
-                found = _solve_second(study, c, xs[i], last_y)
+                found = _solve_second(problem, c, xs[i], last_y)
             if found is not None:
                 ys[i] = found
                 last_x, last_y = xs[i], found
@@ -199,7 +181,8 @@ def weave_curves(study: Study, grid: ArrayLike | None = None, n: int = 41) -> We
         If the study does not have two free variables or no weave target.
     """
     v1, v2 = two_variables(study, "weave_curves")
-    targets = weave_targets(study)
+    problem = Problem(study)
+    targets = weave_targets(problem)
     if not targets:
         raise ParameterError(
             f"study {study.name} has no weave-speed target: weave_curves needs a "
@@ -210,10 +193,10 @@ def weave_curves(study: Study, grid: ArrayLike | None = None, n: int = 41) -> We
     for cfg, target in targets.items():
         c = _Curve(cfg, target, span)
         first = int(np.argmin(np.abs(xs - v1.start)))
-        seed = _solve_second(study, c, xs[first], v2.start)
+        seed = _solve_second(problem, c, xs[first], v2.start)
         curves[cfg] = (np.full(xs.shape, np.nan) if seed is None
-                       else _trace(study, c, xs, first, seed))
-    crossings = _crossings(study, xs, curves, targets)
+                       else _trace(problem, c, xs, first, seed))
+    crossings = _crossings(problem, xs, curves, targets)
     return WeaveCurves((v1.key, v2.key), xs, curves, targets, tuple(crossings))
 
 
@@ -230,31 +213,31 @@ def _crossing_guesses(xs: NDArray, ya: NDArray, yb: NDArray) -> list[NDArray]:
     return out
 
 
-def _crossings(study: Study, xs: NDArray, curves: Mapping[str, NDArray],
+def _crossings(problem: Problem, xs: NDArray, curves: Mapping[str, NDArray],
                targets: Mapping[str, float]) -> list[Crossing]:
     out: list[Crossing] = []
     names = list(curves)
     for a_i, a in enumerate(names):
         for b in names[a_i + 1:]:
             for x in _crossing_guesses(xs, curves[a], curves[b]):
-                found = _newton_two(study, (a, b), targets, x)
+                found = _newton_two(problem, (a, b), targets, x)
                 if found is None or any(
                         np.allclose(found, list(c.variables.values()), rtol=1e-9, atol=1e-12)
                         and set(c.configurations) == {a, b} for c in out):
                     continue
-                value = evaluate(study, dict(zip(study.keys, found)),
-                                 derivatives=False).objective
-                out.append(Crossing((a, b), dict(zip(study.keys, (float(v) for v in found))),
-                                    value))
+                keys = problem.study.keys
+                value = evaluate_at(problem, np.asarray(found, dtype=float),
+                                    derivatives=False).objective
+                out.append(Crossing((a, b), dict(zip(keys, (float(v) for v in found))), value))
     return out
 
 
-def _newton_two(study: Study, cfgs: tuple[str, str], targets: Mapping[str, float],
+def _newton_two(problem: Problem, cfgs: tuple[str, str], targets: Mapping[str, float],
                 x: NDArray) -> NDArray | None:
     for _ in range(40):
         rows, res = [], []
         for c in cfgs:
-            v, slope = _weave_and_slope(study, c, x)
+            v, slope = _weave_and_slope(problem, c, x)
             if v is None:
                 return None
             rows.append(slope)
@@ -292,9 +275,9 @@ def objective_map(study: Study, x: ArrayLike | None = None, y: ArrayLike | None 
     v1, v2 = two_variables(study, "objective_map")
     xs = np.asarray(_default_grid(v1, n) if x is None else x, dtype=float)
     ys = np.asarray(_default_grid(v2, n) if y is None else y, dtype=float)
-    ref = reference_values(study)
+    problem = Problem(study)
     J = np.full((ys.size, xs.size), np.nan)
     for j, b in enumerate(ys):
         for i, a in enumerate(xs):
-            J[j, i] = numeric_objective(study, state(study, np.array([a, b])), ref)[0]
+            J[j, i] = problem.objective(problem.state(np.array([a, b])))[0]
     return ObjectiveMap((v1.key, v2.key), xs, ys, J)

@@ -5,7 +5,7 @@ The unknowns are the design ``x`` (the free variables) and the auxiliary
 parts, and the rider's loops' unknowns that the study uses), tied by one
 defining equation each, ``G(x, y) = 0`` (:mod:`bikecore.design.problem`
 says which). Every number of the study that enters them is a symbol
-(:mod:`bikecore.design.shape`), so that they are built once per shape;
+(:class:`bikecore.design.study.Shape`), so that they are built once per shape;
 :mod:`bikecore.design.problem` makes the functions of them.
 """
 
@@ -18,10 +18,9 @@ from typing import Any
 import casadi as ca
 
 from bikecore import polynomial
-from bikecore.design.designs import assign
-from bikecore.design.measure import Needs
-from bikecore.design.shape import Shape
-from bikecore.design.study import HANDLING_QUANTITIES, Quantity
+from bikecore.design.measure import Needs, needs_of
+from bikecore.design.study import Shape, assign
+from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
 from bikecore.model import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
 
@@ -229,7 +228,7 @@ class Expressions:
 
 def expressions(shape: Shape) -> Expressions:
     """Build a shape's expressions."""
-    need = shape.needs
+    need = needs_of(shape.objective, [q for q, _ in shape.constraints])
     x = ca.SX.sym("x", len(shape.variables))
     nums = _numbers(shape, need)
     u = _unknowns(shape, need, x, nums)

@@ -17,18 +17,30 @@ from pathlib import Path
 from typing import Any, Union
 
 from bikecore import data
-from bikecore.design.solver_options import OPTIONS as SOLVER_OPTIONS
-from bikecore.design.solver_options import check_options
-from bikecore.design.study import QUANTITIES, Constraint, Coupling, Study, Variable
-from bikecore.design.tables import check_keys, fail, finite, member, number, quantity, string
-from bikecore.design.terms import TERMS, Term, read_term
-from bikecore.design.variables import (
+from bikecore.design.study import (
     DESIGN_ALIASES,
+    Constraint,
+    Coupling,
+    Study,
+    Variable,
     from_parameter,
     parameter_of,
     to_parameter,
     unit,
 )
+from bikecore.design.tables import OPTIONS as SOLVER_OPTIONS
+from bikecore.design.tables import (
+    QUANTITIES,
+    check_keys,
+    check_options,
+    fail,
+    finite,
+    member,
+    number,
+    quantity,
+    string,
+)
+from bikecore.design.terms import TERMS, Term, read_term
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.model import PARAMETERS, parameter_vector
 from bikecore.parameters.checks import show

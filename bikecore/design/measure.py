@@ -1,11 +1,11 @@
-"""Quantities of a design computed directly: critical speeds and eigenvalues.
+"""Quantities of a design computed directly: critical speeds, eigenvalues, the objective.
 
 The numbers a study's objective and constraints use, from
 :func:`bikecore.speeds.critical_speeds` (the compiled path, all
 configurations in one call) and :func:`bikecore.eig.modes`, for each
 configuration at a design (:class:`State`) and for the reference bicycle
-(:func:`reference_values`), with :func:`needs`, which quantities a study
-uses.
+(:func:`reference_values`), with :func:`needs_of`, which quantities a study
+uses, and the objective computed from them (:func:`numeric_objective`).
 """
 
 from __future__ import annotations
@@ -14,19 +14,16 @@ import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bikecore import crossings, speeds
-from bikecore.design.cache import per_study
-from bikecore.design.designs import config_vectors
-from bikecore.design.study import HANDLING_QUANTITIES, Quantity, Study
+from bikecore.design.study import Study, config_vectors
+from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
+from bikecore.design.terms import Term
 from bikecore.model import PARAMETERS, parameter_vector
-
-if TYPE_CHECKING:
-    from bikecore.design.terms.base import Term
 
 
 @dataclass(frozen=True)
@@ -45,12 +42,6 @@ def used_quantities(study: Study) -> list[Quantity]:
     """The configurations' quantities the objective and constraints use."""
     qs = [q for t in study.objective for q in t.quantities()]
     return qs + [c.quantity for c in study.constraints]
-
-
-@per_study
-def needs(study: Study) -> Needs:
-    """The quantities a study uses (cached per study)."""
-    return needs_of(study.objective, [c.quantity for c in study.constraints])
 
 
 def needs_of(objective: Sequence[Term], constrained: Sequence[Quantity]) -> Needs:
@@ -192,10 +183,8 @@ def lookup(values: Mapping[tuple, Any], q: Quantity) -> Any:
     return values.get((q.kind,))
 
 
-@per_study
-def reference_values(study: Study) -> dict[Quantity, Any]:
-    """The reference bicycle's quantities the objective uses (cached per study)."""
-    need = needs(study)
+def reference_values(study: Study, need: Needs) -> dict[Quantity, Any]:
+    """The reference bicycle's quantities the objective uses."""
     if not need.reference:
         return {}
     assert study.reference is not None
@@ -207,10 +196,10 @@ def reference_values(study: Study) -> dict[Quantity, Any]:
     return {q: lookup(values, q) for q in need.reference}
 
 
-def reference_vector(study: Study, ref: Mapping[Quantity, Any]) -> list[float]:
+def reference_vector(need: Needs, ref: Mapping[Quantity, Any]) -> list[float]:
     """The reference's values as the NLP's parameters (eigenvalues as re, im)."""
     out: list[float] = []
-    for q in needs(study).reference:
+    for q in need.reference:
         v = ref[q]
         out += [v.real, v.imag] if q.kind == "eigenvalue" else [v]
     return out
@@ -244,13 +233,12 @@ class State:
         return q
 
 
-def state(study: Study, x: NDArray) -> State:
-    """Every quantity the study uses, at design ``x``.
+def state(study: Study, need: Needs, x: NDArray) -> State:
+    """Every quantity the study uses (``need``), at design ``x``.
 
     The critical speeds of every configuration that uses them are computed in
     one call (:func:`critical_values`).
     """
-    need = needs(study)
     cfgs = list(study.configurations)
     vecs = config_vectors(study, x)
     values = measure(vecs, [cfg in need.weave or cfg in need.capsize for cfg in cfgs],
@@ -258,3 +246,36 @@ def state(study: Study, x: NDArray) -> State:
                      [[s for c, s, _ in need.handling if c == cfg] for cfg in cfgs])
     params = {cfg: dict(zip(PARAMETERS, row)) for cfg, row in zip(cfgs, vecs.tolist())}
     return State(x, params, dict(zip(cfgs, values)))
+
+
+def numeric_objective(study: Study, at: State, ref: Mapping[Quantity, Any]
+                      ) -> tuple[float, tuple[float, ...], list[str]]:
+    """Objective, each term's value and the missing quantities, at a design."""
+    missing: list[str] = []
+    q = at.q_or_nan(missing)
+    terms = tuple(float(t.objective(q, ref)) for t in study.objective)
+    missing += missing_reference(ref)
+    value = math.nan if missing else float(sum(terms))
+    return value, terms, list(dict.fromkeys(missing))
+
+
+def speeds_of(at: State) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Each configuration's weave and capsize speeds at a design.
+
+    Those the design's state does not hold are computed, for all those
+    configurations in one call.
+    """
+    values = dict(at.values)
+    missing = [cfg for cfg in at.parameters if ("weave_speed",) not in values[cfg]]
+    if missing:
+        vecs = np.array([[at.parameters[cfg][n] for n in PARAMETERS] for cfg in missing])
+        values.update(zip(missing, critical_values(vecs)))
+    return ({cfg: values[cfg][("weave_speed",)] for cfg in at.parameters},
+            {cfg: values[cfg][("capsize_speed",)] for cfg in at.parameters})
+
+
+def quantity_table(study: Study, at: State, ref: Mapping[Quantity, Any]) -> dict[str, Any]:
+    """Label -> value of every quantity used, and of the reference's."""
+    out = {q.label: at.q(q) for q in dict.fromkeys(used_quantities(study))}
+    out.update({q.label: v for q, v in ref.items()})
+    return out

@@ -1,4 +1,4 @@
-"""The problem builder: a study's CasADi expressions, NLP and square system.
+"""A study's problem: one object that owns what a solve of the study needs.
 
 The unknowns are the design ``x`` (the free variables) and the auxiliary
 ``y`` (the weave speeds, capsize speeds and eigenvalues, real and imaginary
@@ -12,26 +12,26 @@ the coefficients of ``P(s, v) = det(M s**2 + v C1 s + g K0 + v**2 K2)``
 the study that enters them (the reference bicycle's quantities, the
 configurations' benchmark parameters, the couplings' offsets, the terms'
 weights and targets, the equality constraints' values;
-:mod:`bikecore.design.shape`) is an input of the functions, so they are
-made once per study shape (:func:`functions_of`) and shared by every study
-of that shape, whatever its bicycles; the expressions are those of
-:mod:`bikecore.design.expressions`. What Newton's method and every result
-need (the square system, the reduced objective) is compiled and stored on
-disk the first time, for a shape that has a square system
-(:mod:`bikecore.design.store`; building it takes about 30 ms, loading it
-about 1 ms), the rest (the IPOPT NLP and solver, the
-other derivatives) is built from the expressions when first asked for.
-:func:`problem_of` adds a study's numbers and bounds (cached apart from
-the study). The solvers of :mod:`bikecore.design.solvers` use these
-functions and pass the study's numbers at call time.
+:class:`~bikecore.design.study.Shape`) is an input of the functions, so
+that they are those of the study's shape, whatever its bicycles; the
+expressions are those of :mod:`bikecore.design.expressions`.
+
+:class:`Problem` is built once per solve (:func:`bikecore.design.solve`)
+and passed to the solver: the quantities the study uses (``needs``), the
+reference bicycle's values (``reference``), the functions' numbers
+(``numbers``), the bounds, and the functions. What Newton's method and
+every result need (the square system, the reduced objective) is compiled
+and stored on disk the first time, for a shape that has a square system
+(:mod:`bikecore.design.store`, keyed by the shape's expressions), and
+loaded from there; the rest (the IPOPT NLP and solver, the other
+derivatives) is built from the expressions when first asked for.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import casadi as ca
@@ -39,15 +39,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.design import store
-from bikecore.design.cache import per_study
 from bikecore.design.expressions import Expressions, Numbers, Symbols, expressions
-from bikecore.design.measure import State
-from bikecore.design.shape import Shape, number_labels, shape_of, study_numbers
-from bikecore.design.study import Quantity, Study
-
-#: Studies of this many different shapes keep their built functions (least
-#: recently used first out).
-SHAPES_KEPT = 32
+from bikecore.design.measure import (
+    State,
+    missing_reference,
+    needs_of,
+    numeric_objective,
+    reference_values,
+    reference_vector,
+    state,
+)
+from bikecore.design.study import Shape, Study, number_labels, shape_of, study_numbers
+from bikecore.design.tables import Quantity
+from bikecore.speeds import MAX_SPEED
 
 #: Lower bound on ``a1 / a3`` (the squared weave frequency, (rad/s)**2) that
 #: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
@@ -56,36 +60,186 @@ OMEGA2_MIN = 1e-6
 #: Bounds of a speed variable, m/s: above 1e-2, below ``speeds.MAX_SPEED``.
 _MIN_SPEED = 1e-2
 
-
-#: The fields of :class:`Functions` that describe its functions' inputs and
-#: outputs, stored with them on disk (:mod:`bikecore.design.store`).
+#: What describes the functions' inputs and outputs, stored with them on
+#: disk (:mod:`bikecore.design.store`).
 LAYOUT = ("n_x", "n_y", "n_branch", "n_equalities", "n_ref", "number_labels", "y_labels",
           "y_keys", "n_residuals")
 
+#: The names of the stored functions.
+_REDUCED, _SQUARE = "design_reduced_derivatives", "design_square_system"
 
-class Built:
-    """A shape's expressions, and the functions of them that only some solvers need.
 
-    The IPOPT NLP (``nlp``), the objective's derivatives (``derivatives``,
-    ``objective_fn``) and the defining equations' Jacobian in y
-    (``jac_G_y``) are made when first asked for.
+class Problem:
+    """What a solve of one study needs: its quantities, reference, numbers, bounds, functions.
+
+    Everything is in the variables' own units; the NLP scales x and G by
+    parameters. Every function takes the study's numbers (``numbers``:
+    ``n_ref`` values of the reference's quantities, then those of
+    ``number_labels``). ``square`` is the square system's function, or None
+    if the study is not one, and ``reduced`` the objective with its
+    gradient and Hessian in x alone: what Newton's method and every result
+    need, loaded from disk or built (:func:`load_functions`) when first
+    used. The rest (``nlp``, ``q_sx``, ``weave_jac``, ``derivatives``,
+    ``objective_fn``, ``jac_G_y``) comes from the shape's expressions, built
+    the first time one of them is asked for; :meth:`solver` keeps the IPOPT
+    solvers built, by options. The bounds are in the variables' own units
+    (``w_lower``, ``w_upper``) and scaled for the NLP (``lbx``, ``ubx``,
+    ``lbg``, ``ubg``).
     """
 
-    def __init__(self, e: Expressions) -> None:
-        self.expressions = e
-        self.symbols = e.symbols
-        self.q_sx = e.q_sx
-        self.weave_jac = e.unknowns.weave_jac
+    def __init__(self, study: Study) -> None:
+        self.study = study
+        self.shape: Shape = shape_of(study)
+        self.needs = needs_of(study.objective, [c.quantity for c in study.constraints])
+        #: The reference bicycle's quantities the objective uses (None where missing).
+        self.reference: dict[Quantity, Any] = reference_values(study, self.needs)
+        #: The study's numbers after the reference's.
+        self.fixed: NDArray = study_numbers(study)
+        self._expressions: Expressions | None = None
+        #: The IPOPT solvers built (:meth:`solver`), by options.
+        self.solvers: dict[tuple, ca.Function] = {}
+
+    # -- the quantities, computed directly
+
+    def state(self, x: NDArray) -> State:
+        """Every quantity the study uses, at design ``x``."""
+        return state(self.study, self.needs, x)
+
+    def objective(self, at: State) -> tuple[float, tuple[float, ...], list[str]]:
+        """Objective, each term's value and the missing quantities, at a design."""
+        return numeric_objective(self.study, at, self.reference)
+
+    def missing_reference(self) -> list[str]:
+        """Labels of the reference's quantities that do not exist."""
+        return missing_reference(self.reference)
+
+    @functools.cached_property
+    def numbers(self) -> NDArray:
+        """The functions' ``numbers``: the reference's values (0 if missing), then ``fixed``."""
+        if self.missing_reference():
+            ref = np.zeros(self.n_ref)
+        else:
+            ref = np.asarray(reference_vector(self.needs, self.reference), dtype=float)
+        return np.concatenate([ref, self.fixed])
+
+    def y_vector(self, at: State) -> tuple[NDArray | None, list[str]]:
+        """The auxiliary NLP variables at a design, or the quantities that are missing."""
+        y, missing = [], []
+        for (cfg, key), label in zip(self.y_keys, self.y_labels):
+            value = _y_value(at.values[cfg], key)
+            if value is None:
+                missing.append(label if key[0] not in ("handling", "eigenvalue")
+                               else label.rsplit(".", 1)[0])
+            y.append(math.nan if value is None else value)
+        return (None if missing else np.array(y)), list(dict.fromkeys(missing))
+
+    def reduced_at(self, x: NDArray, y: NDArray) -> tuple[float, NDArray, NDArray]:
+        """Objective, gradient and Hessian of the objective as a function of x alone.
+
+        ``y(x)`` is defined by ``G(x, y) = 0``, all in one call of the
+        ``reduced`` function. Raises ``numpy.linalg.LinAlgError`` where they
+        are not finite (``G_y`` singular).
+        """
+        n = self.n_x
+        out = self.reduced(np.concatenate([x, y, self.numbers])).full().ravel()
+        if not np.all(np.isfinite(out)):
+            raise np.linalg.LinAlgError("the equations defining y(x) are singular")
+        return float(out[0]), out[1:n + 1], out[n + 1:].reshape(n, n, order="F")
+
+    # -- the functions: stored ones, loaded when first used
+
+    @functools.cached_property
+    def functions(self) -> dict[str, Any]:
+        """The layout (:data:`LAYOUT`) and the functions ``reduced`` and ``square``.
+
+        Loaded from disk or built (:func:`load_functions`) when first used.
+        """
+        functions, built = load_functions(self.shape)
+        if self._expressions is None:
+            self._expressions = built
+        return functions
+
+    def _stored(self, name: str) -> Any:
+        return self.functions[name]
+
+    @property
+    def n_x(self) -> int:
+        """Number of free variables."""
+        return len(self.study.variables)
+
+    @property
+    def n_y(self) -> int:
+        """Number of auxiliary variables (and of defining equations)."""
+        return int(self._stored("n_y"))
+
+    @property
+    def n_branch(self) -> int:
+        """Number of branch conditions (``a1/a3 >= OMEGA2_MIN`` and the peaks')."""
+        return int(self._stored("n_branch"))
+
+    @property
+    def n_equalities(self) -> int:
+        """Number of equality constraints."""
+        return int(self._stored("n_equalities"))
+
+    @property
+    def n_ref(self) -> int:
+        """Number of the reference's values in ``numbers``."""
+        return int(self._stored("n_ref"))
+
+    @property
+    def n_residuals(self) -> int:
+        """Number of residuals of the square system (0 if it is not one)."""
+        return int(self._stored("n_residuals"))
+
+    @property
+    def y_labels(self) -> list[str]:
+        """A label for each auxiliary variable."""
+        return list(self._stored("y_labels"))
+
+    @property
+    def y_keys(self) -> list[tuple]:
+        """``(configuration, key)`` of each auxiliary variable."""
+        return list(self._stored("y_keys"))
+
+    @property
+    def reduced(self) -> ca.Function:
+        """``[x; y; numbers] -> [f; grad; vec(hess)]`` of the objective in x alone."""
+        return self._stored("reduced")
+
+    @property
+    def square(self) -> Callable[[Any], Any] | None:
+        """The square system's function, or None if the study is not one."""
+        return self._stored("square")
+
+    # -- the functions built from the expressions when first asked for
+
+    @property
+    def expressions(self) -> Expressions:
+        """The shape's expressions, built now if they were not."""
+        if self._expressions is None:
+            self._expressions = expressions(self.shape)
+        return self._expressions
+
+    @property
+    def q_sx(self) -> Callable[[Quantity], Any]:
+        """A quantity's expression (SX, or an (re, im) pair)."""
+        return self.expressions.q_sx
+
+    @property
+    def weave_jac(self) -> dict[str, ca.Function]:
+        """Configuration -> the Hurwitz condition with its derivatives in x and v."""
+        return self.expressions.unknowns.weave_jac
 
     @functools.cached_property
     def nlp(self) -> dict[str, Any]:
         """The NLP (:func:`_nlp`)."""
-        return _nlp(self.symbols)
+        return _nlp(self.expressions.symbols)
 
     @functools.cached_property
     def derivatives(self) -> ca.Function:
         """f, its gradient, G, its Jacobian and the Lagrangian's Hessian, in w = [x; y]."""
-        s = self.symbols
+        s = self.expressions.symbols
         w = ca.vertcat(s.x, s.y)
         lam, hess = _lagrangian_hessian(s)
         return ca.Function(
@@ -96,93 +250,16 @@ class Built:
     @functools.cached_property
     def objective_fn(self) -> ca.Function:
         """The objective f(x, y, numbers)."""
-        s = self.symbols
+        s = self.expressions.symbols
         return ca.Function("design_objective", [s.x, s.y, s.r], [s.f],
                            ["x", "y", "numbers"], ["f"])
 
     @functools.cached_property
     def jac_G_y(self) -> ca.Function:
         """dG/dy (x, y, numbers)."""
-        s = self.symbols
+        s = self.expressions.symbols
         return ca.Function("defining_equations_jac_y", [s.x, s.y, s.r],
                            [ca.jacobian(s.G, s.y)], ["x", "y", "numbers"], ["jac_G_y"])
-
-
-class Symbolic:
-    """A shape's symbolic build (:class:`Built`), made when first needed and kept."""
-
-    def __init__(self, shape: Shape, built: Built | None = None) -> None:
-        self.shape = shape
-        self._built = built
-
-    def get(self) -> Built:
-        """The build, made now if it was not."""
-        if self._built is None:
-            self._built = Built(expressions(self.shape))
-        return self._built
-
-
-@dataclass
-class Functions:
-    """CasADi functions of a study shape: design x, auxiliary y, equations G.
-
-    Everything is in the variables' own units; the NLP scales x and G by
-    parameters. Every function takes the study's numbers (``numbers``:
-    ``n_ref`` values of the reference's quantities, then those
-    ``number_labels`` names, :mod:`bikecore.design.shape`). ``square`` is the
-    square system's function, or None if the study is not one, and
-    ``reduced`` the objective with its gradient and Hessian in x alone:
-    what Newton's method and every result need, built from the expressions
-    or loaded from disk (:mod:`bikecore.design.store`). The rest
-    (``nlp``, ``q_sx``, ``weave_jac``, ``derivatives``, ``objective_fn``,
-    ``jac_G_y``) comes from the symbolic build, made the first time one of
-    them is asked for (``symbolic``); ``solvers`` keeps the IPOPT solvers
-    built, by options.
-    """
-
-    n_x: int
-    n_y: int
-    n_branch: int
-    n_equalities: int
-    n_ref: int
-    number_labels: list[str]
-    y_labels: list[str]
-    y_keys: list[tuple]
-    reduced: ca.Function
-    symbolic: Symbolic
-    square: Callable[[Any], Any] | None = None
-    n_residuals: int = 0
-    solvers: dict[tuple, ca.Function] = field(default_factory=dict)
-
-    @property
-    def q_sx(self) -> Callable[[Quantity], Any]:
-        """A quantity's expression (SX, or an (re, im) pair)."""
-        return self.symbolic.get().q_sx
-
-    @property
-    def weave_jac(self) -> dict[str, ca.Function]:
-        """Configuration -> the Hurwitz condition with its derivatives in x and v."""
-        return self.symbolic.get().weave_jac
-
-    @property
-    def derivatives(self) -> ca.Function:
-        """See :attr:`Built.derivatives`."""
-        return self.symbolic.get().derivatives
-
-    @property
-    def objective_fn(self) -> ca.Function:
-        """See :attr:`Built.objective_fn`."""
-        return self.symbolic.get().objective_fn
-
-    @property
-    def jac_G_y(self) -> ca.Function:
-        """See :attr:`Built.jac_G_y`."""
-        return self.symbolic.get().jac_G_y
-
-    @property
-    def nlp(self) -> dict[str, Any]:
-        """See :attr:`Built.nlp`."""
-        return self.symbolic.get().nlp
 
     def solver(self, options: Mapping[str, Any]) -> ca.Function:
         """IPOPT on the NLP with ``options`` (built once per set of options)."""
@@ -193,29 +270,73 @@ class Functions:
             self.solvers[key] = ca.nlpsol("design", "ipopt", self.nlp, opts)
         return self.solvers[key]
 
+    # -- the bounds
 
-@dataclass(kw_only=True)
-class Problem(Functions):
-    """A study's problem: its shape's functions (shared), its numbers and bounds.
+    @functools.cached_property
+    def x_scale(self) -> NDArray:
+        """The free variables' scales: the NLP works with x / x_scale."""
+        return np.array([v.scale for v in self.study.variables])
 
-    ``fixed`` are the study's numbers after the reference's
-    (:meth:`numbers` puts them together); the bounds are in the variables'
-    own units (``w_lower``, ``w_upper``) and scaled for the NLP.
-    """
+    @functools.cached_property
+    def w_lower(self) -> NDArray:
+        """Lower bounds of ``w = [x; y]``, in the variables' own units."""
+        return np.concatenate([[v.lower for v in self.study.variables],
+                               [_y_lower(key) for _, key in self.y_keys]])
 
-    fixed: NDArray
-    x_scale: NDArray
-    w_lower: NDArray
-    w_upper: NDArray
-    lbx: NDArray
-    ubx: NDArray
-    lbg: NDArray
-    ubg: NDArray
+    @functools.cached_property
+    def w_upper(self) -> NDArray:
+        """Upper bounds of ``w = [x; y]``, in the variables' own units."""
+        return np.concatenate([[v.upper for v in self.study.variables],
+                               [_y_upper(key) for _, key in self.y_keys]])
 
-    def numbers(self, ref: Sequence[float] | None = None) -> NDArray:
-        """The functions' ``numbers`` input: the reference's values (0 if None), then ``fixed``."""
-        r = np.zeros(self.n_ref) if ref is None else np.asarray(ref, dtype=float)
-        return np.concatenate([r, self.fixed])
+    @property
+    def lbx(self) -> NDArray:
+        """Lower bounds of the NLP's variables ``[x / x_scale; y]``."""
+        out = self.w_lower.copy()
+        out[:self.n_x] /= self.x_scale
+        return out
+
+    @property
+    def ubx(self) -> NDArray:
+        """Upper bounds of the NLP's variables ``[x / x_scale; y]``."""
+        out = self.w_upper.copy()
+        out[:self.n_x] /= self.x_scale
+        return out
+
+    @property
+    def lbg(self) -> NDArray:
+        """Lower bounds of the NLP's constraints ``[G * G_scale; branch; C]``."""
+        return np.concatenate([np.zeros(self.n_y), np.full(self.n_branch, OMEGA2_MIN),
+                               [c.lower for c in self.study.constraints]])
+
+    @property
+    def ubg(self) -> NDArray:
+        """Upper bounds of the NLP's constraints ``[G * G_scale; branch; C]``."""
+        return np.concatenate([np.zeros(self.n_y), np.full(self.n_branch, np.inf),
+                               [c.upper for c in self.study.constraints]])
+
+
+def _y_value(values: Mapping[tuple, Any], key: tuple) -> float | None:
+    """An auxiliary variable's value from a configuration's quantities; None if missing."""
+    if key[0] == "handling":
+        z = values.get(key[:2])
+        if z is None or key[2] >= len(z):  # no gains, or a real least stable pole
+            return None
+        return float(z[key[2]])
+    if key[0] == "eigenvalue":
+        s = values.get(key[:3])
+        if s is None:
+            return None
+        return s.real if key[3] == "real" else s.imag
+    return values.get(key)
+
+
+def _y_lower(key: tuple) -> float:
+    return _MIN_SPEED if key[0] in ("weave_speed", "capsize_speed") else -np.inf
+
+
+def _y_upper(key: tuple) -> float:
+    return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
 
 
 def _lagrangian_hessian(s: Symbols) -> tuple[ca.SX, ca.SX]:
@@ -270,35 +391,6 @@ def _nlp(s: Symbols) -> dict[str, Any]:
     return {"x": z, "p": ca.vertcat(x_scale, g_scale, s.r), "f": sub(s.f), "g": sub(g_all)}
 
 
-def _y_lower(key: tuple) -> float:
-    return _MIN_SPEED if key[0] in ("weave_speed", "capsize_speed") else -np.inf
-
-
-def _y_upper(key: tuple) -> float:
-    from bikecore.speeds import MAX_SPEED
-
-    return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
-
-
-def _bounds(study: Study, fns: Functions) -> dict[str, Any]:
-    """Bounds, in the variables' own units (w) and scaled for the NLP (x, g)."""
-    n, n_y, n_branch = len(study.variables), fns.n_y, fns.n_branch
-    x_scale = np.array([v.scale for v in study.variables])
-    w_lower = np.concatenate([[v.lower for v in study.variables],
-                              [_y_lower(key) for _, key in fns.y_keys]])
-    w_upper = np.concatenate([[v.upper for v in study.variables],
-                              [_y_upper(key) for _, key in fns.y_keys]])
-    lbx, ubx = w_lower.copy(), w_upper.copy()
-    lbx[:n] /= x_scale
-    ubx[:n] /= x_scale
-    lbg = np.concatenate([np.zeros(n_y), np.full(n_branch, OMEGA2_MIN),
-                          [c.lower for c in study.constraints]])
-    ubg = np.concatenate([np.zeros(n_y), np.full(n_branch, np.inf),
-                          [c.upper for c in study.constraints]])
-    return {"x_scale": x_scale, "w_lower": w_lower, "w_upper": w_upper,
-            "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
-
-
 def _square_system(shape: Shape, s: Symbols, q_sx: Callable[[Quantity], Any],
                    nums: Numbers) -> tuple[Any, int]:
     """The square system's function and its number of residuals, or (None, 0).
@@ -326,110 +418,61 @@ def _square_system(shape: Shape, s: Symbols, q_sx: Callable[[Quantity], Any],
     return fn, len(residuals)
 
 
-def build_functions(shape: Shape) -> Functions:
-    """Build the CasADi functions of a study shape (use :func:`functions_of`, which keeps them)."""
+
+
+def build_functions(shape: Shape) -> tuple[dict[str, Any], Expressions]:
+    """A shape's layout and functions ``reduced`` and ``square``, built, and its expressions."""
     e = expressions(shape)
     s, u, nums = e.symbols, e.unknowns, e.numbers
     square, n_residuals = _square_system(shape, s, e.q_sx, nums)
-    return Functions(n_x=s.x.shape[0], n_y=s.y.shape[0], n_branch=len(u.branch),
-                     n_equalities=len(shape.equalities),
-                     n_ref=nums.vector.shape[0] - len(number_labels(shape)),
-                     number_labels=number_labels(shape), y_labels=u.labels, y_keys=u.keys,
-                     reduced=_reduced(s), symbolic=Symbolic(shape, Built(e)), square=square,
-                     n_residuals=n_residuals)
+    labels = number_labels(shape)
+    return {"n_x": s.x.shape[0], "n_y": s.y.shape[0], "n_branch": len(u.branch),
+            "n_equalities": len(shape.equalities),
+            "n_ref": nums.vector.shape[0] - len(labels), "number_labels": labels,
+            "y_labels": u.labels, "y_keys": u.keys, "n_residuals": n_residuals,
+            "reduced": _reduced(s), "square": square}, e
 
 
 def _from_store(shape: Shape, functions: Mapping[str, ca.Function],
-                layout: Mapping[str, Any]) -> Functions | None:
-    """The functions of an entry on disk, or None if they are not those of ``shape``."""
+                layout: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The layout and functions of an entry on disk, or None if they are not those of ``shape``."""
     try:
-        fields_ = {k: layout[k] for k in LAYOUT}
-        fields_["y_keys"] = [(cfg, tuple(key)) for cfg, key in layout["y_keys"]]
-        fns = Functions(**fields_, reduced=functions[_REDUCED],
-                        square=functions.get(_SQUARE), symbolic=Symbolic(shape))
+        out = {k: layout[k] for k in LAYOUT}
+        out["y_keys"] = [(cfg, tuple(key)) for cfg, key in layout["y_keys"]]
+        out["reduced"], out["square"] = functions[_REDUCED], functions.get(_SQUARE)
+        n_numbers = int(out["n_ref"]) + len(number_labels(shape))
+        n_x, n_y = int(out["n_x"]), int(out["n_y"])
+        expected = {_REDUCED: (n_x + n_y + n_numbers, 1 + n_x + n_x ** 2)}
+        if out["n_residuals"]:
+            m = n_x + n_y
+            expected[_SQUARE] = (m + n_numbers, m + m * m + int(out["n_branch"]))
     except (KeyError, TypeError, ValueError):
         return None
-    n_numbers = fns.n_ref + len(number_labels(shape))
-    expected = {_REDUCED: (fns.n_x + fns.n_y + n_numbers, 1 + fns.n_x + fns.n_x ** 2)}
-    if fns.n_residuals:
-        m = fns.n_x + fns.n_y
-        expected[_SQUARE] = (m + n_numbers, m + m * m + fns.n_branch)
-    if set(functions) != set(expected) or fns.number_labels != number_labels(shape) or any(
+    if set(functions) != set(expected) or out["number_labels"] != number_labels(shape) or any(
             (functions[k].numel_in(0), functions[k].numel_out(0)) != v
             for k, v in expected.items()):
         return None
-    return fns
+    return out
 
 
-#: The names of the stored functions.
-_REDUCED, _SQUARE = "design_reduced_derivatives", "design_square_system"
+def load_functions(shape: Shape) -> tuple[dict[str, Any], Expressions | None]:
+    """A shape's layout and functions: from disk (:mod:`bikecore.design.store`), or built.
 
-
-def load_functions(shape: Shape) -> Functions:
-    """A shape's functions: compiled, from disk (:mod:`bikecore.design.store`), or built.
-
-    Built where nothing usable is stored (and then stored, if the shape has
-    a square system), or nothing is stored at all (no compiler,
-    ``BIKECORE_COMPILED=0``): the same numbers either way (the stored C
-    evaluates the same operations in the same order).
+    Built (with the expressions, returned too) where nothing usable is
+    stored (and then stored, if the shape has a square system), or nothing
+    is stored at all (no compiler, ``BIKECORE_COMPILED=0``): the same
+    numbers either way (the stored C evaluates the same operations in the
+    same order).
     """
     path = store.entry(repr(shape))
     if path is not None:
         found = store.read(path)
         fns = _from_store(shape, *found) if found is not None else None
         if fns is not None:
-            return fns
-    fns = build_functions(shape)
+            return fns, None
+    fns, e = build_functions(shape)
     # Only a square study's solve can do without the symbolic build (IPOPT's
     # NLP needs it), so only its functions are worth compiling.
-    if path is not None and isinstance(fns.square, ca.Function):
-        store.write(path, [fns.reduced, fns.square], {k: getattr(fns, k) for k in LAYOUT})
-    return fns
-
-
-@functools.lru_cache(maxsize=SHAPES_KEPT)
-def functions_of(shape: Shape) -> Functions:
-    """The CasADi functions of a study shape, made once (:func:`load_functions`) and kept."""
-    return load_functions(shape)
-
-
-def build_problem(study: Study) -> Problem:
-    """A study's problem: its shape's functions with its numbers and bounds.
-
-    Use :func:`problem_of`, which caches it per study; the functions are
-    built once per shape (:func:`functions_of`).
-    """
-    fns = functions_of(shape_of(study))
-    shared: dict[str, Any] = {f.name: getattr(fns, f.name) for f in fields(Functions)}
-    return Problem(**shared, fixed=study_numbers(study), **_bounds(study, fns))
-
-
-#: The study's problem, made once per study object and kept apart from it.
-problem_of = per_study(build_problem)
-
-
-def y_vector(study: Study, state: State) -> tuple[NDArray | None, list[str]]:
-    """The auxiliary NLP variables at a design, or the quantities that are missing."""
-    prob = problem_of(study)
-    y, missing = [], []
-    for (cfg, key), label in zip(prob.y_keys, prob.y_labels):
-        if key[0] == "handling":
-            z = state.values[cfg].get(key[:2])
-            if z is None or key[2] >= len(z):  # no gains, or a real least stable pole
-                missing.append(label.rsplit(".", 1)[0])
-                y.append(math.nan)
-            else:
-                y.append(float(z[key[2]]))
-        elif key[0] == "eigenvalue":
-            s = state.values[cfg].get(key[:3])
-            if s is None:
-                missing.append(label.rsplit(".", 1)[0])
-                y.append(math.nan)
-            else:
-                y.append(s.real if key[3] == "real" else s.imag)
-        else:
-            v = state.values[cfg].get(key)
-            if v is None:
-                missing.append(label)
-            y.append(math.nan if v is None else v)
-    return (None if missing else np.array(y)), list(dict.fromkeys(missing))
+    if path is not None and isinstance(fns["square"], ca.Function):
+        store.write(path, [fns["reduced"], fns["square"]], {k: fns[k] for k in LAYOUT})
+    return fns, e

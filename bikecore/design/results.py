@@ -5,19 +5,31 @@ Every solver returns a :class:`DesignResult` (like scipy's
 :class:`Status` and a message, the solver's evaluation counts by function
 (``evaluations``) and the same counters for every solver (``nit``,
 ``nfev``, ``njev``, ``nhev``), and the conditioning at the solution.
+
+Every solver ends here (:func:`finish`): its solution is evaluated directly
+(critical speeds and eigenvalues by :mod:`bikecore.speeds` and
+:mod:`bikecore.eig`), checked against the solver's own auxiliary variables
+(the same branch?) and the targets (met within their tolerances?), and
+filled into a :class:`DesignResult` with the exact reduced Hessian and its
+conditioning (:func:`conditioning`). A solve that cannot start or run is a
+result at the start design with its status (:func:`failed`).
 """
 
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-#: :attr:`DesignResult.solver` of the three solvers (and :attr:`DesignResult.method`
-#: of :func:`~bikecore.design.run_study` and :func:`~bikecore.design.nelder_mead`).
+from bikecore.design.measure import State, quantity_table, speeds_of
+from bikecore.design.problem import Problem
+from bikecore.design.study import Study, all_variables
+
+#: :attr:`DesignResult.solver` of the three solvers.
 METHOD_SQUARE = "square system (Newton)"
 METHOD_LEAST_SQUARES = "least squares (IPOPT)"
 METHOD_NELDER_MEAD = "nelder-mead"
@@ -149,10 +161,7 @@ class DesignResult:
         The study's name.
     method : str
         The method asked for: the key of :func:`~bikecore.design.solve`
-        (``"auto"``, ``"newton"``, ``"least_squares"``, ``"nelder-mead"``).
-        For :func:`~bikecore.design.run_study` and
-        :func:`~bikecore.design.nelder_mead`, as always, the solver that gave
-        the result (``solver``).
+        (``"auto"``, ``"newton"``, ``"ipopt"``, ``"nelder-mead"``).
     solver : str
         The solver that gave the result: :data:`METHOD_SQUARE`
         (``"square system (Newton)"``), :data:`METHOD_LEAST_SQUARES`
@@ -279,3 +288,121 @@ class DesignResult:
             lines.append(f"  reduced Hessian eigenvalues {eigs}; "
                          f"flattest direction {self.flattest_direction}")
         return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a solver found, before it is checked."""
+
+    method: str  #: the solver's key of :func:`~bikecore.design.solve` ("newton", ...)
+    solver: str  #: the solver (METHOD_SQUARE, ...)
+    status: str
+    message: str
+    x: NDArray
+    iterations: int
+    evaluations: dict[str, int]
+    solve_time: float
+    violation: float
+    y: NDArray | None = None  #: the solver's auxiliary variables, if it has them
+    note: str = ""  #: added to the message
+
+
+@dataclass(frozen=True)
+class Checked:
+    """A solution evaluated directly and checked."""
+
+    status: Status
+    message: str
+    objective: float
+    y: NDArray | None
+    state: State
+
+
+def check(problem: Problem, at: State, status: str, message: str,
+          y_nlp: NDArray | None) -> Checked:
+    """Check a solution evaluated directly: branch, missing quantities, targets."""
+    value, _, missing = problem.objective(at)
+    y, _ = problem.y_vector(at)
+    if status == Status.SUCCESS and missing:
+        status, message = Status.BRANCH_CHANGED, f"missing at the solution: {', '.join(missing)}"
+    if status == Status.SUCCESS and y_nlp is not None and y is not None:
+        bad = [f"{label} is {a:.6g} in the NLP but {b:.6g} at the solution"
+               for label, a, b in zip(problem.y_labels, y_nlp, y)
+               if abs(a - b) > 1e-6 * max(1.0, abs(b))]
+        if bad:
+            status, message = Status.BRANCH_CHANGED, "; ".join(bad)
+    if status == Status.SUCCESS:
+        miss = [m for t in problem.study.objective for m in t.misses(at.q, problem.reference)]
+        if miss:
+            status = Status.TARGET_NOT_MET
+            message = f"minimum found (objective {value:.3g}), but " + "; ".join(miss)
+    return Checked(Status(status), message, value, y, at)
+
+
+def reduced_or_none(problem: Problem, x: NDArray, y: NDArray
+                    ) -> tuple[dict[str, float] | None, NDArray | None]:
+    """Reduced gradient (by key) and Hessian, or None where y(x) is singular."""
+    try:
+        _, g, h = problem.reduced_at(x, y)
+    except np.linalg.LinAlgError:  # e.g. at a double eigenvalue
+        return None, None
+    return dict(zip(problem.study.keys, (float(a) for a in g))), h
+
+
+def conditioning(study: Study, hessian: NDArray | None
+                 ) -> tuple[NDArray | None, dict[str, float] | None, float | None]:
+    """Eigenvalues, flattest direction (by key) and condition number of a Hessian."""
+    if hessian is None or not np.all(np.isfinite(hessian)):
+        return None, None, None
+    vals, vecs = np.linalg.eigh(0.5 * (hessian + hessian.T))
+    k = int(np.argmin(np.abs(vals)))
+    d = vecs[:, k] * (1.0 if vecs[np.argmax(np.abs(vecs[:, k])), k] >= 0 else -1.0)
+    small = float(np.min(np.abs(vals)))
+    cond = float(np.max(np.abs(vals)) / small) if small > 0 else math.inf
+    return vals, dict(zip(study.keys, (float(a) for a in d))), cond
+
+
+def finish(problem: Problem, x0: NDArray, outcome: Outcome,
+           checked: Checked | None = None) -> DesignResult:
+    """Check a solution (unless ``checked`` is given), evaluate it and fill in a result."""
+    study, x = problem.study, outcome.x
+    if checked is None:
+        checked = check(problem, problem.state(x), outcome.status, outcome.message, outcome.y)
+    weave, capsize = speeds_of(checked.state)
+    gradient = hessian = None
+    if checked.y is not None:
+        gradient, hessian = reduced_or_none(problem, x, checked.y)
+    vals, flat, cond = conditioning(study, hessian)
+    return DesignResult(
+        study=study.name, method=outcome.method, solver=outcome.solver, status=checked.status,
+        message=checked.message + outcome.note, variables=all_variables(study, x),
+        start=dict(zip(study.keys, (float(a) for a in x0))),
+        objective=checked.objective, iterations=outcome.iterations,
+        evaluations=outcome.evaluations, solve_time=outcome.solve_time,
+        constraint_violation=outcome.violation, weave_speeds=weave, capsize_speeds=capsize,
+        quantities=quantity_table(study, checked.state, problem.reference),
+        parameters=checked.state.parameters, gradient=gradient, hessian=hessian,
+        hessian_eigenvalues=vals, flattest_direction=flat, condition_number=cond)
+
+
+def failed(problem: Problem, x0: NDArray, status: Status, message: str, method: str,
+           solver: str) -> DesignResult:
+    """A result at the start design for a solve that could not start or run."""
+    study = problem.study
+    at = problem.state(x0)
+    weave, capsize = speeds_of(at)
+    value, _, _ = problem.objective(at)
+    return DesignResult(
+        study=study.name, method=method, solver=solver, status=status, message=message,
+        variables=all_variables(study, x0),
+        start=dict(zip(study.keys, (float(a) for a in x0))), objective=value,
+        iterations=0, evaluations={}, solve_time=0.0, constraint_violation=math.nan,
+        weave_speeds=weave, capsize_speeds=capsize,
+        quantities=quantity_table(study, at, problem.reference), parameters=at.parameters)
+
+
+def finite_or(status: Status, fallback: Status, x: NDArray) -> Status | None:
+    """None if ``x`` is finite, else ``status`` (``fallback`` if that is success)."""
+    if np.all(np.isfinite(x)):
+        return None
+    return status if status != Status.SUCCESS else fallback

@@ -24,8 +24,7 @@ from bikecore.design.exploration import (
     weave_curves,
 )
 from bikecore.design.results import DesignResult
-from bikecore.design.study import Study
-from bikecore.design.variables import variable_value
+from bikecore.design.study import Study, variable_value
 from bikecore.model import PARAMETERS
 from bikecore.plots.bicycle import eigenvalue_figure
 from bikecore.plots.canvas import new_axes

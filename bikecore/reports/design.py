@@ -1,7 +1,7 @@
 """The text report of a design study, as ``bikecore design`` and ``make demo`` print it.
 
-:func:`design_study_report` solves a study (:func:`bikecore.design.run_study`,
-and :func:`bikecore.design.nelder_mead` from the same start beside it),
+:func:`design_study_report` solves a study (:func:`bikecore.design.solve`,
+and with ``method="nelder-mead"`` from the same start beside it),
 describes it and writes its figures: the speeds of the reference and of each
 configuration at the named designs and the optimum (:func:`design_table`),
 the solvers side by side (:func:`solver_comparison`), the exact reduced
@@ -28,15 +28,8 @@ from bikecore.design.results import (
     DesignResult,
     Status,
 )
-from bikecore.design.study import Study
-from bikecore.design.variables import unit, variable_value
+from bikecore.design.study import Study, unit, variable_value
 from bikecore.model import PARAMETERS
-from bikecore.reports.figures import (
-    FigureInputs,
-    check_writable,
-    design_figure_paths,
-    write_design_figures,
-)
 from bikecore.reports.names import (
     ROUND_OFF_OBJECTIVE,
     design_text,
@@ -126,7 +119,7 @@ def solver_comparison(result: DesignResult, nm: DesignResult | None = None,
     """The exact-derivative result beside Nelder-Mead's: status, objective, time, evaluations.
 
     ``ipopt_call`` and ``nm_call`` are wall times (s) of the whole calls of
-    :func:`~bikecore.design.run_study` and :func:`~bikecore.design.nelder_mead`,
+    :func:`~bikecore.design.solve` (its default method and ``"nelder-mead"``),
     if measured; the solver times are the results' own ``solve_time``.
     """
     rows = [(f"{solver_name(result)}, exact derivatives", result, ipopt_call)]
@@ -178,16 +171,16 @@ def cheap_to_compare(study: Study) -> bool:
 
 def _solve_both(study: Study, compare: bool
                 ) -> tuple[DesignResult, float, DesignResult | None, float | None]:
-    """run_study, and Nelder-Mead beside it if asked and possible, with wall times."""
+    """The default solve, and Nelder-Mead beside it if asked and possible, with wall times."""
     t0 = time.perf_counter()
-    result = design.run_study(study)
+    result = design.solve(study)
     exact_call = time.perf_counter() - t0
     nm = nm_call = None
     if compare and not study.constraints and result.status != Status.UNDEFINED_AT_START:
         import scipy.optimize  # noqa: F401  (imported outside the timing)
 
         t0 = time.perf_counter()
-        nm = design.nelder_mead(study)
+        nm = design.solve(study, "nelder-mead")
         nm_call = time.perf_counter() - t0
     return result, exact_call, nm, nm_call
 
@@ -247,16 +240,19 @@ def design_study_report(study: Study, folder: str | Path | None = None, force: b
     force : bool, optional
         Replace existing figure files.
     compare : bool, optional
-        Run :func:`bikecore.design.nelder_mead` from the same start; default
+        Solve with ``method="nelder-mead"`` from the same start too; default
         :func:`cheap_to_compare`.
 
     Returns
     -------
     (DesignResult, str, list)
-        :func:`~bikecore.design.run_study`'s result, the report, and the
+        :func:`~bikecore.design.solve`'s result, the report, and the
         (path, what) pairs written.
     """
     if folder is not None:
+        # The figures import matplotlib: only when they are written.
+        from bikecore.reports.figures import check_writable, design_figure_paths
+
         check_writable(design_figure_paths(study, folder), force)
     compare = cheap_to_compare(study) if compare is None else compare
     result, exact_call, nm, nm_call = _solve_both(study, compare)
@@ -269,6 +265,8 @@ def design_study_report(study: Study, folder: str | Path | None = None, force: b
         lines += _crossing_lines(study, curves)
     written: list[tuple[str, str]] = []
     if folder is not None:
+        from bikecore.reports.figures import FigureInputs, write_design_figures  # matplotlib
+
         written = write_design_figures(study, result, folder, force=force,
                                        inputs=FigureInputs(designs=designs, curves=curves))
     return result, "\n".join(lines), written

@@ -19,8 +19,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from bikecore.design.study import Study
-from bikecore.design.variables import unit
+from bikecore.design.study import Study, unit
 
 #: Short names of the solvers (``DesignResult.solver``).
 SOLVER_NAMES = {"ipopt": "IPOPT", "least squares (IPOPT)": "IPOPT",
