@@ -2,7 +2,7 @@
 
 Part of the bad-input catalogue (``tests/test_bad_input_catalogue.py`` is
 the original): a study's ``[solver]`` table passes only the IPOPT options of
-:data:`bikecore.design.solver_options.OPTIONS`, each of its type and in its
+:data:`bikecore.design.tables.OPTIONS`, each of its type and in its
 range, checked before IPOPT runs (exit status 2, one line); names that go
 into files hold no control characters, and text written as TOML reads back
 as itself.
@@ -26,7 +26,7 @@ from bikecore import design
 from bikecore.app import bicycle, study
 from bikecore.cli import main
 from bikecore.data import data_text
-from bikecore.design.solver_options import FILE_OPTIONS, OPTIONS, check_options, markdown_table
+from bikecore.design.tables import FILE_OPTIONS, OPTIONS, check_options, markdown_table
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.parameters import ParameterSet, read_toml, write_toml
 from bikecore.parameters.toml_writer import toml_key, toml_string
@@ -146,7 +146,7 @@ def test_hsllib_loads_no_library(tmp_path):
 def test_good_options_are_passed_to_ipopt(tmp_path):
     s = design.load_study(_study(tmp_path, 'tol = 1e-9\nmax_iter = 50\nlinear_solver = "spral"'))
     assert s.solver == {"tol": 1e-9, "max_iter": 50, "linear_solver": "spral"}
-    r = design.solve(s, "least_squares")
+    r = design.solve(s, "ipopt")
     assert r.status == "success" and r.solver == design.METHOD_LEAST_SQUARES
 
 
@@ -154,15 +154,16 @@ def test_the_libraries_options_are_checked_alike():
     s = design.load_study("midracer")
     with pytest.raises(ParameterError, match=re.escape(
             f"IPOPT options: hsllib = '/tmp/lib.so' {REFUSED}: allowed are {ALLOWED}")):
-        design.solve(s, options={"hsllib": "/tmp/lib.so"})
+        design.solve(s, hsllib="/tmp/lib.so")
     with pytest.raises(ParameterError, match=re.escape(
             "IPOPT options: max_iter = -1: give an integer >= 0 and <= 2147483647")):
-        design.run_study(s, options={"max_iter": -1})
-    with pytest.raises(ParameterError, match=re.escape(
-            f"IPOPT options: 3 = 1 is not allowed: allowed are {ALLOWED}")):
-        design.solve(s, options={3: 1})
-    # A study made by hand, not read from a file, is checked when it is solved.
+        design.solve(s, max_iter=-1)
+    # A study made by hand, not read from a file, is checked when it is solved
+    # (keyword options are strings; a table made by hand may have other keys).
     import dataclasses
+    with pytest.raises(ParameterError, match=re.escape(
+            f"study midracer: [solver]: 3 = 1 is not allowed: allowed are {ALLOWED}")):
+        design.solve(dataclasses.replace(s, solver={3: 1}))
     forged = dataclasses.replace(s, solver={"output_file": "/tmp/x"})
     with pytest.raises(ParameterError, match=re.escape(
             f"study midracer: [solver]: output_file = '/tmp/x' {REFUSED}")):
@@ -300,4 +301,4 @@ def test_a_study_file_reader_error_is_a_file_format_error(tmp_path):
 ])
 def test_bad_nelder_mead_options(options, message):
     with pytest.raises(ParameterError, match=re.escape(message)):
-        design.solve(design.load_study("midracer"), "nelder-mead", options=options)
+        design.solve(design.load_study("midracer"), "nelder-mead", **options)

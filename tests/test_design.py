@@ -18,7 +18,6 @@ import pytest
 
 import bikecore
 from bikecore import design
-from bikecore.design import designs, measure
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.speeds import critical_speeds
 
@@ -32,12 +31,12 @@ def study() -> design.Study:
 
 @pytest.fixture(scope="module")
 def solved(study: design.Study) -> design.DesignResult:
-    return design.run_study(study)
+    return design.solve(study)
 
 
 @pytest.fixture(scope="module")
 def least_squares(study: design.Study) -> design.DesignResult:
-    return design.run_study(study, method="least_squares")
+    return design.solve(study, "ipopt")
 
 
 @pytest.fixture(scope="module")
@@ -162,7 +161,7 @@ def test_ipopt_meets_both_weave_targets(study, which, request):
     assert 0 < solved.iterations < 50
     if which == "solved":  # an exact match exists: the square system is solved
         assert solved.solver == design.METHOD_SQUARE
-        assert set(solved.evaluations) == {design.SQUARE_CALLS}
+        assert set(solved.evaluations) == {design.results.SQUARE_CALLS}
     else:
         assert solved.solver == design.METHOD_LEAST_SQUARES
         assert set(solved.evaluations) >= {"n_call_nlp_f", "n_call_nlp_grad_f",
@@ -178,7 +177,7 @@ def test_ipopt_meets_both_weave_targets(study, which, request):
 
 
 def test_nelder_mead_solves_the_same_problem(study, solved):
-    nm = design.nelder_mead(study)
+    nm = design.solve(study, "nelder-mead")
     assert nm.method == "nelder-mead"
     assert nm.status == "success", nm.message
     assert nm.start == solved.start
@@ -192,7 +191,7 @@ def test_nelder_mead_solves_the_same_problem(study, solved):
 
 def test_square_system_meets_both_targets_from_the_start(study):
     s = design.load_study("midracer")  # fresh: nothing built or solved yet
-    r = design.run_study(s)
+    r = design.solve(s)
     assert r.solver == design.METHOD_SQUARE
     assert r.status == "success", r.message
     assert r.start == study.start == {"short.head_angle": 72.0, "short.trail": 0.065}
@@ -202,26 +201,21 @@ def test_square_system_meets_both_targets_from_the_start(study):
     assert r.objective == pytest.approx(
         sum((critical_speeds(p).weave - ref) ** 2 for p in r.parameters.values()),
         rel=1e-9, abs=1e-28)
-    assert set(r.evaluations) == {design.SQUARE_CALLS}
-    assert 0 < r.evaluations[design.SQUARE_CALLS] <= 8
-    assert r.iterations == r.evaluations[design.SQUARE_CALLS] - 1  # no step rejected
+    assert set(r.evaluations) == {design.results.SQUARE_CALLS}
+    assert 0 < r.evaluations[design.results.SQUARE_CALLS] <= 8
+    assert r.iterations == r.evaluations[design.results.SQUARE_CALLS] - 1  # no step rejected
     assert r.constraint_violation < 1e-10
     assert 0 < r.solve_time < 1
-    # The square system is built once; run_study builds no IPOPT solver
-    # (the shape's solvers, shared with other tests' studies, stay as they were).
-    prob = design.problem_of(s)
-    built = dict(prob.solvers)
-    square = prob.square
-    design.run_study(s)
-    design.run_study(design.load_study("midracer"))
-    assert design.problem_of(s) is prob and prob.square is square
-    assert prob.solvers == built
+    # The default solve of a square study builds no IPOPT solver.
+    prob = design.Problem(s)
+    again = design.solve_auto(prob, design.study.design_vector(s, None))
+    assert again.variables == r.variables and prob.solvers == {}
 
 
 def test_square_system_gives_the_least_squares_optimum(study, solved):
     # IPOPT on the least-squares problem, to a tighter tolerance than its
     # default, from the same start.
-    ls = design.run_study(study, method="least_squares", options={"tol": 1e-12})
+    ls = design.solve(study, "ipopt", tol=1e-12)
     assert ls.solver == design.METHOD_LEAST_SQUARES and ls.status == "success"
     assert set(ls.variables) == set(solved.variables)
     for key, value in solved.variables.items():
@@ -231,18 +225,18 @@ def test_square_system_gives_the_least_squares_optimum(study, solved):
 
 def test_no_exact_match_falls_back_to_least_squares():
     s = design.load_study("midracer-text-sensitivities")
-    r = design.run_study(s)
-    assert design.problem_of(s).square is not None  # a square system ...
+    r = design.solve(s)
+    assert design.Problem(s).square is not None  # a square system ...
     assert r.solver == design.METHOD_LEAST_SQUARES  # ... without a solution in the bounds
     assert r.status == "target_not_met"
     assert 1e-3 < r.objective < 1e-2
     assert "the square system was tried first" in r.message
-    assert r.evaluations[design.SQUARE_CALLS] > 0
+    assert r.evaluations[design.results.SQUARE_CALLS] > 0
     assert {"n_call_nlp_f", "n_call_nlp_hess_l"} <= set(r.evaluations)
     # The same compromise as IPOPT alone, from the same start.
-    alone = design.run_study(s, method="least_squares")
+    alone = design.solve(s, "ipopt")
     assert alone.status == r.status
-    assert design.SQUARE_CALLS not in alone.evaluations
+    assert design.results.SQUARE_CALLS not in alone.evaluations
     for key in s.keys:
         assert r.variables[key] == alone.variables[key]
     assert r.variables["short.head_angle"] == pytest.approx(81.18, abs=0.01)
@@ -250,7 +244,7 @@ def test_no_exact_match_falls_back_to_least_squares():
 
 def test_unreachable_square_target_falls_back(midracer_data):
     data = _variant(midracer_data, objective=[{"term": "weave_match", "value": 20.0}])
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.solver == design.METHOD_LEAST_SQUARES
     assert r.status == "target_not_met"
     assert "square system was tried first" in r.message
@@ -258,7 +252,7 @@ def test_unreachable_square_target_falls_back(midracer_data):
 
 def test_which_studies_are_square(midracer_data):
     def square(**changes):
-        return design.problem_of(design.study_from_dict(_variant(midracer_data, **changes))).square
+        return design.Problem(design.study_from_dict(_variant(midracer_data, **changes))).square
 
     assert square() is not None
     # One residual for two variables, three for two, or a term that is not
@@ -287,12 +281,12 @@ def test_square_equality_constraint_is_met(midracer_data):
                     objective=[{"term": "weave_match", "configurations": ["short"]}],
                     constraints=[{"quantity": "capsize_speed", "configuration": "long",
                                   "equal": 8.6}])
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.solver == design.METHOD_SQUARE, r.message
     assert r.status == "success"
     assert r.objective <= 1e-12
     assert r.capsize_speeds["long"] == pytest.approx(8.6, abs=1e-8)
-    ls = design.run_study(design.study_from_dict(data), method="least_squares")
+    ls = design.solve(design.study_from_dict(data), "ipopt")
     assert ls.status == "success"
     for key in r.variables:
         assert r.variables[key] == pytest.approx(ls.variables[key], rel=1e-6)
@@ -309,23 +303,24 @@ def test_residuals_square_to_the_objective(midracer_data):
          "weight": 0.1}])
     s = design.study_from_dict(data)
     x = {"short.head_angle": 71.0, "short.trail": 0.055}
-    at = measure.state(s, designs.design_vector(s, x))
-    ref = measure.reference_values(s)
+    at = design.Problem(s).state(design.study.design_vector(s, x))
+    ref = design.Problem(s).reference
     for term, value in zip(s.objective, design.evaluate(s, x, derivatives=False).terms):
         res = term.residuals(at.q, ref)
         assert sum(r ** 2 for r in res) == pytest.approx(value, rel=1e-12)
 
 
 def test_unknown_method_is_refused(study):
-    with pytest.raises(ParameterError, match=r"method = 'newton': choose 'auto'"):
-        design.run_study(study, method="newton")
+    with pytest.raises(ParameterError, match=r"method = 'simplex': choose one of auto, "
+                                             r"newton, ipopt, nelder-mead"):
+        design.solve(study, "simplex")
 
 
 def test_other_targets_are_met_exactly(midracer_data):
     data = _variant(midracer_data, objective=[
         {"term": "target", "quantity": "eigenvalue", "configuration": "short",
          "speed": 6.0, "mode": "weave", "value": [-1.0, 3.0]}])
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.status == "success", r.message
     assert r.solver == design.METHOD_SQUARE  # re and im: two residuals, two variables
     assert r.objective <= 1e-12
@@ -341,7 +336,7 @@ def test_constraint_on_an_eigenvalue(midracer_data):
         data = _variant(midracer_data, constraints=[
             {"quantity": "eigenvalue_real", "configuration": "long", "speed": 6.0,
              "mode": "weave", "upper": upper}])
-        return design.run_study(design.study_from_dict(data))
+        return design.solve(design.study_from_dict(data))
 
     # Inactive at the exact match (about -1.873/s there).
     r = run(-1.8)
@@ -356,7 +351,7 @@ def test_constraint_on_an_eigenvalue(midracer_data):
 
 def test_unreachable_target_is_a_status(midracer_data):
     data = _variant(midracer_data, objective=[{"term": "weave_match", "value": 20.0}])
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.status == "target_not_met"
     assert not r.success
     assert "short.weave_speed" in r.message and "20" in r.message
@@ -365,21 +360,21 @@ def test_unreachable_target_is_a_status(midracer_data):
 def test_infeasible_constraint_is_a_status(midracer_data):
     data = _variant(midracer_data, constraints=[
         {"quantity": "weave_speed", "configuration": "short", "equal": 20.0}])
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.status == "infeasible"
 
 
 def test_start_without_weave_speed_is_a_status(midracer_data):
     data = copy.deepcopy(midracer_data)
     data["variables"]["short.trail"]["start"] = 0.005
-    r = design.run_study(design.study_from_dict(data))
+    r = design.solve(design.study_from_dict(data))
     assert r.status == "undefined_at_start"
     assert "long.weave_speed" in r.message
 
 
 def test_text_sensitivities_leave_no_exact_match():
     s = design.load_study("midracer-text-sensitivities")
-    r = design.run_study(s)
+    r = design.solve(s)
     # The compromise is found, but the weave speeds cannot both be matched.
     assert r.status == "target_not_met"
     assert 1e-3 < r.objective < 1e-2
@@ -408,7 +403,9 @@ def test_objective_map_and_figure(study, solved):
                         derivatives=False)
     assert m.objective[0, 0] == pytest.approx(e.objective)
     curves = design.weave_curves(study, np.linspace(66, 80, 8))
-    fig = design.design_figure(study, curves, m, solved)
+    from bikecore.plots.design import design_figure  # matplotlib
+
+    fig = design_figure(study, curves, m, solved)
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("paper: 72 deg, 0.049 m") for t in labels)
@@ -450,7 +447,7 @@ def test_stand_in_bicycles(tmp_path):
     s = design.load_study(path, bicycles={"my-long": long})
     assert long == before
     assert s.configurations["short"]["w"] == 1.1
-    r = design.run_study(s)
+    r = design.solve(s)
     assert r.status in ("success", "target_not_met")
     assert r.objective <= design.evaluate(s).objective
 
@@ -526,10 +523,10 @@ def test_bad_designs_are_refused_clearly(study):
                                              r"free variables of study midracer are"):
         design.evaluate(study, {"short.c": 0.05})
     with pytest.raises(ParameterError, match=r"outside its bounds"):
-        design.run_study(study, start={"short.trail": 0.5})
+        design.solve(study, start={"short.trail": 0.5})
 
 
 def test_iteration_limit_is_a_status(study):
-    r = design.run_study(study, options={"max_iter": 2})
+    r = design.solve(study, max_iter=2)
     assert r.status == "max_iterations"
     assert r.iterations == 2

@@ -16,12 +16,14 @@ import sys
 import tomllib
 from importlib import resources
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from bikecore import compiled, design
-from bikecore.design import measure, problem, shape, store
+from bikecore.design import problem, store
+from bikecore.design.study import Shape, design_vector, shape_of
 from bikecore.speeds import critical_speeds
 
 pytestmark = pytest.mark.skipif(compiled._compiler() is None, reason="no C compiler")
@@ -33,28 +35,31 @@ def cache(tmp_path, monkeypatch):
     compiled.available()  # the compiled critical speeds from the usual folder
     monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
     monkeypatch.delenv("BIKECORE_COMPILED", raising=False)
-    problem.functions_of.cache_clear()
-    yield tmp_path
-    problem.functions_of.cache_clear()
+    return tmp_path
 
 
-def _midracer_shape() -> shape.Shape:
-    return shape.shape_of(design.load_study("midracer"))
+def _midracer_shape() -> Shape:
+    return shape_of(design.load_study("midracer"))
+
+
+def _load(sh: Shape) -> SimpleNamespace:
+    """A shape's layout and functions (loaded or built), as attributes."""
+    return SimpleNamespace(**problem.load_functions(sh)[0])
 
 
 def _inputs(study: design.Study, n: int = 5) -> list[np.ndarray]:
     """Inputs of the reduced objective and the square system around the study's start."""
-    prob = design.problem_of(study)
+    prob = design.Problem(study)
     x0 = np.array([v.start for v in study.variables])
-    y, _ = problem.y_vector(study, measure.state(study, x0))
+    y, _ = prob.y_vector(prob.state(x0))
     assert y is not None
     rng = np.random.default_rng(7)
     return [np.concatenate([x0 * (1 + 0.01 * rng.standard_normal(x0.size)),
-                            y * (1 + 0.01 * rng.standard_normal(y.size)), prob.numbers()])
+                            y * (1 + 0.01 * rng.standard_normal(y.size)), prob.numbers])
             for _ in range(n)]
 
 
-def _agree(a: problem.Functions, b: problem.Functions, study: design.Study) -> None:
+def _agree(a: SimpleNamespace, b: SimpleNamespace, study: design.Study) -> None:
     """The reduced objective and the square system of ``a`` and ``b`` agree to 1e-12."""
     for w in _inputs(study):
         for name in ("reduced", "square"):
@@ -66,11 +71,11 @@ def _agree(a: problem.Functions, b: problem.Functions, study: design.Study) -> N
 
 def test_stored_functions_give_the_numbers_of_the_built_ones(cache):
     sh = _midracer_shape()
-    first = problem.load_functions(sh)  # builds and stores
+    first = _load(sh)  # builds and stores
     assert first.reduced.class_name() == "SXFunction"
     entries = list(cache.glob("design-*.so"))
     assert len(entries) == 1
-    stored = problem.load_functions(sh)
+    stored = _load(sh)
     assert stored.reduced.class_name() == "External"
     assert stored.square is not None and stored.square.class_name() == "External"
     for k in problem.LAYOUT:
@@ -79,13 +84,13 @@ def test_stored_functions_give_the_numbers_of_the_built_ones(cache):
 
 
 def test_a_solve_from_stored_functions_needs_no_symbolic_build(cache):
-    built = design.run_study(design.load_study("midracer"))
-    problem.functions_of.cache_clear()
+    built = design.solve(design.load_study("midracer"))
     study = design.load_study("midracer")
-    r = design.run_study(study)
-    prob = design.problem_of(study)
+    prob = design.Problem(study)
+    x0 = design_vector(study, None)
+    r = design.solve_auto(prob, x0)
     assert prob.reduced.class_name() == "External"
-    assert prob.symbolic._built is None  # Newton's method and the result need none
+    assert prob._expressions is None  # Newton's method and the result need none
     assert r.status == built.status == "success"
     for k, v in built.variables.items():
         assert r.variables[k] == pytest.approx(v, rel=1e-12, abs=0), k
@@ -95,8 +100,8 @@ def test_a_solve_from_stored_functions_needs_no_symbolic_build(cache):
     for cfg, p in r.parameters.items():
         assert critical_speeds(p).weave == pytest.approx(target, abs=1e-9), cfg
     # IPOPT's NLP is built when first needed, from the expressions.
-    ls = design.run_study(study, method="least_squares")
-    assert prob.symbolic._built is not None
+    ls = design.solve_ipopt(prob, x0)
+    assert prob._expressions is not None
     assert ls.status == "success"
     for k, v in built.variables.items():
         assert ls.variables[k] == pytest.approx(v, rel=1e-8), k
@@ -114,14 +119,14 @@ def _corrupt(path: Path, how: str) -> None:
 @pytest.mark.parametrize("how", ["garbage", "truncated", "empty"])
 def test_a_corrupt_entry_is_rebuilt(cache, how):
     sh = _midracer_shape()
-    first = problem.load_functions(sh)
+    first = _load(sh)
     (entry,) = cache.glob("design-*.so")
     _corrupt(entry, how)
-    again = problem.load_functions(sh)  # does not crash: builds, and writes it anew
+    again = _load(sh)  # does not crash: builds, and writes it anew
     assert again.reduced.class_name() == "SXFunction"
     _agree(first, again, design.load_study("midracer"))
     assert store.read(entry) is not None
-    assert problem.load_functions(sh).reduced.class_name() == "External"
+    assert _load(sh).reduced.class_name() == "External"
 
 
 def test_an_entry_of_another_shape_is_not_used(cache):
@@ -130,17 +135,17 @@ def test_an_entry_of_another_shape_is_not_used(cache):
     data = tomllib.loads(text)
     data["objective"] = [{"term": "weave_match", "value": 4.6, "weight": 2.0}]
     other = design.study_from_dict(data)  # a given target: another shape
-    sh, sh_other = shape.shape_of(study), shape.shape_of(other)
+    sh, sh_other = shape_of(study), shape_of(other)
     assert sh != sh_other
-    problem.load_functions(sh_other)
+    _load(sh_other)
     (other_entry,) = cache.glob("design-*.so")
     path = store.entry(repr(sh))
     assert path is not None and path != other_entry
     path.write_bytes(other_entry.read_bytes())  # a library, but not recorded under this name
     assert store.read(path) is None
-    fns = problem.load_functions(sh)
+    fns = _load(sh)
     assert fns.reduced.class_name() == "SXFunction"
-    r = design.run_study(study)
+    r = design.solve(study)
     assert r.status == "success"
     # Written anew; the copy was refused by the record before it was loaded.
     assert store.read(path) is not None
@@ -153,19 +158,19 @@ def test_without_the_compiled_path_the_functions_are_built(cache, monkeypatch, h
     else:
         monkeypatch.setattr(compiled, "_compiler", lambda: None)
     sh = _midracer_shape()
-    fns = problem.load_functions(sh)
+    fns = _load(sh)
     assert fns.reduced.class_name() == "SXFunction"
     assert store.entry(repr(sh)) is None
     assert not list(cache.glob("design-*"))
     monkeypatch.undo()
     monkeypatch.setenv("BIKECORE_CACHE", str(cache))
-    problem.load_functions(sh)
-    _agree(fns, problem.load_functions(sh), design.load_study("midracer"))
+    _load(sh)
+    _agree(fns, _load(sh), design.load_study("midracer"))
 
 
 def test_the_layout_is_stored_as_json_in_the_entry(cache):
     sh = _midracer_shape()
-    built = problem.load_functions(sh)
+    built = _load(sh)
     (entry,) = cache.glob("design-*.so")
     found = store.read(entry)
     assert found is not None
@@ -178,8 +183,8 @@ def test_the_layout_is_stored_as_json_in_the_entry(cache):
 _SOLVE = """
 import json
 from bikecore import design
-r = design.run_study(design.load_study("midracer"))
-print(json.dumps({"variables": r.variables, "kind": design.problem_of(
+r = design.solve(design.load_study("midracer"))
+print(json.dumps({"variables": r.variables, "kind": design.Problem(
     design.load_study("midracer")).reduced.class_name()}))
 """
 
@@ -199,7 +204,7 @@ def test_concurrent_first_uses_and_a_fresh_process_agree(cache):
     assert fresh["kind"] == "External"
     assert len(list(cache.glob("design-*.so"))) == 1
     assert not list(cache.glob(".design-*"))  # no temporary file left
-    built = design.run_study(design.load_study("midracer"))
+    built = design.solve(design.load_study("midracer"))
     for out in [*outs, fresh]:
         for k, v in built.variables.items():
             assert out["variables"][k] == pytest.approx(v, rel=1e-12, abs=0), k
@@ -228,9 +233,9 @@ def test_only_square_studies_are_stored(cache):
     data["objective"] = [{"term": "minimize", "quantity": "weave_speed",
                           "configuration": "short"}]
     study = design.study_from_dict(data)
-    assert design.problem_of(study).square is None  # IPOPT's NLP needs the expressions
+    assert design.Problem(study).square is None  # IPOPT's NLP needs the expressions
     assert not list(cache.glob("design-*"))
-    r = design.run_study(study)
+    r = design.solve(study)
     assert r.solver == design.METHOD_LEAST_SQUARES
 
 
@@ -240,17 +245,13 @@ def test_a_cache_folder_that_cannot_be_written_builds(tmp_path, monkeypatch):
     blocked.write_text("")
     monkeypatch.setenv("BIKECORE_CACHE", str(blocked / "cache"))
     monkeypatch.setenv("HOME", str(blocked))  # and no private folder to fall back on
-    problem.functions_of.cache_clear()
-    try:
-        sh = _midracer_shape()
-        with pytest.warns(UserWarning, match="cannot be created.*nothing is compiled"):
-            fns = problem.load_functions(sh)
-        assert fns.reduced.class_name() == "SXFunction"
-        assert store.entry(repr(sh)) is None
-        assert not store.write(blocked / "cache" / "design-0.so", [fns.reduced], {})
-        assert design.run_study(design.load_study("midracer")).status == "success"
-    finally:
-        problem.functions_of.cache_clear()
+    sh = _midracer_shape()
+    with pytest.warns(UserWarning, match="cannot be created.*nothing is compiled"):
+        fns = _load(sh)
+    assert fns.reduced.class_name() == "SXFunction"
+    assert store.entry(repr(sh)) is None
+    assert not store.write(blocked / "cache" / "design-0.so", [fns.reduced], {})
+    assert design.solve(design.load_study("midracer")).status == "success"
 
 
 _FOREIGN = r"""
@@ -267,7 +268,7 @@ const char* bikecore_design_layout(void) { return "{}"; }
 def test_a_tampered_entry_is_not_loaded(cache, tmp_path_factory, digest):
     """The record of what this user compiled decides, not a digest in the entry."""
     sh = _midracer_shape()
-    problem.load_functions(sh)
+    _load(sh)
     (entry,) = cache.glob("design-*.so")
     work = tmp_path_factory.mktemp("foreign")
     marker = work / "constructor-ran"
@@ -282,7 +283,7 @@ def test_a_tampered_entry_is_not_loaded(cache, tmp_path_factory, digest):
     entry.write_bytes(foreign)
     assert store.read(entry) is None
     assert not marker.exists()
-    again = problem.load_functions(sh)  # built, and written anew
+    again = _load(sh)  # built, and written anew
     assert again.reduced.class_name() == "SXFunction"
     assert not marker.exists()
     assert store.read(entry) is not None
@@ -292,5 +293,5 @@ def test_the_entry_of_a_shape_is_named_by_its_text_alone():
     # repr of a shape names every part by value (no object address), so that
     # every process finds the same entry.
     for name in design.list_studies():
-        text = repr(shape.shape_of(design.load_study(name)))
-        assert " at 0x" not in text and text == repr(shape.shape_of(design.load_study(name)))
+        text = repr(shape_of(design.load_study(name)))
+        assert " at 0x" not in text and text == repr(shape_of(design.load_study(name)))

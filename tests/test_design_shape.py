@@ -41,11 +41,11 @@ def test_numbers_are_inputs_and_the_functions_are_shared(midracer_data):
                          objective=[{"term": "weave_match", "value": 4.6, "weight": 2.0}])
     assert shape.shape_of(variant) == shape.shape_of(other_target)
     assert shape.shape_of(variant) != shape.shape_of(base)  # a given value, not the reference's
-    first, second = design.problem_of(variant), design.problem_of(other_target)
+    first, second = design.Problem(variant), design.Problem(other_target)
     assert first is not second and first.square is second.square
     assert list(first.fixed) != list(second.fixed)
     for s, target in ((variant, 4.55), (other_target, 4.6)):
-        r = design.run_study(s)
+        r = design.solve(s)
         assert r.status == "success", r.message
         for cfg, p in r.parameters.items():
             assert critical_speeds(p).weave == pytest.approx(target, abs=1e-9), cfg
@@ -57,10 +57,10 @@ def test_shared_functions_give_what_functions_built_for_the_study_give(midracer_
     s = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.6, "weight": 3.0}])
     warm = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.4,
                                             "weight": 0.5}])
-    design.run_study(warm)  # builds the shape's functions with other numbers
-    shared = design.run_study(s)
+    design.solve(warm)  # builds the shape's functions with other numbers
+    shared = design.solve(s)
     problem.functions_of.cache_clear()
-    alone = design.run_study(design.study_from_dict(copy.deepcopy(
+    alone = design.solve(design.study_from_dict(copy.deepcopy(
         {**midracer_data, "objective": [{"term": "weave_match", "value": 4.6,
                                          "weight": 3.0}]})))
     assert shared.variables == alone.variables
@@ -71,7 +71,7 @@ def _fresh_alone(data: dict) -> design.DesignResult:
     """The study solved with functions built for it alone (the shape's cache emptied)."""
     problem.functions_of.cache_clear()
     try:
-        return design.run_study(design.study_from_dict(copy.deepcopy(data)))
+        return design.solve(design.study_from_dict(copy.deepcopy(data)))
     finally:
         problem.functions_of.cache_clear()
 
@@ -87,10 +87,10 @@ def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch):
     made = problem.load_functions
     monkeypatch.setattr(problem, "load_functions",
                         lambda s: builds.append(s) or made(s))
-    shared = {"a": design.run_study(a), "b": design.run_study(b)}
+    shared = {"a": design.solve(a), "b": design.solve(b)}
     assert len(builds) == 1
-    assert design.problem_of(a).square is design.problem_of(b).square
-    assert list(design.problem_of(a).fixed) != list(design.problem_of(b).fixed)
+    assert design.Problem(a).square is design.Problem(b).square
+    assert list(design.Problem(a).fixed) != list(design.Problem(b).fixed)
     assert shared["a"].variables != shared["b"].variables
     monkeypatch.undo()
     for key, data in (("a", midracer_data), ("b", other)):
@@ -107,14 +107,14 @@ def test_the_optimum_is_that_of_the_functions_built_per_study(midracer_data):
     before = {"midracer": (75.82994514354051, 0.059307606299691555),
               "midracer-text-sensitivities": (81.17933041321501, 0.08582422311119227)}
     for name, (head_angle, trail) in before.items():
-        r = design.run_study(design.load_study(name))
+        r = design.solve(design.load_study(name))
         assert r.variables["short.head_angle"] == pytest.approx(head_angle, rel=1e-9)
         assert r.variables["short.trail"] == pytest.approx(trail, rel=1e-9)
 
 
 def test_number_labels_name_every_input(midracer_data):
     s = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.6, "weight": 2.0}])
-    prob = design.problem_of(s)
+    prob = design.Problem(s)
     params = [f"{cfg}.{n}" for cfg in ("short", "long") for n in PARAMETERS]
     assert prob.number_labels == params + ["long.head_angle offset", "long.trail offset",
                                            "objective[0].weight", "objective[0].value"]
@@ -129,14 +129,14 @@ def test_direct_evaluations_compute_all_configurations_in_one_call(midracer_data
     from bikecore.design import measure
 
     s = _with(midracer_data)
-    measure.reference_values(s)  # the reference's, once per study
+    design.Problem(s).reference  # the reference's, once per study
     calls = []
     evaluate = speeds.evaluate
     monkeypatch.setattr(speeds, "evaluate", lambda vec, *a, **k: calls.append(len(vec))
                         or evaluate(vec, *a, **k))
-    at = measure.state(s, np.array([74.0, 0.06]))
+    at = design.Problem(s).state(np.array([74.0, 0.06]))
     assert calls == [2]
-    design.nelder_mead(s, maxfev=20)
+    design.solve(s, "nelder-mead", maxfev=20)
     assert set(calls) == {2}
     monkeypatch.undo()
     for cfg, p in at.parameters.items():

@@ -26,7 +26,7 @@ from scipy.optimize import brentq
 
 import bikecore
 from bikecore import design
-from bikecore.design import designs, measure, terms
+from bikecore.design import terms
 from bikecore.errors import FileFormatError, ParameterError
 
 FREQUENCY_STUDY = {
@@ -77,12 +77,12 @@ def test_weave_frequency_is_the_imaginary_part_at_the_weave_speed(midracer_data)
     assert e.objective == pytest.approx(total, rel=1e-7)
 
 
-@pytest.mark.parametrize("method", ["auto", "newton", "least_squares"])
+@pytest.mark.parametrize("method", ["auto", "newton", "ipopt"])
 def test_weave_frequency_match_finds_the_reference_geometry(method):
     s = design.study_from_dict(FREQUENCY_STUDY)
     r = design.solve(s, method)
     assert r.status == "success", r.message
-    expected = design.METHOD_LEAST_SQUARES if method == "least_squares" else \
+    expected = design.METHOD_LEAST_SQUARES if method == "ipopt" else \
         design.METHOD_SQUARE
     assert r.method == method and r.solver == expected
     assert r.variables["short.head_angle"] == pytest.approx(72.0, abs=1e-7)
@@ -108,12 +108,12 @@ def test_weave_frequency_match_gradient_and_residuals(midracer_data):
         fd = (design.evaluate(s, up, derivatives=False).objective
               - design.evaluate(s, down, derivatives=False).objective) / (2 * h)
         assert e.gradient[v.key] == pytest.approx(fd, rel=1e-5, abs=1e-9)
-    at = measure.state(s, designs.design_vector(s, x))
-    ref = measure.reference_values(s)
+    at = design.Problem(s).state(design.study.design_vector(s, x))
+    ref = design.Problem(s).reference
     for term, value in zip(s.objective, e.terms):
         assert sum(r ** 2 for r in term.residuals(at.q, ref)) == pytest.approx(value, rel=1e-12)
     # Three residuals for two free variables: not a square system.
-    assert design.problem_of(s).square is None
+    assert design.Problem(s).square is None
 
 
 def test_weave_frequency_match_is_read_and_refused_like_weave_match(midracer_data):
@@ -132,43 +132,42 @@ def test_weave_frequency_match_is_read_and_refused_like_weave_match(midracer_dat
         design.study_from_dict(data, where="bad.toml")
 
 
-# -- one class per kind ------------------------------------------------------------
+# -- one class per kind, all in one module ------------------------------------------
 
-def test_each_kind_is_one_class_in_one_module():
+def test_each_kind_is_one_class_of_the_terms_module():
     assert design.TERMS == tuple(terms.TERM_KINDS)
     assert "weave_frequency_match" in design.TERMS
     for kind, cls in terms.TERM_KINDS.items():
         assert cls.kind == kind
-        module = inspect.getmodule(cls)
-        assert module.__name__ == f"bikecore.design.terms.{kind}"
-        classes = [c for _, c in inspect.getmembers(module, inspect.isclass)
-                   if c.__module__ == module.__name__]
-        assert classes == [cls]
+        assert inspect.getmodule(cls) is terms
+    classes = {c for _, c in inspect.getmembers(terms, inspect.isclass)
+               if c.__module__ == terms.__name__}
+    assert classes == {*terms.TERM_KINDS.values(), terms.Term, terms.MatchEach}
 
 
 def test_no_code_outside_the_terms_names_a_kind():
     root = pathlib.Path(bikecore.__file__).parent
     pattern = re.compile("|".join(rf"[\"']{k}[\"']" for k in design.TERMS))
     for path in root.rglob("*.py"):
-        if "terms" in path.relative_to(root).parts:
+        if path.relative_to(root).as_posix() == "design/terms.py":
             continue
         assert not pattern.search(path.read_text(encoding="utf-8")), path
 
 
 # -- the study holds no cache; solve()'s vocabulary -------------------------------------
 
-def test_study_has_no_cache_and_problems_are_kept_apart():
+def test_study_has_no_cache_and_each_problem_is_its_own():
     s = design.load_study("midracer")
     assert [f.name for f in dataclasses.fields(s) if f.name.startswith("_")] == []
-    assert design.problem_of(s) is design.problem_of(s)
-    other = dataclasses.replace(s)
-    assert design.problem_of(other) is not design.problem_of(s)
+    first, second = design.Problem(s), design.Problem(s)
+    assert first is not second and first.study is second.study is s
+    assert first.reference == second.reference and list(first.numbers) == list(second.numbers)
 
 
 def test_solve_dispatches_on_the_lower_cased_method():
     s = design.load_study("midracer")
-    by_method = {m: design.solve(s, m) for m in ("AUTO", "Least_Squares", "Nelder-Mead")}
-    assert [r.method for r in by_method.values()] == ["auto", "least_squares", "nelder-mead"]
+    by_method = {m: design.solve(s, m) for m in ("AUTO", "IPOPT", "Nelder-Mead")}
+    assert [r.method for r in by_method.values()] == ["auto", "ipopt", "nelder-mead"]
     assert [r.solver for r in by_method.values()] == [
         design.METHOD_SQUARE, design.METHOD_LEAST_SQUARES, design.METHOD_NELDER_MEAD]
     for r in by_method.values():
@@ -176,37 +175,35 @@ def test_solve_dispatches_on_the_lower_cased_method():
         assert r.nfev > 0
         assert isinstance(r.status, design.Status) and r.status.description
     auto, ls, nm = by_method.values()
-    assert auto.nfev == auto.njev == auto.evaluations[design.SQUARE_CALLS]
+    assert auto.nfev == auto.njev == auto.evaluations[design.results.SQUARE_CALLS]
     assert ls.nfev == ls.evaluations["n_call_nlp_f"] + ls.evaluations["n_call_nlp_g"]
     assert ls.nhev == ls.evaluations["n_call_nlp_hess_l"] > 0
     assert nm.njev == nm.nhev == 0 and nm.nfev == nm.evaluations["n_call_f"]
-    # run_study keeps naming the solver in `method`, as it always has.
-    assert design.run_study(s).solver == design.METHOD_SQUARE
 
 
 def test_solve_refuses_unknown_methods_and_non_square_newton(midracer_data):
     s = design.load_study("midracer")
     with pytest.raises(ParameterError, match=r"method = 'bfgs': choose one of auto, "
-                                             r"newton, least_squares, nelder-mead"):
+                                             r"newton, ipopt, nelder-mead"):
         design.solve(s, "bfgs")
     data = copy.deepcopy(midracer_data)
     data["objective"] = [{"term": "weave_match", "configurations": ["short"]}]
     with pytest.raises(ParameterError, match=r"is not a square system"):
         design.solve(design.study_from_dict(data), "newton")
     with pytest.raises(ParameterError, match=r"unknown Nelder-Mead option tol"):
-        design.solve(s, "nelder-mead", options={"tol": 1e-3})
+        design.solve(s, "nelder-mead", tol=1e-3)
 
 
 def test_every_status_has_a_message():
     assert set(design.STATUS_MESSAGES) == set(design.Status)
-    assert set(design.IPOPT_STATUS.values()) <= set(design.Status)
+    assert set(design.results.IPOPT_STATUS.values()) <= set(design.Status)
     assert repr(design.Status.SUCCESS) == "'success'"
 
 
 def test_parameter_units_come_from_the_facts_table():
     from bikecore.parameters import facts
 
-    assert design.PARAMETER_UNITS == {n: facts.unit(n) for n in bikecore.PARAMETERS}
+    assert design.study.PARAMETER_UNITS == {n: facts.unit(n) for n in bikecore.PARAMETERS}
     assert math.isclose(design.evaluate(design.load_study("midracer")).objective, 0.4539,
                         rel_tol=1e-3)
     assert np.isfinite(design.evaluate(design.load_study("midracer")).hessian).all()

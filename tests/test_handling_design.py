@@ -15,8 +15,8 @@ import warnings
 import numpy as np
 import pytest
 
-from bikecore.design import load_study, run_study, study_from_dict
-from bikecore.design.designs import config_vectors
+from bikecore.design import load_study, solve, study_from_dict
+from bikecore.design.study import config_vectors
 from bikecore.errors import BikecoreError
 from bikecore.handling import handling
 from bikecore.parameters import load
@@ -57,7 +57,7 @@ def test_midracer_handling_optimum_is_stationary_by_direct_computation() -> None
     study = load_study("midracer-handling")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        result = run_study(study)
+        result = solve(study)
         assert result.status == "success"
         reference = [h.hqm_peak for h in handling(load("lowracer").values, SPEEDS)]
         x = np.array([result.variables[k] for k in study.keys])
@@ -86,7 +86,7 @@ def test_handling_constraints_hold_at_the_solution() -> None:
          "upper": -0.4},
         {"quantity": "hqm_peak", "configuration": "bike", "speed": 4.0, "upper": 6.0}]
     study = study_from_dict(data)
-    result = run_study(study)
+    result = solve(study)
     assert result.status == "success"
     c = result.variables["bike.c"]
     h4, h6 = handling(dict(study.configurations["bike"], c=c), [4.0, 6.0])
@@ -104,7 +104,7 @@ def test_gain_quantities_match_the_direct_gains() -> None:
                           "speed": 5.0, "value": 40.0}]
     data["variables"] = {"bike.c": {"start": 0.08, "lower": -0.1, "upper": 0.2}}
     study = study_from_dict(data)
-    result = run_study(study)
+    result = solve(study)
     assert result.status == "success"
     (h,) = handling(dict(study.configurations["bike"], c=result.variables["bike.c"]), [5.0])
     assert h.gains.steer == pytest.approx(40.0, abs=1e-6)
