@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from bikecore import design
-from bikecore.design import problem, shape
+from bikecore import compiled
+from bikecore.design import problem
+from bikecore.design.study import shape_of
 from bikecore.model import PARAMETERS
 from bikecore.speeds import critical_speeds
 
@@ -39,10 +41,10 @@ def test_numbers_are_inputs_and_the_functions_are_shared(midracer_data):
                    "long.trail": {"from": "short.trail", "offset": -0.014}})
     other_target = _with(midracer_data,
                          objective=[{"term": "weave_match", "value": 4.6, "weight": 2.0}])
-    assert shape.shape_of(variant) == shape.shape_of(other_target)
-    assert shape.shape_of(variant) != shape.shape_of(base)  # a given value, not the reference's
+    assert shape_of(variant) == shape_of(other_target)
+    assert shape_of(variant) != shape_of(base)  # a given value, not the reference's
     first, second = design.Problem(variant), design.Problem(other_target)
-    assert first is not second and first.square is second.square
+    assert first.number_labels == second.number_labels
     assert list(first.fixed) != list(second.fixed)
     for s, target in ((variant, 4.55), (other_target, 4.6)):
         r = design.solve(s)
@@ -57,9 +59,8 @@ def test_shared_functions_give_what_functions_built_for_the_study_give(midracer_
     s = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.6, "weight": 3.0}])
     warm = _with(midracer_data, objective=[{"term": "weave_match", "value": 4.4,
                                             "weight": 0.5}])
-    design.solve(warm)  # builds the shape's functions with other numbers
+    design.solve(warm)  # stores the shape's functions, with other numbers
     shared = design.solve(s)
-    problem.functions_of.cache_clear()
     alone = design.solve(design.study_from_dict(copy.deepcopy(
         {**midracer_data, "objective": [{"term": "weave_match", "value": 4.6,
                                          "weight": 3.0}]})))
@@ -68,28 +69,26 @@ def test_shared_functions_give_what_functions_built_for_the_study_give(midracer_
 
 
 def _fresh_alone(data: dict) -> design.DesignResult:
-    """The study solved with functions built for it alone (the shape's cache emptied)."""
-    problem.functions_of.cache_clear()
-    try:
+    """The study solved with functions built for it alone (nothing stored)."""
+    with pytest.MonkeyPatch.context() as m:
+        m.setenv("BIKECORE_COMPILED", "0")
         return design.solve(design.study_from_dict(copy.deepcopy(data)))
-    finally:
-        problem.functions_of.cache_clear()
 
 
-def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch):
+def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch, tmp_path):
     other = {**midracer_data, "configurations": {
         "short": {"bicycle": "midracer-short", "set": {"w": 1.2, "xH": 0.95}},
         "long": {"bicycle": "midracer-long", "set": {"mB": 80.0}}}}
     a, b = _with(midracer_data), design.study_from_dict(copy.deepcopy(other))
-    assert shape.shape_of(a) == shape.shape_of(b)
-    problem.functions_of.cache_clear()
+    assert shape_of(a) == shape_of(b)
+    compiled.available()  # the compiled critical speeds from the usual folder
+    monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))  # no stored design functions
     builds = []
-    made = problem.load_functions
-    monkeypatch.setattr(problem, "load_functions",
-                        lambda s: builds.append(s) or made(s))
+    made = problem.build_functions
+    monkeypatch.setattr(problem, "build_functions", lambda s: builds.append(s) or made(s))
     shared = {"a": design.solve(a), "b": design.solve(b)}
-    assert len(builds) == 1
-    assert design.Problem(a).square is design.Problem(b).square
+    # Built once and stored; the second study's problem loads them.
+    assert len(builds) == (1 if compiled._compiler() is not None else 2)
     assert list(design.Problem(a).fixed) != list(design.Problem(b).fixed)
     assert shared["a"].variables != shared["b"].variables
     monkeypatch.undo()
@@ -120,23 +119,22 @@ def test_number_labels_name_every_input(midracer_data):
                                            "objective[0].weight", "objective[0].value"]
     assert list(prob.fixed[52:]) == [2.6, -0.015, 2.0, 4.6]
     assert list(prob.fixed[:26]) == [s.configurations["short"][n] for n in PARAMETERS]
-    assert prob.n_ref == 0 and prob.numbers().size == 56
+    assert prob.n_ref == 0 and prob.numbers.size == 56
 
 
 def test_direct_evaluations_compute_all_configurations_in_one_call(midracer_data,
                                                                    monkeypatch):
     from bikecore import speeds
-    from bikecore.design import measure
 
     s = _with(midracer_data)
-    design.Problem(s).reference  # the reference's, once per study
+    prob = design.Problem(s)  # the reference's quantities, once per problem
     calls = []
     evaluate = speeds.evaluate
     monkeypatch.setattr(speeds, "evaluate", lambda vec, *a, **k: calls.append(len(vec))
                         or evaluate(vec, *a, **k))
-    at = design.Problem(s).state(np.array([74.0, 0.06]))
+    at = prob.state(np.array([74.0, 0.06]))
     assert calls == [2]
-    design.solve(s, "nelder-mead", maxfev=20)
+    design.solve_nelder_mead(prob, np.array([74.0, 0.06]), maxfev=20)
     assert set(calls) == {2}
     monkeypatch.undo()
     for cfg, p in at.parameters.items():

@@ -188,6 +188,11 @@ class Problem:
         return int(self._stored("n_ref"))
 
     @property
+    def number_labels(self) -> list[str]:
+        """Names of the functions' numbers after the reference's (:func:`number_labels`)."""
+        return list(self._stored("number_labels"))
+
+    @property
     def n_residuals(self) -> int:
         """Number of residuals of the square system (0 if it is not one)."""
         return int(self._stored("n_residuals"))
