@@ -9,8 +9,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from bikecore import design
-from bikecore import compiled
+from bikecore import compiled, design
 from bikecore.design import problem
 from bikecore.design.study import shape_of
 from bikecore.model import PARAMETERS
