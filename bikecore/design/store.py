@@ -144,14 +144,39 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     return True
 
 
+#: Entries read in this process, by path: the file's size and modification
+#: time when it was read, its functions and its layout. An entry's name is
+#: the hash of what its functions are built from; a file changed since
+#: (rewritten, replaced) is read, and checked, anew.
+_READ: dict[Path, tuple[tuple[int, int], dict[str, ca.Function], dict[str, Any]]] = {}
+
+
 def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
     """The functions (by name) and the layout of the entry ``path``; None if unusable.
 
     None where there is no entry this user compiled there, whole and
     unchanged (:func:`bikecore.library_cache.trusted`), it cannot be loaded,
     or its layout is not a JSON object naming the functions it holds and the
-    entry itself.
+    entry itself. An entry already read in this process, and not changed
+    since, is not read again.
     """
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    stamp = (st.st_size, st.st_mtime_ns)
+    known = _READ.get(path)
+    if known is not None and known[0] == stamp:
+        return dict(known[1]), dict(known[2])
+    found = _load(path)
+    if found is not None:
+        _READ[path] = (stamp, *found)
+        return dict(found[0]), dict(found[1])
+    return None
+
+
+def _load(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
+    """:func:`read` of an entry not read before."""
     if not library_cache.trusted(path):
         return None
     try:
