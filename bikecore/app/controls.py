@@ -4,7 +4,7 @@ Every benchmark parameter of Meijaard et al. (2007), doi:10.1098/rspa.2007.1857,
 has a slider and a number box, in its own unit (:mod:`bikecore.parameters.facts`).
 So have five quantities in the terms of the recumbent design study's tables
 (:data:`PAPER_TERMS`): the head angle in degrees from the horizontal
-(``lam = 90 deg - head_angle``, :mod:`bikecore.design.variables`), the trail
+(``lam = 90 deg - head_angle``, :mod:`bikecore.design.study`), the trail
 ``c``, the wheelbase ``w`` and the wheel diameters ``2 rR`` and ``2 rF``
 (:mod:`bikecore.parameters.measured`). A slider's range is drawn from the
 value the bicycle was loaded with (:func:`slider_range`), and widened to take

@@ -1,12 +1,12 @@
-"""A study shape's functions on disk: CasADi's C, compiled once, loaded in a millisecond.
+"""A study shape's functions on disk: CasADi's C, compiled once, loaded thereafter.
 
-Building a shape's functions symbolically takes tens of milliseconds
-(:func:`bikecore.design.problem.build_functions`); a fresh process that
-finds them here loads them instead. An entry is one shared library, the C
+Building a shape's functions symbolically
+(:func:`bikecore.design.problem.build_functions`) takes longer than loading
+them; a fresh process that finds them here loads them instead. An entry is one shared library, the C
 that CasADi's code generator writes for the functions (compiled with the
 system compiler, :func:`bikecore.compiled._compiler`, at ``-O0``: the C
 evaluates the same operations in the same order as CasADi's virtual
-machine, and its call costs about the same at any optimization level) with
+machine, and its call costs the same at any optimization level) with
 a description of the functions' inputs and outputs as JSON text in it
 (``bikecore_design_layout``). It lives in the folder of the compiled
 critical speeds (:func:`bikecore.library_cache.folder`: ``$BIKECORE_CACHE``,
