@@ -21,6 +21,7 @@ from bikecore import polynomial
 from bikecore.design.measure import Needs, needs_of
 from bikecore.design.study import Shape, assign
 from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
+from bikecore.handling.derivatives import UNKNOWNS, implicit_equations
 from bikecore.model import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
 
@@ -139,8 +140,6 @@ def _add_handling(u: Unknowns, cfg: str, speed: float, pole: bool, p: ca.SX) -> 
     peak is kept a maximum, ``-omega**2 d**2 ln HQM**2 / d omega**2 >=
     OMEGA2_MIN`` (dimensionless: ``-2 n`` on a tail falling as ``omega**-n``).
     """
-    from bikecore.handling.derivatives import UNKNOWNS, implicit_equations
-
     names = UNKNOWNS if pole else UNKNOWNS[:5]
     z = ca.SX.sym(f"handling_{cfg}_{speed:g}", len(names))
     res, y, curvature = implicit_equations(p, speed, z)

@@ -23,6 +23,9 @@ from bikecore import crossings, speeds
 from bikecore.design.study import Study, config_vectors
 from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
 from bikecore.design.terms import Term
+from bikecore.eig import modes
+from bikecore.handling.analysis import at_speed
+from bikecore.handling.derivatives import unknowns
 from bikecore.model import PARAMETERS, parameter_vector
 
 
@@ -108,8 +111,6 @@ def eigenvalues_of(vec: NDArray, eigen: Sequence[tuple[Any, Any]]) -> dict[tuple
 
     ``None`` where the mode has no eigenvalue at that speed.
     """
-    from bikecore.eig import modes
-
     speeds = sorted({s for s, _ in eigen})
     m = modes(vec, speeds)
     return {("eigenvalue", s, mode): pick_eigenvalue(m.eigenvalues[speeds.index(s)],
@@ -130,9 +131,6 @@ def handling_values(vec: NDArray, speeds: Sequence[float]) -> dict[tuple, Any]:
     (:func:`bikecore.handling.derivatives.unknowns`); ``None`` where the
     gains do not exist.
     """
-    from bikecore.handling.analysis import at_speed
-    from bikecore.handling.derivatives import unknowns
-
     out: dict[tuple, Any] = {}
     for v in speeds:
         h = at_speed(vec, v)

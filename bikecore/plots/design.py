@@ -15,6 +15,8 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from matplotlib.patches import Rectangle
+from matplotlib.ticker import MaxNLocator
 
 from bikecore.design.exploration import (
     ObjectiveMap,
@@ -25,7 +27,7 @@ from bikecore.design.exploration import (
 )
 from bikecore.design.results import DesignResult
 from bikecore.design.study import Study, variable_value
-from bikecore.model import PARAMETERS
+from bikecore.model import PARAMETERS, eigenvalues
 from bikecore.plots.bicycle import eigenvalue_figure
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.style import (
@@ -48,8 +50,6 @@ from bikecore.speeds import critical_speeds
 
 def _objective_contours(fig: Any, ax: Any, objective: ObjectiveMap) -> None:
     """Filled contours of ``log10(J)``; grey where it is undefined."""
-    from matplotlib.patches import Rectangle
-
     J = np.asarray(objective.objective, dtype=float)
     finite = J[np.isfinite(J)]
     if finite.size:
@@ -158,8 +158,6 @@ def design_eigenvalue_figure(study: Study, parameters: Mapping[str, Mapping[str,
 
 def _weave_pair_real(p: Mapping[str, float], v: np.ndarray) -> np.ndarray:
     """Real part of the weave pair (the complex pair) at speeds ``v``, NaN where none."""
-    from bikecore.model import eigenvalues
-
     eig = eigenvalues(p, v)
     pair = np.where(np.abs(eig.imag) > 1e-9, eig.real, -np.inf).max(axis=1)
     return np.where(np.isfinite(pair), pair, np.nan)
@@ -172,8 +170,6 @@ def _weave_inset(ax: Any, bikes: list[tuple[str, Mapping[str, float]]]) -> None:
     configurations (4.50, 4.55, 4.51 m/s for the paper's Midracer) are one
     point; the inset, in the empty lower left corner, tells them apart.
     """
-    from matplotlib.ticker import MaxNLocator
-
     crit = [critical_speeds(np.array([p[n] for n in PARAMETERS])).weave for _, p in bikes]
     found = [v for v in crit if v is not None]
     if not found:
@@ -208,8 +204,6 @@ def tidy_design_map(fig: Any, study: Study, result: DesignResult) -> None:
 
     The result is named as in the report (not an optimum if it failed).
     """
-    from matplotlib.ticker import MaxNLocator
-
     legend = fig.axes[0].get_legend()
     for text in legend.get_texts() if legend is not None else ():
         if text.get_text().startswith(f"optimum ({result.solver})"):
