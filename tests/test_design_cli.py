@@ -176,3 +176,19 @@ def test_plot_writes_figures_and_refuses_to_overwrite(capsys, tmp_path, small_ma
     assert out.count("wrote ") == 3
     assert all((folder / p.rsplit("/", 1)[-1]).stat().st_mtime_ns != t
                for p, t in stamps.items())
+
+
+def test_design_json_imports_neither_matplotlib_nor_scipy():
+    # Read from `python -X importtime`: the figures (matplotlib) come only with
+    # --plot, SciPy only with a solve that needs it (Nelder-Mead).
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "bikecore", "design",
+                           "midracer", "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(done.stdout)["status"] == "success"
+    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "casadi" in imported  # the importtime lines were read
+    for heavy in ("matplotlib", "scipy"):
+        assert not {m for m in imported if m == heavy or m.startswith(heavy + ".")}, heavy
