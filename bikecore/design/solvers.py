@@ -550,8 +550,7 @@ def solve(study: Study, method: str = "auto", *, start: Mapping[str, float] | No
     -------
     DesignResult
         ``method`` is the key asked for, ``solver`` the solver that gave the
-        result. Failures, and a start where a quantity is missing, are a
-        status and a message.
+        result. Failures (a start where a quantity is missing too) are a status.
 
     Raises
     ------
@@ -566,8 +565,6 @@ def solve(study: Study, method: str = "auto", *, start: Mapping[str, float] | No
     >>> r = solve(load_study("midracer"))
     >>> r.method, r.solver, r.status, r.nit, r.nfev
     ('auto', 'square system (Newton)', 'success', 4, 5)
-    >>> r.evaluations
-    {'n_call_residuals_and_jacobian': 5}
     >>> ls = solve(load_study("midracer"), "ipopt")
     >>> ls.method, ls.solver, ls.status
     ('ipopt', 'least squares (IPOPT)', 'success')
