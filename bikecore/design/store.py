@@ -42,7 +42,7 @@ import casadi as ca
 
 from bikecore import compiled, library_cache
 
-#: The compiler's flags (``-O0``: compiling takes a few tenths of a second),
+#: The compiler's flags (``-O0``: the quickest to compile),
 #: beside those of every shared library (:func:`bikecore.compiled.compile_library`).
 FLAGS = ("-O0", "-std=c99")
 
