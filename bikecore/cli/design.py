@@ -82,7 +82,7 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
-    from bikecore.design import load_study  # CasADi: deferred to the command that solves
+    from bikecore.design import load_study
 
     study = load_study(args.study)  # before the figures' imports: a bad study is told at once
     if args.plot is not None:
