@@ -75,7 +75,7 @@ def test_study_file_and_readable_report(capsys, tmp_path, midracer_text):
     code, out, err = run(capsys, "design", str(path), "--no-compare")
     assert code == 0, err
     assert "lowracer (reference)" in out
-    # An exact match exists, so run_study solves the square system.
+    # An exact match exists, so solve solves the square system.
     assert "paper: short" in out and "optimum (Newton): long" in out
     assert "2.18e-03" in out  # the paper's design on the same objective
     assert "reduced Hessian eigenvalues" in out and "flattest direction" in out
@@ -176,3 +176,19 @@ def test_plot_writes_figures_and_refuses_to_overwrite(capsys, tmp_path, small_ma
     assert out.count("wrote ") == 3
     assert all((folder / p.rsplit("/", 1)[-1]).stat().st_mtime_ns != t
                for p, t in stamps.items())
+
+
+def test_design_json_imports_neither_matplotlib_nor_scipy():
+    # Read from `python -X importtime`: the figures (matplotlib) come only with
+    # --plot, SciPy only with a solve that needs it (Nelder-Mead).
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "bikecore", "design",
+                           "midracer", "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(done.stdout)["status"] == "success"
+    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "casadi" in imported  # the importtime lines were read
+    for heavy in ("matplotlib", "scipy"):
+        assert not {m for m in imported if m == heavy or m.startswith(heavy + ".")}, heavy
