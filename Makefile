@@ -54,6 +54,7 @@ lint: $(STAMP)
 
 derive: $(STAMP)
 	$(PY) derive/generate.py generated
+	$(PY) derive/generate.py --analyses generated
 
 bench-derive: $(STAMP)
 	$(PY) -m bikecore.benchmarks.derive

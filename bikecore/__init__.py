@@ -16,7 +16,6 @@ from bikecore.errors import (
     SpeedError,
 )
 from bikecore.model import (
-    PARAMETERS,
     Canonical,
     Linearized,
     benchmark_parameters,
@@ -27,6 +26,7 @@ from bikecore.model import (
     state_matrices,
     state_space,
 )
+from bikecore.parameters.facts import PARAMETERS
 
 __version__ = "0.1.0"
 

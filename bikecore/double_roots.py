@@ -13,12 +13,22 @@ unknowns; whether a pair is born there follows from the local form
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bikecore import polynomial, quartic
-from bikecore.speeds import MAX_SPEED, DoubleRoot
+from bikecore.crossings import MAX_SPEED
+
+
+@dataclass(frozen=True)
+class DoubleRoot:
+    """Two real eigenvalues meeting at ``eigenvalue`` at ``speed``."""
+
+    speed: float  #: m/s
+    eigenvalue: float  #: the double eigenvalue, 1/s
+    birth: bool  #: a complex pair exists just above this speed
 
 
 def double_roots(P: NDArray[np.float64],
@@ -86,3 +96,6 @@ def _double_root(P: NDArray, v0: float) -> DoubleRoot | None:
     d = polynomial.derivatives(t, s_, v)
     # Near the double root (s - s0)**2 = -2 P_v (v - v0) / P_ss.
     return DoubleRoot(float(v), float(s_), bool(d["Pv"] / d["Pss"] > 0))
+
+
+__all__ = ["DoubleRoot", "double_roots"]

@@ -27,8 +27,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bikecore import quartic
-from bikecore.model import Linearized, ParameterInput, one_bicycle, speed_vector
-from bikecore.speeds import CriticalSpeeds, DoubleRoot, critical_speeds
+from bikecore.double_roots import DoubleRoot
+from bikecore.model import Linearized, ParameterInput, one_bicycle
+from bikecore.parameters.inputs import speed_vector
+from bikecore.speeds import CriticalSpeeds, critical_speeds
 
 #: Every label :func:`modes` may give.
 MODE_LABELS = ("weave", "capsize", "caster", "real", "oscillatory")

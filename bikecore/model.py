@@ -1,7 +1,9 @@
 """The linearized Whipple bicycle: canonical and state-space matrices.
 
-This module evaluates the CasADi functions that ``make derive`` emits into
-``generated/`` (shipped as :mod:`bikecore.generated`). The canonical form is
+This module evaluates the functions that ``make derive`` emits into
+``generated/`` (shipped as :mod:`bikecore.generated`), compiled to C
+(:mod:`bikecore.compiled`), or with CasADi's virtual machine where there
+is no compiler. The canonical form is
 that of Meijaard et al. (2007), doi:10.1098/rspa.2007.1857:
 
     M q'' + v C1 q' + (g K0 + v**2 K2) q = f,
@@ -9,7 +11,7 @@ that of Meijaard et al. (2007), doi:10.1098/rspa.2007.1857:
 with ``q = [lean phi, steer delta]`` and ``f = [lean torque, steer torque]``,
 and the state-space form ``x' = A x + B f`` with
 ``x = [phi, delta, phi', delta']``. Parameters are the benchmark's 26
-(:data:`PARAMETERS`), in SI units and radians, with the benchmark's axes
+(:data:`bikecore.parameters.facts.PARAMETERS`), in SI units and radians, with the benchmark's axes
 (x forward, y right, z down).
 """
 
@@ -18,31 +20,18 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple, Union, cast
+from typing import Any, NamedTuple, Union, cast
 
-import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore import compiled
+from bikecore import compiled, polynomial
+from bikecore.compiled import evaluate_canonical
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.generated import whipple as _generated
-from bikecore.inputs import (  # noqa: F401 (SPEED_LIMIT: a public name here too)
-    PARAMETERS,
-    SPEED_LIMIT,
-    from_array,
-    from_mapping,
-    speed_vector,
-)
-
-if TYPE_CHECKING:
-    from bikecore.parameters.parameter_set import ParameterSet
-
-# PARAMETERS, the benchmark parameter names in the order of every parameter
-# vector, are the generated code's (kept in bikecore.inputs).
-
-#: Position of gravity in the parameter vector (it multiplies K0).
-GRAVITY = PARAMETERS.index("g")
+from bikecore.parameters import rules
+from bikecore.parameters.facts import GRAVITY, PARAMETERS
+from bikecore.parameters.inputs import from_array, from_mapping, speed_vector
+from bikecore.parameters.parameter_set import ParameterSet
 
 ParameterInput = Union[Mapping[str, float], ArrayLike, "Linearized", "ParameterSet"]
 
@@ -57,62 +46,11 @@ class Canonical(NamedTuple):
 
 
 @functools.cache
-def _canonical_function() -> ca.Function:
-    """The four matrices stacked in one output, column by column.
+def _state_space_function() -> Any:
+    # The generated Python imports CasADi, for the state space only.
+    from bikecore.generated import whipple
 
-    One 16-vector output costs a single conversion to NumPy per call,
-    about half the cost of the generated four-output function.
-    """
-    p = ca.SX.sym("p", len(PARAMETERS))
-    mats = _generated.canonical_expressions(p)
-    return ca.Function("canonical_matrices_stacked", [p],
-                       [ca.vertcat(*(ca.vec(m) for m in mats))], ["p"], ["MCKK"])
-
-
-@functools.cache
-def unused_parameters() -> tuple[str, ...]:
-    """The parameters that do not enter the linearized equations at all.
-
-    Found from the generated expressions (the structural sparsity of the
-    canonical matrices' Jacobian), not written down: for the benchmark's
-    model they are the rear frame's and front assembly's moments about the
-    lateral axis, ``IByy`` and ``IHyy``, which a lean-and-steer motion about
-    the upright straight-ahead state does not excite.
-
-    Examples
-    --------
-    >>> unused_parameters()
-    ('IByy', 'IHyy')
-    """
-    p = ca.SX.sym("p", len(PARAMETERS))
-    stacked = ca.vertcat(*(ca.vec(m) for m in _generated.canonical_expressions(p)))
-    used = ca.jacobian(stacked, p).sparsity()
-    columns = [used.colind()[i + 1] - used.colind()[i] for i in range(len(PARAMETERS))]
-    # Gravity multiplies K0 outside the matrices.
-    return tuple(n for i, (n, nnz) in enumerate(zip(PARAMETERS, columns))
-                 if nnz == 0 and i != GRAVITY)
-
-
-@functools.cache
-def _state_space_function() -> ca.Function:
-    return _generated.state_space()
-
-
-@functools.cache
-def _rules() -> Any:
-    """:mod:`bikecore.parameters.rules`, which reads this module (so imported late)."""
-    import importlib
-
-    return importlib.import_module("bikecore.parameters.rules")
-
-
-@functools.cache
-def _parameter_set() -> type[ParameterSet]:
-    """The class :class:`~bikecore.parameters.ParameterSet` (imported late, as :func:`_rules`)."""
-    import importlib
-
-    module = importlib.import_module("bikecore.parameters.parameter_set")
-    return cast("type[ParameterSet]", module.ParameterSet)
+    return whipple.state_space()
 
 
 def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
@@ -128,8 +66,9 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     Parameters
     ----------
     p : mapping, array_like, ParameterSet or Linearized
-        A mapping from every name in :data:`PARAMETERS` to its value, or a
-        vector of 26 values in that order, or an array of shape (n, 26).
+        A mapping from every name in :data:`~bikecore.parameters.facts.PARAMETERS`
+        to its value, or a vector of 26 values in that order, or an array of
+        shape (n, 26).
 
     Returns
     -------
@@ -162,7 +101,7 @@ def parameter_vector(p: ParameterInput) -> NDArray[np.float64]:
     """
     vec, checked = converted(p)
     if not checked:
-        check(vec)
+        rules.check_vectors(vec)
     return vec
 
 
@@ -183,35 +122,10 @@ def converted(p: ParameterInput, copy: bool = True) -> tuple[NDArray[np.float64]
         return from_array(p), False
     if isinstance(p, Linearized):
         return p.vector.copy(), True
-    if isinstance(p, _parameter_set()):  # checked when it was made; nothing else is trusted
+    if isinstance(p, ParameterSet):  # checked when it was made; nothing else is trusted
         return p.vector(), True
     vec = from_mapping(p) if isinstance(p, Mapping) else from_array(cast(ArrayLike, p))
     return vec, False
-
-
-def check(vec: NDArray[np.float64], passed: NDArray[np.bool_] | None = None) -> None:
-    """Check a vector or the rows of an array as :func:`parameter_vector` does.
-
-    ``passed`` marks the rows known to pass (shape (n,), or (1,) for a
-    vector that breaks no rule at all, so that there is nothing to warn
-    of), as the compiled outputs of :func:`checked_canonical_function` and
-    of the critical speeds say; without it the compiled rules
-    (:func:`bikecore.parameters.rules.compiled_mask`) find them. The others
-    go through the rules themselves, for their errors and warnings.
-    """
-    if passed is None:
-        passed = _rules().compiled_mask(vec.reshape(-1, len(PARAMETERS)), vec.ndim == 1)
-    if passed is not None and passed.all():
-        return
-    if np.isfinite(vec).all():
-        _rules().check_vectors(vec, passed)
-        return
-    index = np.argwhere(~np.isfinite(vec))[0]
-    name = PARAMETERS[index[-1]]
-    where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
-    raise ParameterError(
-        f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
-        f"finite number", parameter=name)
 
 
 def overflow_error(vec: NDArray[np.float64], index: int | None = None) -> ParameterError:
@@ -301,36 +215,14 @@ def _matrices(vec: NDArray[np.float64], checked: bool, backend: str = "auto") ->
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
     if not checked:
-        check(vec)
+        rules.check_vectors(vec)
     out = evaluate_canonical(vec if vec.ndim == 2 else vec[None, :], "casadi")
     return _check_finite(out, vec)
 
 
-@functools.cache
-def checked_canonical_function() -> ca.Function:
-    """CasADi Function ``p -> [M, C1, K0, K2, ok, 0, 0]``, each matrix row by row.
-
-    ``ok`` is two flags, 1 where the parameters are finite, give finite
-    matrices and pass the physical-sense rules
-    (:func:`bikecore.parameters.rules.expression`): strictly (so that one
-    bicycle has nothing to warn of), and with the tolerances of
-    :func:`~bikecore.parameters.rules.physical_mask` (for an array, whose
-    rows are not warned about one by one). Two zeros make five 2x2 blocks,
-    so that one bicycle's output is read as a (5, 2, 2) array without a
-    reshape. Compiled to C as ``canonical_checked``.
-    """
-    p = ca.SX.sym("p", len(PARAMETERS))
-    entries = [m[i, j] for m in _generated.canonical_expressions(p)
-               for i in range(2) for j in range(2)]
-    finite = ca.SX(1)
-    for e in entries:
-        finite = ca.logic_and(finite, ca.fabs(e) < ca.inf)
-    ok = [ca.logic_and(finite, _rules().expression(p, strict)) for strict in (True, False)]
-    out = ca.vertcat(*entries, *ok, ca.SX(0), ca.SX(0))
-    return ca.Function("canonical_checked", [p], [out], ["p"], ["out"])
-
-
-#: Where the flags of :func:`checked_canonical_function` are (strict, with tolerances).
+#: Where the flags of the checked canonical matrices are, strict and with tolerances
+#: (:func:`bikecore.canonical_expr.checked_canonical_function`, compiled as
+#: ``canonical_checked``).
 _STRICT, _TOLERANT = 16, 17
 
 
@@ -349,32 +241,9 @@ def _compiled_canonical(vec: NDArray[np.float64], checked: bool) -> Canonical | 
     ok = out[:, _STRICT if vec.ndim == 1 else _TOLERANT] != 0
     if not ok.all():  # a rule broken (an error, or a warning) or an overflow
         if not checked:
-            check(vec, ok)
+            rules.check_vectors(vec, ok)
         return _check_finite(mats, vec)
     return Canonical(*np.moveaxis(mats, 1, 0))
-
-
-def evaluate_canonical(rows: NDArray[np.float64], backend: str = "auto") -> NDArray[np.float64]:
-    """The canonical matrices of the rows of an (n, 26) array, unchecked: (n, 4, 2, 2).
-
-    M, C1, K0 and K2 of each row from the generated C where it is available
-    (``backend`` "auto" or "c"), else from the CasADi virtual machine. The
-    rows are not checked and neither are the results: the physical-sense
-    rules use it, and :func:`canonical_matrices` checks around it.
-    """
-    if backend != "casadi":
-        out = compiled.canonical_batch(rows)
-        if out is not None:
-            return out
-        if backend == "c":
-            raise ParameterTypeError(
-                "backend 'c' is not available: no working C compiler was found "
-                "(set CC, or use backend='casadi')")
-    if rows.shape[0] == 0:
-        return np.empty((0, 4, 2, 2))
-    # (16, n): bicycle k in column k, each matrix stacked column by column.
-    stacked = np.asarray(_canonical_function().map(rows.shape[0])(rows.T)).T
-    return np.swapaxes(stacked.reshape(-1, 4, 2, 2), -1, -2).copy()
 
 
 def state_space(p: ParameterInput, speeds: ArrayLike
@@ -464,8 +333,6 @@ class Linearized:
 
         See :func:`bikecore.polynomial.coefficients`.
         """
-        from bikecore import polynomial
-
         return polynomial.coefficients(*self.matrices, self.gravity)
 
     def state_matrices(self, speeds: ArrayLike) -> NDArray[np.float64]:
@@ -533,8 +400,7 @@ def benchmark_parameters() -> dict[str, float]:
 
 
 __all__ = [
-    "PARAMETERS", "GRAVITY", "Canonical", "Linearized", "linearize", "one_bicycle",
-    "parameter_vector", "speed_vector",
+    "Canonical", "Linearized", "linearize", "one_bicycle", "parameter_vector",
     "canonical_matrices", "state_space", "state_matrices", "eigenvalues",
     "benchmark_parameters",
 ]

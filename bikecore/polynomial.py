@@ -18,9 +18,11 @@ from __future__ import annotations
 
 from typing import Any
 
-import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
+
+from bikecore.parameters.facts import GRAVITY
+from bikecore.parameters.kinds import both, where
 
 #: The (power of s, power of v) of every coefficient of P that can be nonzero.
 TERMS: tuple[tuple[int, int], ...] = (
@@ -225,32 +227,11 @@ def characteristic_expressions(p: Any, v: Any) -> list[Any]:
     ``p`` is the SX parameter vector (in :data:`bikecore.PARAMETERS` order);
     the matrices are the generated ones of ``make derive``.
     """
+    # The generated expressions import CasADi, needed only to build expressions.
     from bikecore.generated import whipple
-    from bikecore.model import GRAVITY
 
     M, C1, K0, K2 = whipple.canonical_expressions(p)
     return at_speed(terms(M, C1, K0, K2, p[GRAVITY]), v)
-
-
-def _symbolic(x: Any) -> bool:
-    return isinstance(x, (ca.SX, ca.MX))
-
-
-def where(cond: Any, a: Any, b: Any) -> Any:
-    """``a`` where ``cond`` holds, else ``b``: NumPy elementwise, or CasADi's if_else."""
-    if _symbolic(cond) or _symbolic(a) or _symbolic(b):
-        return ca.if_else(cond, a, b)
-    return np.where(cond, a, b)
-
-
-def both(a: Any, b: Any) -> Any:
-    """Logical and, elementwise (NumPy) or symbolic (CasADi)."""
-    return ca.logic_and(a, b) if _symbolic(a) or _symbolic(b) else a & b
-
-
-def either(a: Any, b: Any) -> Any:
-    """Logical or, elementwise (NumPy) or symbolic (CasADi)."""
-    return ca.logic_or(a, b) if _symbolic(a) or _symbolic(b) else a | b
 
 
 def is_stable(a: list[Any]) -> Any:
@@ -270,6 +251,6 @@ def is_stable(a: list[Any]) -> Any:
     return out
 
 
-__all__ = ["TERMS", "at_speed", "both", "characteristic_expressions", "coefficients",
+__all__ = ["TERMS", "at_speed", "characteristic_expressions", "coefficients",
            "derivatives", "discriminant_in_V", "hopf_stabilizing", "hurwitz_determinant",
-           "hurwitz_in_V", "is_stable", "terms", "terms_of", "value", "where"]
+           "hurwitz_in_V", "is_stable", "terms", "terms_of", "value"]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import compiled, quartic_expr
+from bikecore import compiled
 from bikecore.model import Linearized
 
 
@@ -40,8 +40,11 @@ def quartic_roots(a: NDArray) -> NDArray[np.complex128]:
         Complex, shape (n, 4), unordered.
     """
     a = np.ascontiguousarray(a, dtype=float)
-    out = compiled.batch("quartic_roots", a, quartic_expr.N_OUTPUTS)
+    out = compiled.batch("quartic_roots", a, compiled.output_length("quartic_roots"))
     if out is None:
+        # The expression is built, with CasADi, only where there is no compiled path.
+        from bikecore import quartic_expr
+
         f = quartic_expr.function()
         out = np.asarray(f.map(a.shape[0])(a.T)).T.reshape(a.shape[0], -1)
     roots = out[:, :4] + 1j * out[:, 4:8]

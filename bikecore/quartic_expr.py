@@ -23,11 +23,11 @@ from typing import Any
 
 import casadi as ca
 
-#: Relative tolerance of the check against the coefficients.
-CHECK_RTOL = 1e-10
-
 #: Length of the output: 4 real parts, 4 imaginary parts, the check.
 N_OUTPUTS = 9
+
+#: Relative tolerance of the check against the coefficients.
+CHECK_RTOL = 1e-10
 
 Complex = tuple[Any, Any]
 

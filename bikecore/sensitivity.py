@@ -1,7 +1,8 @@
 """Exact sensitivities of critical speeds and eigenvalues to every parameter.
 
 Derivatives come from CasADi's automatic differentiation of the generated
-model, never from finite differences. A critical speed ``v*`` is a root of a
+model (:mod:`bikecore.sensitivity_expr`, compiled to C with the other
+analyses), never from finite differences. A critical speed ``v*`` is a root of a
 defining function ``F(p, v)`` (see :mod:`bikecore.speeds`), so by implicit
 differentiation ``dv*/dp = -F_p / F_v``:
 
@@ -19,54 +20,42 @@ parameters taken as independent.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore import model, polynomial
+from bikecore import compiled, model
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS, ParameterInput, one_bicycle, speed_vector
-from bikecore.polynomial import characteristic_expressions
+from bikecore.model import ParameterInput, one_bicycle
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.inputs import speed_vector
 from bikecore.speeds import CriticalSpeeds, critical_speeds
 
+#: The number of parameters.
+_N = len(PARAMETERS)
 
-@functools.cache
-def _functions() -> dict[str, ca.Function]:
-    p = ca.SX.sym("p", len(PARAMETERS))
-    v = ca.SX.sym("v")
-    s = ca.SX.sym("s")
-    a0, a1, a2, a3, a4 = characteristic_expressions(p, v)
-    coeffs = ca.vertcat(a0, a1, a2, a3, a4)
-    # Defining functions of the critical speeds (see the module docstring).
-    hurwitz = polynomial.hurwitz_determinant([a0, a1, a2, a3, a4]) / v**2
-    poly = polynomial.value([a0, a1, a2, a3, a4], s)
-    dpoly = ca.jacobian(poly, s)
-    omega = ca.sqrt(a1 / a3)
-    double = ca.vertcat(poly, dpoly)
-    out = {
-        "coefficients_jac": ca.Function(
-            "characteristic_coefficients_jac_params", [p, v],
-            [coeffs, ca.jacobian(coeffs, p)], ["p", "v"], ["a", "da_dp"]),
-        "weave": ca.Function(
-            "weave_condition_jac", [p, v],
-            [ca.jacobian(hurwitz, p), ca.jacobian(hurwitz, v),
-             ca.jacobian(omega, p), ca.jacobian(omega, v)],
-            ["p", "v"], ["dF_dp", "dF_dv", "domega_dp", "domega_dv"]),
-        "capsize": ca.Function(
-            "capsize_condition_jac", [p, v],
-            [ca.jacobian(a0, p), ca.jacobian(a0, v)],
-            ["p", "v"], ["dF_dp", "dF_dv"]),
-        "double": ca.Function(
-            "double_root_condition_jac", [p, s, v],
-            [ca.jacobian(double, p), ca.jacobian(double, ca.vertcat(s, v))],
-            ["p", "s", "v"], ["dG_dp", "dG_dsv"]),
-    }
+
+def _evaluate(name: str, rows: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Function ``name`` of :mod:`bikecore.sensitivity_expr` on each row: (n, its outputs).
+
+    The compiled C where it is available, else CasADi's virtual machine.
+    """
+    out = compiled.batch(name, rows, compiled.output_length(name))
+    if out is None:
+        # The derivatives are built, with CasADi, only where there is no compiled path.
+        from bikecore import registry
+
+        f = registry.BUILDERS[name]()
+        out = np.asarray(f.map(rows.shape[0])(rows.T)).T.reshape(rows.shape[0], -1)
     return out
+
+
+def _one(name: str, vec: NDArray[np.float64], *values: float) -> NDArray[np.float64]:
+    """:func:`_evaluate` of one bicycle's vector followed by ``values``."""
+    return _evaluate(name, np.concatenate([vec, values])[None, :])[0]
 
 
 @dataclass(frozen=True)
@@ -154,23 +143,24 @@ def speed_sensitivities(p: ParameterInput) -> SpeedSensitivities:
     lin = one_bicycle(p)
     vec = lin.vector
     crit = critical_speeds(lin)
-    f = _functions()
 
     def named(row: NDArray) -> dict[str, float]:
         return {n: float(x) for n, x in zip(PARAMETERS, np.ravel(row))}
 
     weave = freq = capsize = bif = None
     if crit.weave is not None:
-        dF_dp, dF_dv, dw_dp, dw_dv = (np.asarray(x) for x in f["weave"](vec, crit.weave))
+        out = _one("sensitivity_weave", vec, crit.weave)
+        dF_dp, dF_dv, dw_dp, dw_dv = out[:_N], out[_N], out[_N + 1:2 * _N + 1], out[2 * _N + 1]
         dv = -dF_dp / dF_dv
         weave = named(dv)
         freq = named(dw_dp + dw_dv * dv)
     if crit.capsize is not None:
-        dF_dp, dF_dv = (np.asarray(x) for x in f["capsize"](vec, crit.capsize))
-        capsize = named(-dF_dp / dF_dv)
+        out = _one("sensitivity_capsize", vec, crit.capsize)
+        capsize = named(-out[:_N] / out[_N])
     if crit.bifurcation is not None and crit.bifurcation_eigenvalue is not None:
-        dG_dp, dG_dsv = (np.asarray(x) for x in f["double"](
-            vec, crit.bifurcation_eigenvalue, crit.bifurcation))
+        out = _one("sensitivity_double", vec, crit.bifurcation_eigenvalue, crit.bifurcation)
+        # Each matrix stacked column by column.
+        dG_dp, dG_dsv = out[:2 * _N].reshape(_N, 2).T, out[2 * _N:].reshape(2, 2).T
         dsv = -np.linalg.solve(dG_dsv, dG_dp)
         bif = named(dsv[1])
     return SpeedSensitivities(crit, weave, freq, capsize, bif)
@@ -204,12 +194,13 @@ def eigenvalue_sensitivities(p: ParameterInput, speeds: ArrayLike,
         lam = model.eigenvalues(lin, v)
     else:
         lam = np.asarray(eigenvalues, dtype=complex).reshape(v.size, 4)
-    f = _functions()["coefficients_jac"]
+    rows = np.concatenate([np.tile(lin.vector, (v.size, 1)), v[:, None]], axis=1)
+    coefficients = _evaluate("sensitivity_coefficients", rows)
     out = np.empty((v.size, 4, len(PARAMETERS)), dtype=complex)
     k = np.arange(5)
-    for i, speed in enumerate(v):
-        a, da = (np.asarray(x) for x in f(lin.vector, speed))
-        a = a.ravel()
+    for i in range(v.size):
+        # a, then da/dp (5, 26) stacked column by column.
+        a, da = coefficients[i, :5], coefficients[i, 5:].reshape(_N, 5).T
         for j, s in enumerate(lam[i]):
             powers = s ** k
             P_s = np.sum(k[1:] * a[1:] * s ** (k[1:] - 1))

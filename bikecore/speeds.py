@@ -24,10 +24,10 @@ negative real part follow from the crossings. Definitions follow Meijaard et
 al. (2007), doi:10.1098/rspa.2007.1857, Section 3 and Table 2.
 
 The crossings and stable ranges are one CasADi expression of the parameters
-(:mod:`bikecore.crossings`), evaluated by its C (:mod:`bikecore.compiled`)
-for one bicycle and for many, or by CasADi's virtual machine where no C
-compiler is found; the double roots follow on first use
-(:mod:`bikecore.double_roots`).
+(:mod:`bikecore.crossings_expr`; :mod:`bikecore.crossings` says where each
+output lies), evaluated by its C (:mod:`bikecore.compiled`) for one bicycle
+and for many, or by CasADi's virtual machine where no C compiler is found;
+the double roots follow on first use (:mod:`bikecore.double_roots`).
 """
 
 from __future__ import annotations
@@ -41,14 +41,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore import compiled, crossings, polynomial
-from bikecore.crossings import MAX_SPEED
+from bikecore.double_roots import DoubleRoot, double_roots
 from bikecore.errors import ParameterTypeError
-from bikecore.model import (
-    ParameterInput,
-    check,
-    converted,
-    overflow_error,
-)
+from bikecore.model import ParameterInput, converted, overflow_error
+from bikecore.parameters import rules
 
 
 @dataclass(frozen=True)
@@ -66,15 +62,6 @@ class RealCrossing:
 
     speed: float  #: m/s
     stabilizing: bool  #: the eigenvalue goes from positive to negative
-
-
-@dataclass(frozen=True)
-class DoubleRoot:
-    """Two real eigenvalues meeting at ``eigenvalue`` at ``speed``."""
-
-    speed: float  #: m/s
-    eigenvalue: float  #: the double eigenvalue, 1/s
-    birth: bool  #: a complex pair exists just above this speed
 
 
 class _Chosen:
@@ -208,8 +195,6 @@ class CriticalSpeeds:
     def double_roots(self) -> tuple[DoubleRoot, ...]:
         """Speeds where two real eigenvalues meet, in increasing order (one bicycle)."""
         self._one("double_roots")
-        from bikecore.double_roots import double_roots
-
         disc = evaluate(self.parameters[None, :], function="double_root_polynomial")[0]
         return double_roots(self.coefficients, disc)
 
@@ -237,15 +222,6 @@ class CriticalSpeeds:
         Arrays of the batch shape, NaN where the speed does not exist.
         """
         return {k: np.asarray(v, dtype=float) for k, v in self._chosen.items()}
-
-
-def characteristic_coefficients(M: NDArray, C1: NDArray, K0: NDArray,
-                                K2: NDArray, g: float | NDArray) -> NDArray:
-    """Return the coefficients ``P[k, j]`` of ``s**k v**j`` in P(s, v).
-
-    The same as :func:`bikecore.polynomial.coefficients`.
-    """
-    return polynomial.coefficients(M, C1, K0, K2, g)
 
 
 def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
@@ -284,7 +260,7 @@ def critical_speeds(p: ParameterInput) -> CriticalSpeeds:
     ok = flags["checked"][:, 0]
     if not ok.all():  # a rule broken (an error, or a warning) or an overflow
         if not checked:
-            check(vec, ok)
+            rules.check_vectors(vec, ok)
         finite = np.isfinite(out[:, crossings.output_slices()["terms"]]).all(axis=1)
         if not finite.all():
             i = int(np.flatnonzero(~finite)[0])
@@ -306,11 +282,11 @@ def _flags(out: NDArray[np.float64]) -> dict[str, NDArray[np.bool_]]:
 
 def evaluate(vec: NDArray[np.float64], backend: str = "auto",
              function: str = "critical_speeds") -> NDArray[np.float64]:
-    """The stacked outputs of a function of :mod:`bikecore.crossings` for each row of ``vec``.
+    """The stacked outputs of a function of :mod:`bikecore.crossings_expr` for each row of ``vec``.
 
-    ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings.function`),
+    ``function`` is ``"critical_speeds"`` (:func:`bikecore.crossings_expr.function`),
     ``"critical_speeds_one"`` (the same, its ``checked`` strict, for one
-    bicycle), ``"critical_speeds_chosen"`` (:func:`bikecore.crossings.chosen_function`)
+    bicycle), ``"critical_speeds_chosen"`` (:func:`bikecore.crossings_expr.chosen_function`)
     or ``"double_root_polynomial"``. ``backend`` ``"c"`` runs the compiled C,
     ``"casadi"`` CasADi's virtual machine, ``"auto"`` the C where it is
     available; they agree to 1e-13.
@@ -324,7 +300,10 @@ def evaluate(vec: NDArray[np.float64], backend: str = "auto",
             raise ParameterTypeError(
                 "backend 'c' is not available: no working C compiler was found "
                 "(set CC, or use backend='casadi')")
-    f = crossings.BUILDERS[function]()
+    # The expressions are built, with CasADi, only where there is no compiled path.
+    from bikecore import registry
+
+    f = registry.BUILDERS[function]()
     return np.asarray(f.map(vec.shape[0])(vec.T)).T.reshape(vec.shape[0], -1)
 
 
@@ -382,7 +361,6 @@ def critical_speeds_batch(p: ParameterInput) -> dict[str, NDArray[np.float64]]:
 
 
 __all__ = [
-    "MAX_SPEED", "CriticalSpeeds", "DoubleRoot", "HopfCrossing", "RealCrossing",
-    "characteristic_coefficients", "critical_speeds", "critical_speeds_batch",
-    "evaluate", "from_outputs",
+    "CriticalSpeeds", "HopfCrossing", "RealCrossing", "critical_speeds",
+    "critical_speeds_batch", "evaluate", "from_outputs",
 ]

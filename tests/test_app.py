@@ -19,8 +19,8 @@ from bikecore.app.layout import AS_LOADED, NO_REFERENCE
 from bikecore.app.uploads import MAX_UPLOAD_BYTES, UploadFolder, decode
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet, load, read_parameter_file, read_toml
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.speeds import critical_speeds
 
 DATA = Path(__file__).parent / "data"

@@ -20,7 +20,7 @@ from bikecore.app import create_app
 from bikecore.app.uploads import UploadFolder
 from bikecore.data import data_text
 from bikecore.design import list_studies
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.shipped import SHIPPED
 
 BIKES = ", ".join(SHIPPED)

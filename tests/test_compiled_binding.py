@@ -18,8 +18,8 @@ from strategies import random_bicycle
 
 import bikecore
 from bikecore import compiled, csource, model
-from bikecore.model import PARAMETERS
 from bikecore.parameters import load, rules, shipped
+from bikecore.parameters.facts import PARAMETERS
 
 pytestmark = pytest.mark.skipif(not compiled.available(), reason="no C compiler here")
 

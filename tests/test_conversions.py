@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.model import parameter_vector
 from bikecore.parameters import ParameterSet, load
+from bikecore.parameters.facts import PARAMETERS
 
 
 def test_vector_is_the_values_in_order(benchmark):

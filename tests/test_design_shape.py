@@ -11,7 +11,7 @@ import pytest
 
 from bikecore import design
 from bikecore.design import problem, shape
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.speeds import critical_speeds
 
 

@@ -16,7 +16,7 @@ import pytest
 
 from bikecore.handling.analysis import SpeedHandling, at_speed
 from bikecore.handling.derivatives import QUANTITIES, derivatives
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 
 
 def _quantities(h: SpeedHandling) -> np.ndarray:

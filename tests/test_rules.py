@@ -243,7 +243,7 @@ def _at_the_ratio_bound(rng: np.random.Generator, count: int) -> tuple[np.ndarra
 
 
 def test_matrix_entries_stay_within_the_derived_bound():
-    from bikecore.model import evaluate_canonical
+    from bikecore.compiled import evaluate_canonical
 
     rows, mw = _at_the_ratio_bound(np.random.default_rng(5), 20000)
     mats = evaluate_canonical(rows)  # (n, 4, 2, 2): M, C1, K0, K2
@@ -287,7 +287,7 @@ def test_the_rule_of_scale_is_derived_with_a_margin():
 
 def test_the_lean_inertia_of_the_rule_is_the_mass_matrix_entry():
     rows, _ = _at_the_ratio_bound(np.random.default_rng(8), 500)
-    from bikecore.model import evaluate_canonical
+    from bikecore.compiled import evaluate_canonical
 
     columns = {n: rows[:, i] for i, n in enumerate(NAMES)}
     np.testing.assert_allclose(scale.lean_inertia(columns),

@@ -21,8 +21,8 @@ from bikecore.app import controls, rider, session, study
 from bikecore.app.session import State
 from bikecore.app.uploads import UploadFolder
 from bikecore.errors import BikecoreError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.shipped import SHIPPED
 from bikecore.parameters.shipped import load_shipped as shipped_set
 

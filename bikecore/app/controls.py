@@ -17,8 +17,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from bikecore.design.variables import from_parameter, to_parameter
-from bikecore.model import PARAMETERS
-from bikecore.parameters.facts import BODIES, FACTS, unit
+from bikecore.parameters.facts import BODIES, FACTS, PARAMETERS, unit
 
 
 @dataclass(frozen=True)

@@ -27,8 +27,8 @@ from bikecore.app import figures, layout, session
 from bikecore.app.session import State
 from bikecore.eig import Modes, modes
 from bikecore.errors import BikecoreError, ParameterError, SpeedError
-from bikecore.model import PARAMETERS, linearize
-from bikecore.parameters.facts import unit
+from bikecore.model import linearize
+from bikecore.parameters.facts import PARAMETERS, unit
 from bikecore.parameters.shipped import SHIPPED, load_shipped
 from bikecore.sensitivity import speed_sensitivities
 from bikecore.speeds import CriticalSpeeds, critical_speeds

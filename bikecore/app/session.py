@@ -27,8 +27,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from bikecore.errors import ParameterTypeError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.measured import SCHEMA
 
 #: The state of one session (see the module docstring).

@@ -36,8 +36,9 @@ from bikecore.app.bicycle import control_values, load_shipped
 from bikecore.app.controls import PAPER_TERMS
 from bikecore.app.dynamics import SPEEDS, TOP_SPEED
 from bikecore.eig import modes
-from bikecore.model import PARAMETERS, linearize
+from bikecore.model import linearize
 from bikecore.parameters import ParameterSet
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.sensitivity import speed_sensitivities
 from bikecore.speeds import critical_speeds
 

@@ -39,7 +39,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bikecore import library_cache
+from bikecore.kernel import cache as kernel_cache
 
 #: What one fresh interpreter runs; it prints one JSON object of seconds.
 _SCRIPT = r"""
@@ -114,7 +114,7 @@ def first_ever_runs(study: str, processes: int = 3) -> list[dict]:
     out = []
     for _ in range(processes):
         with tempfile.TemporaryDirectory() as tmp:
-            cache = library_cache.folder()
+            cache = kernel_cache.folder()
             for p in cache.iterdir() if cache is not None else []:
                 if p.is_file() and not p.name.startswith(("design-", ".")):
                     (Path(tmp) / p.name).symlink_to(p)

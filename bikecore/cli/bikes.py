@@ -247,7 +247,7 @@ def _cmd_speeds(args: argparse.Namespace) -> int:
 
 
 def _sensitivity_table(bike: str, sens: Any) -> str:
-    from bikecore.model import PARAMETERS
+    from bikecore.parameters.facts import PARAMETERS
 
     lines = [f"{bike}: d(speed)/d(parameter)",
              f"  {'parameter':<10}{'weave':>18}{'capsize':>18}"]
@@ -260,7 +260,7 @@ def _sensitivity_table(bike: str, sens: Any) -> str:
 
 def _sensitivity_rows(obj: dict[str, Any], sens: Any) -> list[Row]:
     """One row per parameter: ``parameter``, then the derivative of each speed."""
-    from bikecore.model import PARAMETERS
+    from bikecore.parameters.facts import PARAMETERS
 
     rows = []
     for n in PARAMETERS:

@@ -19,7 +19,7 @@ from bikecore.design.cache import per_study
 from bikecore.design.study import Study
 from bikecore.design.variables import parameter_of, to_parameter
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 
 
 def design_vector(study: Study, variables: Mapping[str, float] | None) -> NDArray:

@@ -32,7 +32,7 @@ from bikecore.design.measure import (
 )
 from bikecore.design.problem import problem_of, y_vector
 from bikecore.design.study import Quantity, Study
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 
 
 @dataclass(frozen=True)

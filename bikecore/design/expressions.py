@@ -22,7 +22,7 @@ from bikecore.design.designs import assign
 from bikecore.design.measure import Needs
 from bikecore.design.shape import Shape
 from bikecore.design.study import HANDLING_QUANTITIES, Quantity
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
 
 

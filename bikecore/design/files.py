@@ -30,8 +30,9 @@ from bikecore.design.variables import (
     unit,
 )
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.model import parameter_vector
 from bikecore.parameters.checks import show
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.names import check_name
 from bikecore.parameters.shipped import SHIPPED, load_shipped
 from bikecore.parameters.source import TomlProblem, as_path, parse_toml, read_text

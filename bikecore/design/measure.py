@@ -23,7 +23,8 @@ from bikecore import crossings, speeds
 from bikecore.design.cache import per_study
 from bikecore.design.designs import config_vectors
 from bikecore.design.study import HANDLING_QUANTITIES, Quantity, Study
-from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.model import parameter_vector
+from bikecore.parameters.facts import PARAMETERS
 
 if TYPE_CHECKING:
     from bikecore.design.terms.base import Term
@@ -86,7 +87,7 @@ def pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | No
 def _chosen_columns() -> list[int]:
     """Where the weave speed, its frequency and the capsize speed are in the outputs.
 
-    Of ``critical_speeds_chosen`` (:func:`bikecore.crossings.chosen_function`).
+    Of ``critical_speeds_chosen`` (:func:`bikecore.crossings_expr.chosen_function`).
     """
     return [crossings.CHOSEN.index(name) for name in ("weave", "weave_frequency", "capsize")]
 

@@ -53,7 +53,7 @@ SHAPES_KEPT = 32
 #: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
 OMEGA2_MIN = 1e-6
 
-#: Bounds of a speed variable, m/s: above 1e-2, below ``speeds.MAX_SPEED``.
+#: Bounds of a speed variable, m/s: above 1e-2, below ``crossings.MAX_SPEED``.
 _MIN_SPEED = 1e-2
 
 
@@ -275,7 +275,7 @@ def _y_lower(key: tuple) -> float:
 
 
 def _y_upper(key: tuple) -> float:
-    from bikecore.speeds import MAX_SPEED
+    from bikecore.crossings import MAX_SPEED
 
     return MAX_SPEED if key[0] in ("weave_speed", "capsize_speed") else np.inf
 

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from bikecore.design.measure import Needs, needs_of
 from bikecore.design.study import Quantity, Study
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 
 if TYPE_CHECKING:
     from bikecore.design.terms.base import Term

@@ -4,20 +4,20 @@ Building a shape's functions symbolically takes tens of milliseconds
 (:func:`bikecore.design.problem.build_functions`); a fresh process that
 finds them here loads them instead. An entry is one shared library, the C
 that CasADi's code generator writes for the functions (compiled with the
-system compiler, :func:`bikecore.compiled._compiler`, at ``-O0``: the C
+system compiler, :func:`bikecore.kernel.build.compiler`, at ``-O0``: the C
 evaluates the same operations in the same order as CasADi's virtual
 machine, and its call costs about the same at any optimization level) with
 a description of the functions' inputs and outputs as JSON text in it
 (``bikecore_design_layout``). It lives in the folder of the compiled
-critical speeds (:func:`bikecore.library_cache.folder`: ``$BIKECORE_CACHE``,
+critical speeds (:func:`bikecore.kernel.cache.folder`: ``$BIKECORE_CACHE``,
 default ``~/.cache/bikecore``, if only this user can write it), named by a
 hash of the shape and of everything the functions are built from: the
 bikecore sources that write them (:data:`SOURCES`, each by its path, size
 and modification time), CasADi's version, the compiler and its flags. It
 is loaded only if its SHA-256 is the one recorded when this user compiled
-it (:func:`bikecore.library_cache.trusted`: the dynamic loader runs a
+it (:func:`bikecore.kernel.cache.trusted`: the dynamic loader runs a
 library's code, and may crash on one that is not whole), and written
-through a temporary file and a rename (:func:`bikecore.library_cache.install`),
+through a temporary file and a rename (:func:`bikecore.kernel.cache.install`),
 so concurrent first uses are safe. Nothing is stored or read where no
 compiler is found or ``BIKECORE_COMPILED=0`` is set; an entry that is not
 trusted, cannot be loaded, or whose description does not match, is ignored
@@ -40,10 +40,10 @@ from typing import Any
 
 import casadi as ca
 
-from bikecore import compiled, library_cache
+from bikecore.kernel import build, cache
 
 #: The compiler's flags (``-O0``: compiling takes a few tenths of a second),
-#: beside those of every shared library (:func:`bikecore.compiled.compile_library`).
+#: beside those of every shared library (:func:`bikecore.kernel.build.compile_library`).
 FLAGS = ("-O0", "-std=c99")
 
 #: What an entry's C is written from: these modules and packages (all their
@@ -106,8 +106,8 @@ def entry(shape_text: str) -> Path | None:
     """Where the entry of a shape (``repr`` of it) is, or None if nothing is stored."""
     if os.environ.get("BIKECORE_COMPILED", "1") == "0":
         return None
-    cc = compiled._compiler()
-    folder = library_cache.folder() if cc is not None else None
+    cc = build.compiler()
+    folder = cache.folder() if cc is not None else None
     if folder is None:
         return None
     h = hashlib.sha256(f"{_sources_digest()} {cc}\n{shape_text}".encode())
@@ -126,7 +126,7 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     entry was written (not if the compiler fails or the folder cannot be
     written).
     """
-    cc = compiled._compiler()
+    cc = build.compiler()
     if cc is None:
         return False
     text = json.dumps({**layout, "functions": [f.name() for f in functions],
@@ -138,7 +138,7 @@ def write(path: Path, functions: Sequence[ca.Function], layout: Mapping[str, Any
     if not os.access(path.parent, os.W_OK):  # (found before compiling)
         return False
     try:
-        library_cache.install(path, compiled.compile_library(cc, {"design.c": source}, FLAGS))
+        cache.install(path, build.compile_library(cc, {"design.c": source}, FLAGS))
     except (OSError, subprocess.SubprocessError):
         return False
     return True
@@ -148,11 +148,11 @@ def read(path: Path) -> tuple[dict[str, ca.Function], dict[str, Any]] | None:
     """The functions (by name) and the layout of the entry ``path``; None if unusable.
 
     None where there is no entry this user compiled there, whole and
-    unchanged (:func:`bikecore.library_cache.trusted`), it cannot be loaded,
+    unchanged (:func:`bikecore.kernel.cache.trusted`), it cannot be loaded,
     or its layout is not a JSON object naming the functions it holds and the
     entry itself.
     """
-    if not library_cache.trusted(path):
+    if not cache.trusted(path):
         return None
     try:
         lib = ctypes.CDLL(str(path))

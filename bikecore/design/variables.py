@@ -13,8 +13,8 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
+from bikecore.parameters.facts import PARAMETERS
 
 #: Design variables besides the benchmark parameters: name -> (parameter, unit).
 DESIGN_ALIASES: dict[str, tuple[str, str]] = {

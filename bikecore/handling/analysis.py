@@ -24,7 +24,8 @@ from bikecore.handling import hqm as metric
 from bikecore.handling import loops
 from bikecore.handling.gains import InnerGains, inner_gains, outer_gains
 from bikecore.handling.plant import Plant, plant
-from bikecore.model import ParameterInput, one_bicycle, speed_vector
+from bikecore.model import ParameterInput, one_bicycle
+from bikecore.parameters.inputs import speed_vector
 
 
 @dataclass(frozen=True)

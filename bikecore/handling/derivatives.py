@@ -38,7 +38,8 @@ from bikecore.handling.crossover import FREQUENCIES, crossover_gain
 from bikecore.handling.gains import ROLL_RATE_DAMPING, STEER_DAMPING, ray
 from bikecore.handling.plant import symbolic_plant
 from bikecore.handling.polynomials import add, evaluate, on_axis, scale
-from bikecore.model import PARAMETERS, ParameterInput, one_bicycle
+from bikecore.model import ParameterInput, one_bicycle
+from bikecore.parameters.facts import PARAMETERS
 
 #: The differentiated quantities, in the order of :attr:`HandlingDerivatives.values`.
 QUANTITIES: tuple[str, ...] = ("steer", "roll_rate", "roll", "heading", "lateral",

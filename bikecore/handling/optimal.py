@@ -37,7 +37,8 @@ from scipy import optimize
 from bikecore.errors import ParameterError
 from bikecore.handling.analysis import at_speed
 from bikecore.handling.derivatives import derivatives
-from bikecore.model import PARAMETERS, ParameterInput, one_bicycle
+from bikecore.model import ParameterInput, one_bicycle
+from bikecore.parameters.facts import PARAMETERS
 
 #: The design variables of the 2016 paper.
 VARIABLES: tuple[str, ...] = ("c", "w", "lam", "rF")

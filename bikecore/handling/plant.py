@@ -29,7 +29,9 @@ import casadi as ca
 import numpy as np
 
 from bikecore.handling.polynomials import Poly, add, mul, scale
-from bikecore.model import PARAMETERS, Linearized, one_bicycle, speed_vector
+from bikecore.model import Linearized, one_bicycle
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.inputs import speed_vector
 
 _W, _C, _LAM = (PARAMETERS.index(n) for n in ("w", "c", "lam"))
 _G = PARAMETERS.index("g")

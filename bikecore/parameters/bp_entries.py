@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import LineOf, relocate
 

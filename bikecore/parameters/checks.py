@@ -17,6 +17,7 @@ import reprlib
 from typing import Any, cast
 
 import numpy as np
+from numpy.typing import NDArray
 
 from bikecore.errors import ParameterError, ParameterTypeError
 
@@ -167,6 +168,44 @@ def finite_real(value: Any, what: str, unit: str = "", *, unit_if_infinite: bool
             f"{what} = {x!r}: it must be a finite number"
             f"{suffix if unit_if_infinite else ''}", parameter=parameter, section=section)
     return x
+
+
+def real_array(x: Any, what: str, allowed: str) -> NDArray[np.float64]:
+    """``x`` as a new float64 array, refused unless it holds real numbers.
+
+    A float or integer dtype, or a sequence NumPy makes one; complex,
+    boolean, string, object and masked arrays raise ParameterTypeError
+    naming ``what``, the dtype or type, and ``allowed``; a longdouble
+    value beyond double precision raises ParameterError.
+    """
+    if isinstance(x, np.ma.MaskedArray):
+        raise ParameterTypeError(
+            f"{what} is a masked array (numpy.ma.MaskedArray): masks are not kept; "
+            f"give a plain array of {allowed} (fill or drop the masked values first)")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as err:  # ragged nested sequences
+        raise ParameterTypeError(f"{what} is not an array of real numbers ({err}): "
+                                 f"give {allowed}") from err
+    if arr.dtype.kind not in "fiu":
+        kind = "" if isinstance(x, np.ndarray) else f" (a {type(x).__name__})"
+        raise ParameterTypeError(
+            f"{what}{kind} has dtype {arr.dtype} ({_KINDS.get(arr.dtype.kind, 'other values')}), "
+            f"not real numbers: give {allowed} as a float or integer array")
+    with np.errstate(over="ignore"):
+        vec = np.array(arr, dtype=np.float64)
+    if arr.dtype.itemsize > 8 and arr.dtype.kind == "f":  # longdouble
+        lost = np.isinf(vec) & np.isfinite(arr)
+        if lost.any():
+            index = tuple(int(i) for i in np.argwhere(lost)[0])
+            raise overflow(f"{what} entry {index if len(index) > 1 else index[0]}",
+                                  arr[index])
+    return vec
+
+
+# What the refused dtypes' kinds are, in messages.
+_KINDS = {"c": "complex numbers", "b": "booleans", "O": "Python objects",
+          "U": "strings", "S": "bytes", "M": "dates", "m": "time spans", "V": "records"}
 
 
 __all__ = ["beyond_double", "finite_real", "overflow", "real", "show", "suggest"]

@@ -2,11 +2,14 @@
 
 One table (:data:`FACTS`) holds, for each of the 26 parameters of Meijaard
 et al. (2007), doi:10.1098/rspa.2007.1857, Table 1, in the order of every
-parameter vector (:data:`bikecore.PARAMETERS`), its SI unit (angles in
+parameter vector (:data:`PARAMETERS`), its SI unit (angles in
 radians), what it is in words (for axis labels and file attributes), its
 kind (length, angle, mass, moment, product of inertia, gravity) and the body
-it belongs to. Units are written with ``**`` for powers; :func:`unit`
-writes them with ``^`` as figures and data files do.
+it belongs to. :data:`PARAMETERS` is their order, that of the generated
+code's parameter vector (``generated/whipple.py``; the tests check that the
+two agree), and :data:`GRAVITY` the position of gravity in it. Units are
+written with ``**`` for powers; :func:`unit` writes them with ``^`` as
+figures and data files do.
 """
 
 from __future__ import annotations
@@ -15,7 +18,24 @@ import types
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from bikecore.model import PARAMETERS
+#: The benchmark parameter names, in the order of every parameter vector.
+PARAMETERS: tuple[str, ...] = (
+    "w", "c", "lam", "g", "rR", "mR",
+    "IRxx", "IRyy", "xB", "zB", "mB", "IBxx",
+    "IByy", "IBzz", "IBxz", "xH", "zH", "mH",
+    "IHxx", "IHyy", "IHzz", "IHxz", "rF", "mF",
+    "IFxx", "IFyy",
+)
+
+#: Position of gravity in the parameter vector (it multiplies K0).
+GRAVITY = PARAMETERS.index("g")
+
+#: The parameters that do not enter the linearized equations at all: the
+#: rear frame's and front assembly's moments about the lateral axis, which a
+#: lean-and-steer motion about the upright straight-ahead state does not
+#: excite (the tests find them from the structural sparsity of the
+#: generated canonical matrices' Jacobian; gravity multiplies K0 outside).
+UNUSED: tuple[str, ...] = ("IByy", "IHyy")
 
 #: The four rigid bodies of the Whipple bicycle, by the letter in their
 #: parameter names.
@@ -64,7 +84,7 @@ def _facts() -> dict[str, Fact]:
     return {name: table[name] for name in PARAMETERS}
 
 
-#: Parameter name -> :class:`Fact`, in the order of :data:`bikecore.PARAMETERS`.
+#: Parameter name -> :class:`Fact`, in the order of :data:`PARAMETERS`.
 FACTS: Mapping[str, Fact] = types.MappingProxyType(_facts())
 
 #: The unit of each benchmark parameter (SI; angles in radians).
@@ -97,4 +117,5 @@ def names_of_kind(*kinds: str) -> tuple[str, ...]:
     return tuple(n for n, f in FACTS.items() if f.kind in kinds)
 
 
-__all__ = ["BODIES", "FACTS", "Fact", "LONG_NAMES", "UNITS", "names_of_kind", "unit"]
+__all__ = ["BODIES", "FACTS", "Fact", "GRAVITY", "LONG_NAMES", "PARAMETERS", "UNITS",
+           "UNUSED", "names_of_kind", "unit"]

@@ -4,18 +4,19 @@ The rear frame (B) and the front assembly (H) have inertia tensors
 ``[[Ixx, 0, Ixz], [0, Iyy, 0], [Ixz, 0, Izz]]`` about their mass centres
 (Meijaard et al. 2007, Table 1): ``Iyy`` is one principal moment, the other
 two lie in the plane of symmetry. The functions work on floats (one bicycle),
-on arrays (many) and on CasADi expressions (the rules compiled to C) alike,
-as the rules of :mod:`bikecore.parameters.rules` need.
+on arrays (many) and on CasADi expressions (the rules compiled to C) alike
+(:mod:`bikecore.parameters.kinds`), as the rules of
+:mod:`bikecore.parameters.rules` need.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
-import casadi as ca
 import numpy as np
+
+from bikecore.parameters import kinds
 
 #: Parameter name -> a float (one bicycle) or an array of them (many).
 Columns = Mapping[str, Any]
@@ -30,24 +31,17 @@ def in_plane(p: Columns, b: str) -> tuple[Any, Any]:
     """Body ``b``'s principal moments in the plane of symmetry, larger first."""
     ixx, _, izz, ixz = tensor(p, b)
     det = ixx * izz - ixz * ixz
-    if isinstance(ixx, ca.SX):
-        big = 0.5 * (ixx + izz) + ca.hypot(0.5 * (ixx - izz), ixz)
-        return big, ca.if_else(big != 0, det / ca.if_else(big != 0, big, 1), 0)
-    hypot = np.hypot if isinstance(ixx, np.ndarray) else math.hypot
-    big = 0.5 * (ixx + izz) + hypot(0.5 * (ixx - izz), ixz)
-    if isinstance(big, np.ndarray):  # a point mass (all zero) has both zero
-        small = np.divide(det, big, out=np.zeros(np.shape(big)), where=big != 0)
-    else:
-        small = det / big if big != 0 else 0.0
-    return big, small
+    big = 0.5 * (ixx + izz) + kinds.hypot(0.5 * (ixx - izz), ixz)
+    return big, kinds.divide_or_zero(det, big)  # a point mass (all zero) has both zero
 
 
 def principal(p: Columns, b: str) -> tuple[Any, Any, Any]:
     """Body ``b``'s three principal moments, largest first."""
     big, small = in_plane(p, b)
     iyy = p[f"I{b}yy"]
-    if isinstance(big, ca.SX):  # big >= small: sort iyy into place
-        return ca.fmax(big, iyy), ca.fmax(ca.fmin(big, iyy), small), ca.fmin(iyy, small)
+    if kinds.symbolic(big, iyy):  # big >= small: sort iyy into place
+        return (kinds.fmax(big, iyy), kinds.fmax(kinds.fmin(big, iyy), small),
+                kinds.fmin(iyy, small))
     if isinstance(big, np.ndarray):
         m = np.sort(np.stack(np.broadcast_arrays(big, iyy, small)), axis=0)
         return m[2], m[1], m[0]

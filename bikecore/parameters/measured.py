@@ -62,8 +62,11 @@ from typing import Any
 import numpy as np
 
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.model import PARAMETERS, parameter_vector
 from bikecore.parameters.checks import finite_real
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.inputs import from_array, from_mapping
+from bikecore.parameters.parameter_set import ParameterSet
+from bikecore.parameters.rules import check_vectors
 
 #: Gravity used when a measured set gives none, m/s**2 (as the benchmark).
 DEFAULT_GRAVITY = 9.81
@@ -298,7 +301,11 @@ def _rear_frame_without(rider: Mapping[str, float], mB: float, rB: np.ndarray,
 
 
 def _benchmark_floats(p: Mapping[str, float]) -> dict[str, float]:
-    vec = parameter_vector(p)
+    if isinstance(p, ParameterSet):  # checked when it was made
+        vec = p.vector()
+    else:
+        vec = from_mapping(p) if isinstance(p, Mapping) else from_array(p)
+        check_vectors(vec)
     if vec.ndim != 1:
         raise ParameterTypeError(
             f"parameter array has shape {vec.shape}: give one bicycle")

@@ -22,8 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import BikecoreError, ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters.checks import show
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.names import check_name
 from bikecore.parameters.source import LineOf, relocate
 from bikecore.parameters.validation import checked, validate_extras

@@ -17,7 +17,7 @@ conditions are written so that they hold for floats, arrays and CasADi
 expressions alike: :func:`check_physical` applies them to one bicycle and
 raises the first failure, :func:`physical_mask` to the rows of an (n, 26)
 array at once, and :func:`expression` writes them as one CasADi expression,
-which :mod:`bikecore.compiled` compiles to C: the library checks its inputs
+which ``make derive`` writes as C (:mod:`bikecore.registry`): the library checks its inputs
 there first and goes through the rules here only for a bicycle that breaks
 one (for its tolerance and its message).
 The rules on moments of inertia carry a tolerance
@@ -34,20 +34,22 @@ import math
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore import compiled
+from bikecore.compiled import evaluate_canonical
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.generated import whipple as _generated
-from bikecore.inputs import real_array
-from bikecore.model import PARAMETERS, evaluate_canonical
-from bikecore.parameters import scale, tolerance
-from bikecore.parameters.facts import BODIES, names_of_kind
+from bikecore.parameters import kinds, scale, tolerance
+from bikecore.parameters.checks import real_array
+from bikecore.parameters.facts import BODIES, PARAMETERS, names_of_kind
 from bikecore.parameters.inertia import principal, tensor
-from bikecore.polynomial import both, either
+from bikecore.parameters.kinds import both, either
+
+if TYPE_CHECKING:
+    import casadi as ca
 
 #: Relative tolerance of the triangle inequality of principal moments.
 TRIANGLE_RTOL = 1e-12
@@ -196,7 +198,10 @@ def _mass_matrix(p: Columns) -> Any:
     (as the model evaluates it), else from the CasADi virtual machine.
     """
     if isinstance(p, Symbols):  # as for many rows
-        m = _generated.canonical_expressions(p.vector)[0]
+        # The generated expressions import CasADi, already imported to make the symbols.
+        from bikecore.generated import whipple
+
+        m = whipple.canonical_expressions(p.vector)[0]
         return m[0, 0], m[0, 1], m[1, 1]
     if not isinstance(p["w"], np.ndarray):  # one bicycle: Python floats throughout
         row = np.fromiter((p[n] for n in PARAMETERS), np.float64, len(PARAMETERS))
@@ -222,7 +227,7 @@ def _mass_matrix_rule() -> Rule:
 
     def holds(p: Columns) -> Any:
         m00, m01, m11 = _mass_matrix(p)
-        if isinstance(m00, ca.SX):
+        if kinds.symbolic(m00):
             return both(both(m00 > 0, m11 > 0), scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
         if not isinstance(m00, np.ndarray):  # floats: no division unless both are positive
             return m00 > 0 and m11 > 0 and scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL
@@ -330,6 +335,9 @@ def expression(p: ca.SX, strict: bool = True) -> ca.SX:
     :func:`check_physical`); otherwise the tolerances of measured moments
     for data without stated uncertainties apply, as in :func:`physical_mask`.
     """
+    # CasADi only to build the expression (make derive, the fallback without a compiler).
+    import casadi as ca
+
     symbols = Symbols({n: p[i] for i, n in enumerate(PARAMETERS)})
     symbols.vector = p
     holds = [ca.fabs(p[i]) < math.inf for i in range(len(PARAMETERS))]
@@ -350,6 +358,9 @@ def function() -> ca.Function:
 
     Compiled to C as ``physical``.
     """
+    # CasADi only to build the expression (make derive, the fallback without a compiler).
+    import casadi as ca
+
     p = ca.SX.sym("p", len(PARAMETERS))
     out = ca.vertcat(expression(p), expression(p, strict=False))
     return ca.Function("physical", [p], [out], ["p"], ["ok"])
@@ -360,29 +371,39 @@ def compiled_mask(rows: NDArray[np.float64], strict: bool = False) -> NDArray[np
 
     ``None`` where the compiled path is not available.
     """
-    from bikecore import compiled
-
     out = compiled.batch("physical", rows, 2)
     return None if out is None else out[:, 0 if strict else 1] != 0
 
 
 def check_vectors(vec: NDArray[np.float64], passed: NDArray[np.bool_] | None = None) -> None:
-    """Check a (26,) vector or the rows of an (n, 26) array of finite values.
+    """Check a (26,) vector or the rows of an (n, 26) array as ``parameter_vector`` does.
 
     Raises the first error as :func:`check_physical` would (naming the row
-    of an array), and issues each tolerated break of one bicycle as a
+    of an array; a value that is not finite first), and issues each
+    tolerated break of one bicycle as a
     :class:`~bikecore.errors.PhysicalSenseWarning`; the rows of an array
     are checked at once by :func:`physical_mask`, so their tolerated breaks
     are not warned about one by one. ``passed`` (shape (n,), or (1,) for one
-    bicycle) marks the rows known to pass: for an array, by
-    :func:`physical_mask`; for one bicycle, by breaking no rule at all (so
-    that there is nothing to warn of).
+    bicycle) marks the rows known to pass: for an array, with the
+    tolerances; for one bicycle, by breaking no rule at all (so that there
+    is nothing to warn of), as the compiled outputs of the checked
+    canonical matrices and of the critical speeds say. Without it the
+    compiled rules (:func:`compiled_mask`) find them.
     """
+    if passed is None:
+        passed = compiled_mask(vec.reshape(-1, len(PARAMETERS)), vec.ndim == 1)
+    if passed is not None and passed.all():
+        return
+    if not np.isfinite(vec).all():
+        index = np.argwhere(~np.isfinite(vec))[0]
+        name = PARAMETERS[index[-1]]
+        where = f" of bicycle {index[0]}" if vec.ndim == 2 else ""
+        raise ParameterError(
+            f"parameter {name}{where} = {vec[tuple(index)]}: it must be a "
+            f"finite number", parameter=name)
     if vec.ndim == 1:
-        if passed is not None and passed.all():
-            return
         for note in check_physical(dict(zip(PARAMETERS, vec.tolist()))):
-            warnings.warn(note, PhysicalSenseWarning, stacklevel=4)
+            warnings.warn(note, PhysicalSenseWarning, stacklevel=3)
         return
     ok = physical_mask(vec) if passed is None else passed
     if ok.all():

@@ -61,7 +61,7 @@ from typing import Any
 
 from bikecore.errors import ParameterError
 from bikecore.parameters.facts import BODIES, FACTS, UNITS, names_of_kind
-from bikecore.polynomial import both
+from bikecore.parameters.kinds import both
 
 #: The wheelbase's range (m).
 WHEELBASE = (1e-3, 1e3)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from bikecore.data import REFERENCE_FILE, data_text, load_reference
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.measured import Measured
 from bikecore.parameters.measured_format import measured_from_text
 from bikecore.parameters.parameter_set import ParameterSet

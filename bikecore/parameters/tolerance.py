@@ -14,7 +14,7 @@ analysis goes on, when
 
 * the moment that alone can restore it does not enter the linearized
   equations (``IByy`` and ``IHyy``, found from the generated model by
-  :func:`bikecore.model.unused_parameters`): no result depends on it; or
+  :data:`bikecore.parameters.facts.UNUSED`): no result depends on it; or
 * the excess is within the measurement noise: at most :data:`NOISE_SIGMAS`
   standard deviations of the uncertainties the file states for every
   parameter the rule involves (propagated to first order, without
@@ -33,10 +33,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from bikecore.errors import ParameterError
-from bikecore.model import unused_parameters
-from bikecore.parameters.facts import BODIES
+from bikecore.parameters.facts import BODIES, UNUSED
 from bikecore.parameters.inertia import Columns, in_plane, principal
-from bikecore.polynomial import either
+from bikecore.parameters.kinds import either
 
 #: How many standard deviations of the stated uncertainties count as
 #: measurement noise.
@@ -84,7 +83,7 @@ def definite(b: str) -> Tolerance:
 
 def _triangle_free(b: str) -> tuple[str | None, Callable[[Columns], tuple[Any, Any]] | None]:
     name = f"I{b}yy"
-    if name not in unused_parameters():
+    if name not in UNUSED:
         return None, None
 
     def free_range(p: Columns) -> tuple[Any, Any]:

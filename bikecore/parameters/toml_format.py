@@ -10,8 +10,8 @@ and ``[extras]`` tables (``bikecore/docs/file-formats.md``).
 from __future__ import annotations
 
 from bikecore.errors import FileFormatError
-from bikecore.model import PARAMETERS
 from bikecore.parameters.checks import show, suggest
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import PathLike, as_path, read_toml_text
 

@@ -13,9 +13,9 @@ import re
 from pathlib import Path
 
 from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.model import PARAMETERS
 from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bikecore.model import PARAMETERS
 from bikecore.output import write_text_atomic
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 from bikecore.parameters.writer_checks import check_set

@@ -41,9 +41,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters.checks import finite_real, real, show, suggest
-from bikecore.parameters.facts import UNITS
+from bikecore.parameters.facts import PARAMETERS, UNITS
 from bikecore.parameters.rules import check_physical
 
 _ALL = ", ".join(PARAMETERS)

@@ -17,9 +17,9 @@ from typing import Any
 import yaml
 
 from bikecore.errors import FileFormatError
-from bikecore.model import PARAMETERS
 from bikecore.parameters.bp_entries import NUMBER, check_derived, split_entries, split_plus_minus
 from bikecore.parameters.checks import show, suggest
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import (
     MAX_DEPTH,

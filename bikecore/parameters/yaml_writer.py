@@ -18,8 +18,8 @@ from typing import Any
 
 import yaml
 
-from bikecore.model import PARAMETERS
 from bikecore.output import write_text_atomic
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import PathLike, as_path
 from bikecore.parameters.writer_checks import check_set, check_text

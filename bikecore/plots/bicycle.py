@@ -31,11 +31,8 @@ from scipy.optimize import linear_sum_assignment
 
 from bikecore.eig import modes
 from bikecore.errors import ParameterTypeError, SpeedError
-from bikecore.model import (
-    ParameterInput,
-    one_bicycle,
-    speed_vector,
-)
+from bikecore.model import ParameterInput, one_bicycle
+from bikecore.parameters.inputs import speed_vector
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.side_view import side_view_figure  # its own module; kept importable here

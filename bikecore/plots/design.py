@@ -26,7 +26,7 @@ from bikecore.design.exploration import (
 from bikecore.design.results import DesignResult
 from bikecore.design.study import Study
 from bikecore.design.variables import variable_value
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.plots.bicycle import eigenvalue_figure
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.style import (

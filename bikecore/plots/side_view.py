@@ -20,7 +20,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Arc, Circle, Wedge
 
 from bikecore.errors import ParameterTypeError
-from bikecore.model import PARAMETERS, ParameterInput, parameter_vector
+from bikecore.model import ParameterInput, parameter_vector
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.labels import Label, around, place_labels

@@ -30,7 +30,7 @@ from bikecore.design.results import (
 )
 from bikecore.design.study import Study
 from bikecore.design.variables import unit, variable_value
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.reports.figures import (
     FigureInputs,
     check_writable,

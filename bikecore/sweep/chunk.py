@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.crossings import CHOSEN
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.sweep.plan import SweepPlan, draws, grid_values
 
 #: The result variables of a sweep, each float64 with one value per point:

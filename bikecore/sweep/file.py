@@ -24,8 +24,8 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from bikecore.errors import FileFormatError
-from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.sweep.chunk import RESULTS
 from bikecore.sweep.netcdf import NC_BYTE, NC_DOUBLE, NcVar, NetCDF3
 from bikecore.sweep.plan import SAMPLE_BLOCK, SweepPlan, grid_values

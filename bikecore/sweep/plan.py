@@ -23,9 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
 from bikecore.parameters.checks import real, show, suggest
+from bikecore.parameters.facts import PARAMETERS
 
 #: Points per chunk unless told otherwise (about 70 MB of work memory each).
 DEFAULT_CHUNK_SIZE = 50_000

@@ -8,8 +8,9 @@ and a wrong shape with a message that names them. An array must hold real
 numbers: a float or integer dtype (or a sequence that NumPy makes one);
 complex, boolean, string and object arrays and masked arrays (``numpy.ma``)
 are refused, never cut to their real part or stripped of their mask.
-Whether the values make physical sense is :mod:`bikecore.model`'s check
-(:func:`bikecore.model.parameter_vector`). :func:`speed_vector` checks
+Whether the values make physical sense is the rules' check
+(:func:`bikecore.parameters.rules.check_vectors`, which
+:func:`bikecore.model.parameter_vector` runs). :func:`speed_vector` checks
 forward speeds, with the same rules for arrays.
 """
 
@@ -24,11 +25,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from bikecore import compiled
 from bikecore.errors import ParameterError, ParameterTypeError, SpeedError
-from bikecore.generated.whipple import PARAMETERS as _ORDER
-
-#: The benchmark parameter names, in the order of every parameter vector
-#: (the generated code's; :data:`bikecore.model.PARAMETERS`).
-PARAMETERS: tuple[str, ...] = tuple(_ORDER)
+from bikecore.parameters import checks
+from bikecore.parameters.checks import real_array
+from bikecore.parameters.facts import PARAMETERS
 
 #: The parameter names as a set, and a getter of their values in vector order.
 _NAMES = frozenset(PARAMETERS)
@@ -79,51 +78,9 @@ def _checked_mapping(p: Mapping[str, float]) -> NDArray[np.float64]:
 
 def _float(name: str, value: Any) -> float:
     """A real ``value`` of parameter ``name`` as a float, refused beyond double precision."""
-    from bikecore.parameters import checks  # the package imports this module
-
     if checks.beyond_double(value):
         raise checks.overflow(f"parameter {name}", value, parameter=name)
     return float(value)
-
-
-def real_array(x: Any, what: str, allowed: str) -> NDArray[np.float64]:
-    """``x`` as a new float64 array, refused unless it holds real numbers.
-
-    A float or integer dtype, or a sequence NumPy makes one; complex,
-    boolean, string, object and masked arrays raise ParameterTypeError
-    naming ``what``, the dtype or type, and ``allowed``; a longdouble
-    value beyond double precision raises ParameterError.
-    """
-    if isinstance(x, np.ma.MaskedArray):
-        raise ParameterTypeError(
-            f"{what} is a masked array (numpy.ma.MaskedArray): masks are not kept; "
-            f"give a plain array of {allowed} (fill or drop the masked values first)")
-    try:
-        arr = np.asarray(x)
-    except (TypeError, ValueError) as err:  # ragged nested sequences
-        raise ParameterTypeError(f"{what} is not an array of real numbers ({err}): "
-                                 f"give {allowed}") from err
-    if arr.dtype.kind not in "fiu":
-        kind = "" if isinstance(x, np.ndarray) else f" (a {type(x).__name__})"
-        raise ParameterTypeError(
-            f"{what}{kind} has dtype {arr.dtype} ({_KINDS.get(arr.dtype.kind, 'other values')}), "
-            f"not real numbers: give {allowed} as a float or integer array")
-    with np.errstate(over="ignore"):
-        vec = np.array(arr, dtype=np.float64)
-    if arr.dtype.itemsize > 8 and arr.dtype.kind == "f":  # longdouble
-        lost = np.isinf(vec) & np.isfinite(arr)
-        if lost.any():
-            from bikecore.parameters import checks
-
-            index = tuple(int(i) for i in np.argwhere(lost)[0])
-            raise checks.overflow(f"{what} entry {index if len(index) > 1 else index[0]}",
-                                  arr[index])
-    return vec
-
-
-# What the refused dtypes' kinds are, in messages.
-_KINDS = {"c": "complex numbers", "b": "booleans", "O": "Python objects",
-          "U": "strings", "S": "bytes", "M": "dates", "m": "time spans", "V": "records"}
 
 
 def from_array(p: ArrayLike) -> NDArray[np.float64]:
@@ -168,5 +125,4 @@ def speed_vector(speeds: ArrayLike) -> NDArray[np.float64]:
 SPEED_LIMIT = 1e4
 
 
-__all__ = ["PARAMETERS", "SPEED_LIMIT", "from_array", "from_mapping", "real_array",
-           "speed_vector"]
+__all__ = ["SPEED_LIMIT", "from_array", "from_mapping", "speed_vector"]

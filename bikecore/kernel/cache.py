@@ -1,8 +1,8 @@
 """The folder of compiled libraries, and the record of what this user compiled in it.
 
 bikecore compiles C into shared libraries on first use
-(:mod:`bikecore.compiled`, :mod:`bikecore.design.store`) and keeps them in
-a cache folder, ``$BIKECORE_CACHE``, by default ``~/.cache/bikecore``.
+(:mod:`bikecore.kernel.library`) and keeps them in a cache folder,
+``$BIKECORE_CACHE``, by default ``~/.cache/bikecore``.
 Loading a shared library runs its code, so a library is loaded only if:
 
 - the folder belongs to this user and no one else can write it (no write

@@ -14,14 +14,15 @@ CasADi makes of ``if_else(c, a, b)`` is written as the selection
 ``c ? a : b``, the same value without the arithmetic, and identical
 subexpressions are computed once (CasADi's ``cse``). Each function comes
 with a batch loop over the rows of an array, the interface of
-:mod:`bikecore.compiled`:
+:mod:`bikecore.kernel.binding`:
 
     int bikecore_<name>_batch(const double* p, double* out, long long n,
                               long long n_in, long long n_out);
 
 The C is compiled without ``-ffast-math`` and without contracting
-multiplications and additions into fused ones (``-ffp-contract=off``), so
-that rounding is the virtual machine's.
+multiplications and additions into fused ones (``-ffp-contract=off``,
+:data:`bikecore.kernel.build.CFLAGS`), so that rounding is the virtual
+machine's.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ _BINARY = {
     "IF_ELSE_ZERO": "({0} == 0 ? 0.0 : {1})",
 }
 
-_HEADER = r"""/* Straight-line C of CasADi SX functions (bikecore.csource). */
+_HEADER = r"""/* Straight-line C of CasADi SX functions (bikecore.kernel.csource). */
 #include <math.h>
 
 static inline double bikecore_sign(double x) {
@@ -155,10 +156,4 @@ def source(functions: dict[str, ca.Function]) -> str:
     return _HEADER + "".join(_function(name, f) for name, f in functions.items())
 
 
-#: Flags the C is compiled with: optimized, IEEE rounding kept (no fused
-#: multiply-add, no fast math); ``-fno-math-errno`` lets ``sqrt`` be one
-#: instruction, which changes no value.
-CFLAGS = ("-O2", "-fno-math-errno", "-ffp-contract=off")
-
-
-__all__ = ["CFLAGS", "source"]
+__all__ = ["source"]
