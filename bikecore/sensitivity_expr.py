@@ -26,10 +26,17 @@ OUTPUT_LENGTHS = {"sensitivity_coefficients": 5 + 5 * N, "sensitivity_weave": 2 
 
 
 def _stacked(name: str, inputs: list[ca.SX], outputs: list[ca.SX]) -> ca.Function:
-    """The function of the inputs stacked into one vector, its outputs dense and stacked."""
+    """The function of the inputs stacked into one vector, its outputs dense and stacked.
+
+    Written on a symbol of its own, with identical subexpressions once
+    (CasADi's ``cse``), as the C is written (:mod:`bikecore.kernel.csource`),
+    so that the virtual machine and the C compute the same operations.
+    """
     x = ca.vertcat(*inputs)
     out = ca.vertcat(*(ca.vec(ca.densify(o)) for o in outputs))
-    return ca.Function(name, [x], [out], ["x"], ["out"])
+    f = ca.Function(name, [x], [out])
+    y = ca.SX.sym("x", x.numel())
+    return ca.Function(name, [y], [ca.cse(f(y))], ["x"], ["out"])
 
 
 @functools.cache

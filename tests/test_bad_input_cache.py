@@ -23,7 +23,10 @@ from typing import NamedTuple
 
 import pytest
 
-from bikecore import compiled, library_cache
+from bikecore import compiled
+from bikecore.kernel import build
+from bikecore.kernel import cache as library_cache
+from bikecore.kernel.shared_library import where as library_where
 
 pytestmark = pytest.mark.skipif(not compiled.available(), reason="no C compiler here")
 
@@ -77,7 +80,7 @@ def cache(tmp_path: Path, monkeypatch) -> Cache:
         monkeypatch.delenv(name, raising=False)
     for name in ("BIKECORE_CACHE", "CC", "HOME"):
         monkeypatch.setenv(name, env[name])
-    where = compiled._where()  # what the command computes
+    where = library_where("whipple", compiled.sources(), compiled.BATCHES)  # as the command
     assert where is not None
     whole = lib.path.read_bytes()
     library_cache.install(where.target, whole)
@@ -87,7 +90,7 @@ def cache(tmp_path: Path, monkeypatch) -> Cache:
 
 def _foreign(path: Path, marker: Path) -> bytes:
     """A shared library whose constructor writes ``marker``, compiled to ``path``."""
-    cc = compiled._compiler()
+    cc = build.compiler()
     assert cc is not None
     source = path.with_name("foreign.c")
     source.write_text(_FOREIGN.replace("MARKER", str(marker)))

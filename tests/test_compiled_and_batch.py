@@ -9,7 +9,7 @@ import pytest
 from strategies import random_bicycle
 
 import bikecore
-from bikecore import compiled, crossings, quartic, quartic_expr, speeds
+from bikecore import compiled, crossings, quartic, quartic_expr, registry, speeds
 from bikecore.eig import modes
 from bikecore.model import linearize
 from bikecore.speeds import critical_speeds, critical_speeds_batch
@@ -124,6 +124,6 @@ def test_batched_speeds_of_the_benchmark(reference, benchmark):
 
 
 def test_output_lengths_are_the_functions():
-    for name, f in crossings.functions().items():
-        assert f.nnz_out(0) == crossings.OUTPUT_LENGTHS[name], name
+    for name, length in crossings.OUTPUT_LENGTHS.items():
+        assert registry.BUILDERS[name]().nnz_out(0) == length, name
     assert quartic_expr.function().nnz_out(0) == quartic_expr.N_OUTPUTS

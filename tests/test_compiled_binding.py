@@ -17,7 +17,8 @@ from bikecore.generated import whipple as generated
 from strategies import random_bicycle
 
 import bikecore
-from bikecore import compiled, csource, model
+from bikecore import compiled, model, registry
+from bikecore.kernel import csource
 from bikecore.parameters import load, rules, shipped
 from bikecore.parameters.facts import PARAMETERS
 
@@ -93,17 +94,21 @@ def expected(strained):
 
     def of(name: str) -> tuple[np.ndarray, np.ndarray]:
         if name not in found:
+            rng = np.random.default_rng(3)
             if name == "quartic_roots":
-                rows = np.random.default_rng(3).standard_normal((3000, 5))
+                rows = rng.standard_normal((3000, 5))
                 rows[::7, 4] = 0.0  # degenerate leading coefficients
+            elif name.startswith("sensitivity_"):  # the speed (and the eigenvalue) after p
+                extra = registry.BUILDERS[name]().nnz_in(0) - strained.shape[1]
+                rows = np.hstack([strained, rng.uniform(-5, 10, (len(strained), extra))])
             else:
                 rows = strained
             with np.errstate(all="ignore"):
                 if name == "canonical_rows":  # each 2x2 block column by column
-                    vm = model.evaluate_canonical(rows, backend="casadi")
+                    vm = compiled.evaluate_canonical(rows, backend="casadi")
                     vm = vm.swapaxes(-1, -2).reshape(rows.shape[0], -1)
                 else:
-                    vm = _vm(compiled.functions()[name], rows)
+                    vm = _vm(registry.BUILDERS[name](), rows)
             found[name] = rows, vm
         return found[name]
     return of
@@ -129,7 +134,7 @@ def test_a_vector_is_one_row_read_and_written(binding, benchmark):
     written = np.full(n_out * 30, 7.0)
     lib = compiled._library()
     assert lib is not None
-    status = lib.call(compiled._INDEX["canonical_checked"], given[:n_in], written[:n_out],
+    status = lib.call(lib.index("canonical_checked"), given[:n_in], written[:n_out],
                       n_in, n_out)
     assert status == 0
     assert (written[n_out:] == 7.0).all()
@@ -142,7 +147,7 @@ def test_a_vector_is_one_row_read_and_written(binding, benchmark):
 def test_the_generated_canonical_batch_is_the_virtual_machine(strained):
     with np.errstate(all="ignore"):
         ours = compiled.canonical_batch(strained)
-        vm = model.evaluate_canonical(strained, backend="casadi")
+        vm = compiled.evaluate_canonical(strained, backend="casadi")
     assert _same(ours, vm)
     f = generated.canonical_matrices()
     assert compiled.OUTPUT_SIZES == tuple(f.nnz_out(i) for i in range(f.n_out()))
@@ -165,7 +170,7 @@ def test_checked_flags_agree_with_the_library_checks(strained):
     """The flags of one call are what the checks would say, row by row."""
     with np.errstate(all="ignore"):
         out = compiled.batch("canonical_checked", strained, 20)
-        mats = model.evaluate_canonical(strained)
+        mats = compiled.evaluate_canonical(strained)
         mats_finite = np.isfinite(mats).all(axis=(1, 2, 3))
         for k, strict in ((16, True), (17, False)):
             want = rules.rule_mask(strained, strict) & mats_finite

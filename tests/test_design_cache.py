@@ -22,9 +22,10 @@ import pytest
 
 from bikecore import compiled, design
 from bikecore.design import measure, problem, shape, store
+from bikecore.kernel import build
 from bikecore.speeds import critical_speeds
 
-pytestmark = pytest.mark.skipif(compiled._compiler() is None, reason="no C compiler")
+pytestmark = pytest.mark.skipif(build.compiler() is None, reason="no C compiler")
 
 
 @pytest.fixture
@@ -272,7 +273,7 @@ def test_a_tampered_entry_is_not_loaded(cache, tmp_path_factory, digest):
     work = tmp_path_factory.mktemp("foreign")
     marker = work / "constructor-ran"
     (work / "foreign.c").write_text(_FOREIGN.replace("MARKER", str(marker)))
-    cc = compiled._compiler()
+    cc = build.compiler()
     assert cc is not None
     subprocess.run([cc, "-shared", "-fPIC", "-o", str(work / "foreign.so"),
                     str(work / "foreign.c")], check=True)

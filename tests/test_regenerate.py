@@ -26,8 +26,10 @@ def test_generated_folder_is_up_to_date(tmp_path):
     if not _versions_pinned():
         pytest.skip(f"regeneration is checked with {PINS}")
     env = dict(os.environ, PYTHONHASHSEED="0")
-    subprocess.run([sys.executable, str(ROOT / "derive" / "generate.py"), str(tmp_path)],
-                   check=True, cwd=ROOT, env=env, capture_output=True, text=True)
+    for extra in ([], ["--analyses"]):  # as `make derive` runs it
+        subprocess.run([sys.executable, str(ROOT / "derive" / "generate.py"), *extra,
+                        str(tmp_path)], check=True, cwd=ROOT, env=env, capture_output=True,
+                       text=True)
     fresh = {p.name for p in tmp_path.iterdir()}
     committed = {p.name for p in (ROOT / "generated").iterdir()
                  if p.is_file() and not p.name.endswith(".pyc")}

@@ -16,8 +16,8 @@ import pytest
 
 import bikecore
 from bikecore.errors import ParameterError, PhysicalSenseWarning
-from bikecore.model import unused_parameters
 from bikecore.parameters import ParameterSet, rules, tolerance, validate
+from bikecore.parameters.facts import UNUSED
 from bikecore.speeds import critical_speeds, critical_speeds_batch
 
 NAMES = bikecore.PARAMETERS
@@ -37,7 +37,7 @@ def test_the_unused_moments_are_those_the_matrices_do_not_change_with():
         if np.array_equal(np.concatenate([m.ravel() for m in mats]), base):
             unchanged.append(name)
     # Gravity multiplies K0 outside the matrices.
-    assert tuple(n for n in unchanged if n != "g") == unused_parameters() == ("IByy", "IHyy")
+    assert tuple(n for n in unchanged if n != "g") == UNUSED == ("IByy", "IHyy")
 
 
 def _body_excess(p: dict, b: str) -> tuple[float, float]:

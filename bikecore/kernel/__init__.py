@@ -6,10 +6,11 @@ not imported here); :mod:`~bikecore.kernel.build` finds the compiler and
 compiles; :mod:`~bikecore.kernel.binding` is the way from Python into the
 batch loops; :mod:`~bikecore.kernel.cache` is the private folder of
 compiled libraries and the record of what this user compiled in it;
-:func:`library` puts them together: handed C sources and the names of their
-batch loops, it returns a :class:`Library`, or None without a compiler.
+:func:`library` (:mod:`~bikecore.kernel.shared_library`) puts them together:
+handed C sources and the names of their batch loops, it returns a
+:class:`Library`, or None without a compiler.
 """
 
-from bikecore.kernel.library import Library, library
+from bikecore.kernel.shared_library import Library, library
 
 __all__ = ["Library", "library"]

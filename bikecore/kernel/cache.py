@@ -1,7 +1,7 @@
 """The folder of compiled libraries, and the record of what this user compiled in it.
 
 bikecore compiles C into shared libraries on first use
-(:mod:`bikecore.kernel.library`) and keeps them in a cache folder,
+(:mod:`bikecore.kernel.shared_library`) and keeps them in a cache folder,
 ``$BIKECORE_CACHE``, by default ``~/.cache/bikecore``.
 Loading a shared library runs its code, so a library is loaded only if:
 

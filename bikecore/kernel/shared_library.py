@@ -40,11 +40,17 @@ class Library:
     """The batch loops of one compiled library, called by name."""
 
     def __init__(self, ways: binding.Binding, batches: Sequence[str]) -> None:
-        self._call = ways.call
-        self._fill = ways.fill
+        #: ``call(k, p, out, n_in, n_out)``: batch loop ``k`` (:meth:`index`) on buffers.
+        self.call = ways.call
+        #: ``fill(values, out)``: a tuple of floats into a buffer; None through ctypes.
+        self.fill = ways.fill
         self._index = {name: k for k, name in enumerate(batches)}
         #: The library's file in the cache folder.
         self.path = ways.path
+
+    def index(self, name: str) -> int:
+        """Where batch loop ``name`` is in the binding's table."""
+        return self._index[name]
 
     def batch(self, name: str, vec: NDArray[np.float64],
               n_out: int) -> NDArray[np.float64] | None:
@@ -57,7 +63,7 @@ class Library:
         if p.ndim == 1:  # one row
             p = p.reshape(1, -1)
         out = np.empty((p.shape[0], n_out))
-        if self._call(self._index[name], p, out, p.shape[1], n_out) != 0:
+        if self.call(self._index[name], p, out, p.shape[1], n_out) != 0:
             return None
         return out
 
@@ -69,7 +75,7 @@ class Library:
         ``shape`` (its size the number of outputs), or None on a failure.
         """
         out = np.empty(shape)
-        if self._call(self._index[name], vec, out, vec.size, out.size) != 0:  # one row
+        if self.call(self._index[name], vec, out, vec.size, out.size) != 0:  # one row
             return None
         return out
 
@@ -79,10 +85,10 @@ class Library:
         The binding's check and copy, one C loop; None also where the
         library is called through ctypes (the caller converts in Python).
         """
-        if self._fill is None:
+        if self.fill is None:
             return None
         out = np.empty(len(values))
-        return out if self._fill(values, out) else None
+        return out if self.fill(values, out) else None
 
 
 def key(sources: Mapping[str, str], cc: str, include: str | None) -> str:
