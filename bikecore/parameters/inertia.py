@@ -14,8 +14,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from bikecore.parameters import kinds
 
 #: Parameter name -> a float (one bicycle) or an array of them (many).
@@ -39,14 +37,8 @@ def principal(p: Columns, b: str) -> tuple[Any, Any, Any]:
     """Body ``b``'s three principal moments, largest first."""
     big, small = in_plane(p, b)
     iyy = p[f"I{b}yy"]
-    if kinds.symbolic(big, iyy):  # big >= small: sort iyy into place
-        return (kinds.fmax(big, iyy), kinds.fmax(kinds.fmin(big, iyy), small),
-                kinds.fmin(iyy, small))
-    if isinstance(big, np.ndarray):
-        m = np.sort(np.stack(np.broadcast_arrays(big, iyy, small)), axis=0)
-        return m[2], m[1], m[0]
-    first, second, third = sorted((big, iyy, small), reverse=True)
-    return first, second, third
+    # big >= small: iyy sorted into place.
+    return kinds.fmax(big, iyy), kinds.fmax(kinds.fmin(big, iyy), small), kinds.fmin(iyy, small)
 
 
 __all__ = ["Columns", "in_plane", "principal", "tensor"]

@@ -6,7 +6,7 @@ Python floats, columns of NumPy arrays (many bicycles at once) and CasADi
 SX symbols (the expressions compiled to C). The operations here are the
 few they need, each right for all three: a selection (:func:`where`),
 logical and and or (:func:`both`, :func:`either`), :func:`hypot`,
-:func:`fmax` and :func:`fmin`, and :func:`divide_or_zero`.
+:func:`fmax` and :func:`fmin`, :func:`divide` and :func:`divide_or_zero`.
 
 A value is symbolic only if CasADi is imported already (its symbols cannot
 exist otherwise), so that floats and arrays never import it.
@@ -57,13 +57,29 @@ def hypot(a: Any, b: Any) -> Any:
 
 
 def fmax(a: Any, b: Any) -> Any:
-    """The larger of ``a`` and ``b`` (elementwise)."""
-    return _casadi().fmax(a, b) if symbolic(a, b) else np.fmax(a, b)
+    """The larger of ``a`` and ``b`` (elementwise; NaN only where both are)."""
+    if symbolic(a, b):
+        return _casadi().fmax(a, b)
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.fmax(a, b)
+    return b if a != a else (a if b != b else max(a, b))
 
 
 def fmin(a: Any, b: Any) -> Any:
-    """The smaller of ``a`` and ``b`` (elementwise)."""
-    return _casadi().fmin(a, b) if symbolic(a, b) else np.fmin(a, b)
+    """The smaller of ``a`` and ``b`` (elementwise; NaN only where both are)."""
+    if symbolic(a, b):
+        return _casadi().fmin(a, b)
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.fmin(a, b)
+    return b if a != a else (a if b != b else min(a, b))
+
+
+def divide(a: Any, b: Any) -> Any:
+    """``a / b`` as IEEE arithmetic gives it, also for floats (inf or NaN where ``b`` is 0)."""
+    if isinstance(b, (int, float)) and isinstance(a, (int, float)) and b == 0:
+        with np.errstate(all="ignore"):
+            return float(np.float64(a) / np.float64(b))
+    return a / b
 
 
 def divide_or_zero(a: Any, b: Any) -> Any:
@@ -76,4 +92,5 @@ def divide_or_zero(a: Any, b: Any) -> Any:
     return a / b if b != 0 else 0.0
 
 
-__all__ = ["both", "divide_or_zero", "either", "fmax", "fmin", "hypot", "symbolic", "where"]
+__all__ = ["both", "divide", "divide_or_zero", "either", "fmax", "fmin", "hypot", "symbolic",
+           "where"]

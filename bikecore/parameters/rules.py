@@ -223,16 +223,13 @@ def _mass_matrix_rule() -> Rule:
     """
     def scaled_det(m00: Any, m01: Any, m11: Any) -> Any:
         scale = m00 + m11
-        return (m00 / scale) * (m11 / scale) - (m01 / scale) * (m01 / scale)
+        a, b, c = (kinds.divide(m, scale) for m in (m00, m11, m01))
+        return a * b - c * c
 
     def holds(p: Columns) -> Any:
         m00, m01, m11 = _mass_matrix(p)
-        if kinds.symbolic(m00):
-            return both(both(m00 > 0, m11 > 0), scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
-        if not isinstance(m00, np.ndarray):  # floats: no division unless both are positive
-            return m00 > 0 and m11 > 0 and scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL
         with np.errstate(all="ignore"):
-            return (m00 > 0) & (m11 > 0) & (scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
+            return both(both(m00 > 0, m11 > 0), scaled_det(m00, m01, m11) > MASS_MATRIX_RTOL)
 
     def message(p: Mapping[str, float]) -> str:
         m00, m01, m11 = _mass_matrix(p)
