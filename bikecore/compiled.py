@@ -181,4 +181,4 @@ def evaluate_canonical(rows: NDArray[np.float64], backend: str = "auto") -> NDAr
     return np.swapaxes(stacked.reshape(-1, 4, 2, 2), -1, -2).copy()
 
 
-__all__ = ["available", "batch", "canonical_batch", "evaluate_canonical", "floats", "one"]
+__all__ = ["available", "evaluate_canonical"]

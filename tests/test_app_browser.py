@@ -27,6 +27,7 @@ import pytest
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.parameters import ParameterSet, load, read_parameter_file, read_toml
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.measured import MeasuredSet
 from bikecore.parameters.shipped import shipped_measured
 from bikecore.speeds import critical_speeds
@@ -332,7 +333,7 @@ def test_a_forged_state_is_a_message_on_the_page(browser, url, tmp_path):
     page.wait_for_selector("#speeds .error", timeout=20000)
     assert page.inner_text("#speeds .error") == (
         "the page's bicycle: values = a dict: it must name exactly "
-        + ", ".join(__import__("bikecore.model").model.PARAMETERS) + "; load a bicycle again")
+        + ", ".join(PARAMETERS) + "; load a bicycle again")
     page.screenshot(path=tmp_path / "forged-state.png", full_page=True)
     assert shown
     page.context.close()

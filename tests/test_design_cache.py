@@ -152,7 +152,7 @@ def test_without_the_compiled_path_the_functions_are_built(cache, monkeypatch, h
     if how == "disabled":
         monkeypatch.setenv("BIKECORE_COMPILED", "0")
     else:
-        monkeypatch.setattr(compiled, "_compiler", lambda: None)
+        monkeypatch.setattr(build, "compiler", lambda: None)
     sh = _midracer_shape()
     fns = problem.load_functions(sh)
     assert fns.reduced.class_name() == "SXFunction"
