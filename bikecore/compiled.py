@@ -4,8 +4,9 @@ One shared library holds the C that ``make derive`` emits into
 ``generated/``: the canonical matrices (``whipple.c``, ``whipple.h``), the
 straight-line C of the analyses (``analyses.c``: the functions of
 :data:`bikecore.registry.BUILDERS`, the critical speeds, the double-root
-polynomial, the quartic's roots, the checked canonical matrices and the
-physical-sense rules) and a batch loop over the canonical matrices
+polynomial, the quartic's roots, the checked canonical matrices, the
+physical-sense rules and the sensitivities' derivatives) and a batch loop
+over the canonical matrices
 (``canonical_rows``). Each batch loop has one interface, ``n`` rows of a
 C-contiguous float64 array in, ``n`` rows out (:data:`BATCHES`, in the
 order of the binding's table). :func:`bikecore.kernel.library` is handed
@@ -16,6 +17,7 @@ is set, the functions here return ``None`` and callers use CasADi's
 virtual machine instead (:func:`evaluate_canonical` does so itself); both
 give the same numbers (to 1e-13, checked in the tests).
 """
+
 from __future__ import annotations
 
 import functools
