@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bikecore import compiled, registry
+from bikecore import compiled, kernel, registry
 from bikecore.kernel import build, shared_library
 from bikecore.parameters import facts
 
@@ -129,3 +129,51 @@ def test_sensitivities_compiled_are_casadis(benchmark):
         if c is None:
             return
         np.testing.assert_allclose(c[0], vm, rtol=1e-13, atol=1e-13)
+
+
+_TWICE = """
+int bikecore_twice_batch(const double* p, double* out, long long n, long long n_in,
+                         long long n_out) {
+    if (n_in != 2 || n_out != 2) return 1;
+    for (long long k = 0; k < 2 * n; ++k) out[k] = 2.0 * p[k];
+    return 0;
+}
+"""
+
+
+def test_the_kernel_compiles_what_it_is_handed(tmp_path, monkeypatch):
+    if build.compiler() is None:
+        return
+    monkeypatch.setenv("BIKECORE_CACHE", str(tmp_path))
+    for binding in ("extension", "ctypes"):
+        if binding == "ctypes":
+            monkeypatch.setenv("BIKECORE_BINDING", "ctypes")
+        lib = kernel.library("twice", {"twice.c": _TWICE}, ["twice"])
+        assert lib is not None and lib.path.parent == tmp_path
+        assert lib.batch("twice", np.array([[1.0, 2.0], [3.0, 4.0]]), 2).tolist() == [
+            [2.0, 4.0], [6.0, 8.0]]
+        assert lib.batch("twice", np.zeros(3), 3) is None  # not its sizes
+    monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    assert kernel.library("twice", {"twice.c": _TWICE}, ["twice"]) is None
+
+
+def test_sensitivities_without_the_compiled_path(monkeypatch, benchmark):
+    from bikecore.sensitivity import eigenvalue_sensitivities, speed_sensitivities
+
+    compiled_speeds = speed_sensitivities(benchmark)
+    compiled_eig = eigenvalue_sensitivities(benchmark, [1.0, 5.0])
+    monkeypatch.setenv("BIKECORE_COMPILED", "0")
+    compiled._library.cache_clear()
+    try:
+        assert not compiled.available()
+        vm = speed_sensitivities(benchmark)
+        vm_eig = eigenvalue_sensitivities(benchmark, [1.0, 5.0])
+    finally:
+        monkeypatch.delenv("BIKECORE_COMPILED")
+        compiled._library.cache_clear()
+    for field in ("weave", "weave_frequency", "capsize", "bifurcation"):
+        got, want = getattr(vm, field), getattr(compiled_speeds, field)
+        assert got.keys() == want.keys()
+        np.testing.assert_allclose(list(got.values()), list(want.values()), rtol=1e-13,
+                                   atol=1e-13)
+    np.testing.assert_allclose(vm_eig, compiled_eig, rtol=1e-13, atol=1e-13)
