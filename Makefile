@@ -54,6 +54,7 @@ lint: $(STAMP)
 
 derive: $(STAMP)
 	$(PY) derive/generate.py generated
+	$(PY) derive/generate.py --analyses generated
 
 # The benchmarks live in benchmarks/ beside bikecore/ (not in the wheel) and
 # run from this folder as python -m benchmarks.<name> (docs/benchmarks.md).

@@ -37,7 +37,6 @@ from bikecore.errors import (
     SpeedError,
 )
 from bikecore.model import (
-    PARAMETERS,
     Canonical,
     Linearized,
     benchmark_parameters,
@@ -49,6 +48,7 @@ from bikecore.model import (
     state_space,
 )
 from bikecore.parameters import ParameterSet, load
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.sensitivity import SpeedSensitivities, speed_sensitivities
 from bikecore.speeds import CriticalSpeeds, critical_speeds
 

@@ -19,8 +19,8 @@ from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
 from bikecore.app.uploads import UploadFolder, decode
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
-from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet, load, read_parameter_file
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.source import MAX_FILE_BYTES
 from bikecore.speeds import critical_speeds
 

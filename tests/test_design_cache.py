@@ -24,9 +24,10 @@ import pytest
 from bikecore import compiled, design
 from bikecore.design import problem, store
 from bikecore.design.study import Shape, design_vector, shape_of
+from bikecore.kernel import build
 from bikecore.speeds import critical_speeds
 
-pytestmark = pytest.mark.skipif(compiled._compiler() is None, reason="no C compiler")
+pytestmark = pytest.mark.skipif(build.compiler() is None, reason="no C compiler")
 
 
 @pytest.fixture
@@ -156,7 +157,7 @@ def test_without_the_compiled_path_the_functions_are_built(cache, monkeypatch, h
     if how == "disabled":
         monkeypatch.setenv("BIKECORE_COMPILED", "0")
     else:
-        monkeypatch.setattr(compiled, "_compiler", lambda: None)
+        monkeypatch.setattr(build, "compiler", lambda: None)
     sh = _midracer_shape()
     fns = _load(sh)
     assert fns.reduced.class_name() == "SXFunction"
@@ -273,7 +274,7 @@ def test_a_tampered_entry_is_not_loaded(cache, tmp_path_factory, digest):
     work = tmp_path_factory.mktemp("foreign")
     marker = work / "constructor-ran"
     (work / "foreign.c").write_text(_FOREIGN.replace("MARKER", str(marker)))
-    cc = compiled._compiler()
+    cc = build.compiler()
     assert cc is not None
     subprocess.run([cc, "-shared", "-fPIC", "-o", str(work / "foreign.so"),
                     str(work / "foreign.c")], check=True)

@@ -12,7 +12,7 @@ import pytest
 from bikecore import compiled, design
 from bikecore.design import problem
 from bikecore.design.study import shape_of
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.speeds import critical_speeds
 
 

@@ -20,8 +20,8 @@ from bikecore.app import controls, rider, session, study
 from bikecore.app.session import State
 from bikecore.app.uploads import UploadFolder
 from bikecore.errors import BikecoreError
-from bikecore.model import PARAMETERS
 from bikecore.parameters import ParameterSet
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.shipped import SHIPPED
 from bikecore.parameters.shipped import load_shipped as shipped_set
 

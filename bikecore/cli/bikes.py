@@ -34,8 +34,9 @@ from bikecore.cli.options import (
 from bikecore.cli.run import Run
 from bikecore.eig import modes
 from bikecore.errors import BikecoreError, SpeedError
-from bikecore.model import PARAMETERS, canonical_matrices, linearize
+from bikecore.model import canonical_matrices, linearize
 from bikecore.parameters import load
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.files import format_for, formats_in_words, suffixes_in_words
 from bikecore.parameters.shipped import BICYCLES
 from bikecore.sensitivity import speed_sensitivities

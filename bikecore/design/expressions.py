@@ -22,7 +22,7 @@ from bikecore.design.measure import Needs, needs_of
 from bikecore.design.study import Shape, assign
 from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
 from bikecore.handling.derivatives import UNKNOWNS, implicit_equations
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
 
 

@@ -26,7 +26,8 @@ from bikecore.design.terms import Term
 from bikecore.eig import modes
 from bikecore.handling.analysis import at_speed
 from bikecore.handling.derivatives import unknowns
-from bikecore.model import PARAMETERS, parameter_vector
+from bikecore.model import parameter_vector
+from bikecore.parameters.facts import PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ def pick_eigenvalue(values: NDArray, labels: NDArray, mode: str) -> complex | No
 def _chosen_columns() -> list[int]:
     """Where the weave speed, its frequency and the capsize speed are in the outputs.
 
-    Of ``critical_speeds_chosen`` (:func:`bikecore.crossings.chosen_function`).
+    Of ``critical_speeds_chosen`` (:func:`bikecore.crossings_expr.chosen_function`).
     """
     return [crossings.CHOSEN.index(name) for name in ("weave", "weave_frequency", "capsize")]
 

@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from bikecore.crossings import MAX_SPEED
 from bikecore.design import store
 from bikecore.design.expressions import Expressions, Numbers, Symbols, expressions
 from bikecore.design.measure import (
@@ -51,13 +52,12 @@ from bikecore.design.measure import (
 )
 from bikecore.design.study import Shape, Study, number_labels, shape_of, study_numbers
 from bikecore.design.tables import Quantity
-from bikecore.speeds import MAX_SPEED
 
 #: Lower bound on ``a1 / a3`` (the squared weave frequency, (rad/s)**2) that
 #: keeps a weave-speed variable on a Hopf crossing rather than a real pair.
 OMEGA2_MIN = 1e-6
 
-#: Bounds of a speed variable, m/s: above 1e-2, below ``speeds.MAX_SPEED``.
+#: Bounds of a speed variable, m/s: above 1e-2, below ``crossings.MAX_SPEED``.
 _MIN_SPEED = 1e-2
 
 #: What describes the functions' inputs and outputs, stored with them on

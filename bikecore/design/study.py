@@ -50,8 +50,8 @@ from numpy.typing import NDArray
 from bikecore.design.tables import Quantity
 from bikecore.design.terms import Term
 from bikecore.errors import ParameterError
-from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
+from bikecore.parameters.facts import PARAMETERS
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,8 @@ from bikecore.design.exploration import (
 )
 from bikecore.design.results import DesignResult
 from bikecore.design.study import Study, variable_value
-from bikecore.model import PARAMETERS, eigenvalues
+from bikecore.model import eigenvalues
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.plots.bicycle import eigenvalue_figure
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.style import (

@@ -29,7 +29,7 @@ from bikecore.design.results import (
     Status,
 )
 from bikecore.design.study import Study, unit, variable_value
-from bikecore.model import PARAMETERS
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.reports.names import (
     ROUND_OFF_OBJECTIVE,
     design_text,

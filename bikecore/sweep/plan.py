@@ -24,9 +24,9 @@ from numpy.typing import NDArray
 
 from bikecore import __version__
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
-from bikecore.model import PARAMETERS
 from bikecore.parameters import facts
 from bikecore.parameters.checks import real, show, suggest
+from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.validation import checked
 
 #: Points per chunk unless told otherwise (about 70 MB of work memory each).
