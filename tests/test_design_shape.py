@@ -12,6 +12,7 @@ import pytest
 from bikecore import compiled, design
 from bikecore.design import problem
 from bikecore.design.study import shape_of
+from bikecore.kernel import build
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.speeds import critical_speeds
 
@@ -87,7 +88,7 @@ def test_studies_of_other_bicycles_share_one_build(midracer_data, monkeypatch, t
     monkeypatch.setattr(problem, "build_functions", lambda s: builds.append(s) or made(s))
     shared = {"a": design.solve(a), "b": design.solve(b)}
     # Built once and stored; the second study's problem loads them.
-    assert len(builds) == (1 if compiled._compiler() is not None else 2)
+    assert len(builds) == (1 if build.compiler() is not None else 2)
     assert list(design.Problem(a).fixed) != list(design.Problem(b).fixed)
     assert shared["a"].variables != shared["b"].variables
     monkeypatch.undo()

@@ -11,6 +11,7 @@ machine.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import subprocess
@@ -28,9 +29,16 @@ CFLAGS = ("-O2", "-fno-math-errno", "-ffp-contract=off")
 
 def compiler() -> str | None:
     """The path of the C compiler: ``$CC`` if set and found, else ``cc``, ``gcc`` or ``clang``."""
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if name and shutil.which(name):
-            return shutil.which(name)
+    return _found(os.environ.get("CC"), os.environ.get("PATH"))
+
+
+@functools.lru_cache(maxsize=8)
+def _found(cc: str | None, path: str | None) -> str | None:
+    """The first of ``cc``, ``cc``, ``gcc``, ``clang`` on ``path``: looked up once per pair."""
+    for name in (cc, "cc", "gcc", "clang"):
+        found = shutil.which(name, path=path) if name else None
+        if found:
+            return found
     return None
 
 
