@@ -2,11 +2,11 @@
 
 Minimises the peak HQM of the benchmark bicycle at 5 m/s over trail,
 wheelbase, steer axis tilt and front wheel radius with the bounds of Moore,
-Hubbard and Hess (2016) (:mod:`bikecore.handling.optimal`), from the
+Hubbard and Hess (2016) (:mod:`bikecore.rider.optimal`), from the
 benchmark's values, twice:
 
 1. SLSQP with the exact gradients of the peak and of the closed loop's least
-   stable pole (implicit differentiation, :mod:`bikecore.handling.derivatives`),
+   stable pole (implicit differentiation, :mod:`bikecore.rider.derivatives`),
    stability as a constraint;
 2. Nelder-Mead (derivative-free, adaptive) on the paper's penalised
    objective;
@@ -28,7 +28,7 @@ import argparse
 import warnings
 
 import bikecore
-from bikecore.handling.optimal import VARIABLES, minimize_peak
+from bikecore.rider.optimal import VARIABLES, minimize_peak
 
 PAPER = {"c": -0.239, "w": 1.507, "lam": 0.678, "rF": 0.188}
 

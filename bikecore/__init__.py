@@ -16,7 +16,7 @@ The calls a user makes::
     study = bikecore.load_study("midracer")      # a shipped study name or a .toml path
     result = bikecore.solve(study)               # method="auto"|"newton"|"ipopt"|"nelder-mead"
 
-The rider in the loop is :func:`bikecore.handling.handling` and a sweep
+The rider in the loop is :func:`bikecore.rider.handling` and a sweep
 :func:`bikecore.sweep.sweep`: those names are the subpackages' own, which a
 function of the same name here would hide.
 """
@@ -24,8 +24,6 @@ function of the same name here would hide.
 from __future__ import annotations
 
 from typing import Any
-
-__version__ = "0.1.0"
 
 from bikecore.eig import Modes, modes
 from bikecore.errors import (
@@ -51,22 +49,28 @@ from bikecore.parameters import ParameterSet, load
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.sensitivity import SpeedSensitivities, speed_sensitivities
 from bikecore.speeds import CriticalSpeeds, critical_speeds
+from bikecore.version import __version__ as __version__
 
 
 def __getattr__(name: str) -> Any:
     # The design study's calls import the optimization's machinery (CasADi's
-    # nonlinear solvers, SciPy for Nelder-Mead): only when first asked for, so
-    # that ``import bikecore`` and the one-bicycle calls stay light.
+    # nonlinear solvers, SciPy for Nelder-Mead) and the rider model CasADi and
+    # SciPy: only when first asked for, so that ``import bikecore`` and the
+    # one-bicycle calls stay light.
     if name in ("solve", "load_study"):
         from bikecore import design
 
         return getattr(design, name)
+    if name == "handling":
+        from bikecore.rider import handling
+
+        return handling
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = [
     "load", "ParameterSet", "canonical_matrices", "state_space", "linearize", "modes",
-    "critical_speeds", "speed_sensitivities", "solve", "load_study",
+    "critical_speeds", "speed_sensitivities", "solve", "load_study", "handling",
     "Canonical", "Linearized", "Modes", "CriticalSpeeds", "SpeedSensitivities",
     "PARAMETERS", "benchmark_parameters", "eigenvalues", "parameter_vector",
     "state_matrices",

@@ -113,9 +113,9 @@ def handling_comparison(optima: dict[str, dict[str, float]], path: Path, force: 
     from bikecore import plots
     from bikecore.design import load_study
     from bikecore.design.study import design_parameters
-    from bikecore.handling import handling
-    from bikecore.handling.figures import peak_figure
     from bikecore.parameters import load
+    from bikecore.plots.handling import peak_figure
+    from bikecore.rider import handling
 
     study = load_study(HANDLING_STUDY)
     series = [(name, handling(load(name), HANDLING_SPEEDS)) for name in PAPER_SPEEDS]

@@ -18,7 +18,7 @@ import bikecore
 #: The packages a one-bicycle command does without.
 HEAVY = ("casadi", "scipy", "dask", "matplotlib", "xarray", "dash")
 #: bikecore's machinery that only other commands need.
-MACHINERY = ("bikecore.sweep", "bikecore.design", "bikecore.handling", "bikecore.app",
+MACHINERY = ("bikecore.sweep", "bikecore.design", "bikecore.rider", "bikecore.app",
              "bikecore.plots", "bikecore.reports")
 
 

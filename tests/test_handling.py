@@ -34,8 +34,8 @@ import numpy as np
 import pytest
 
 import bikecore
-from bikecore.handling import Gains, handling, hqm_curve
-from bikecore.handling.hqm import level
+from bikecore.rider import Gains, handling, hqm_curve
+from bikecore.rider.hqm import level
 
 V = 5.0
 WN, ZN = 30.0, 0.707  # neuromuscular model, Moore, Hubbard and Hess (2016) eq. 1
@@ -303,10 +303,10 @@ def test_optimal_10_hqm_from_humancontrols_gains(optimal10: dict[str, float]) ->
     2 rad/s). From it bikecore's exact crossovers give the published k_heading
     and k_lateral, its HQM is BMD2016's curve and the closed loop is stable.
     """
-    from bikecore.handling.analysis import closed_loop_poles
-    from bikecore.handling.gains import outer_gains
-    from bikecore.handling.hqm import hqm, peak
-    from bikecore.handling.plant import plant
+    from bikecore.rider.analysis import closed_loop_poles
+    from bikecore.rider.gains import outer_gains
+    from bikecore.rider.hqm import hqm, peak
+    from bikecore.rider.plant import plant
 
     k_rate, k_roll = PUBLISHED_GAINS_10[1], PUBLISHED_GAINS_10[2]
     k_steer = humancontrol_steer_gain(optimal10, k_rate, k_roll)
@@ -342,9 +342,9 @@ def test_optimal_10_is_not_a_point_of_the_rider_model(optimal10: dict[str, float
     proportion to the product k_steer k_rollrate, so that a smaller product
     (k_roll re-crossed) gives a smaller peak without end.
     """
-    from bikecore.handling.gains import outer_gains
-    from bikecore.handling.hqm import peak
-    from bikecore.handling.plant import plant
+    from bikecore.rider.gains import outer_gains
+    from bikecore.rider.hqm import peak
+    from bikecore.rider.plant import plant
 
     k_rate, k_roll = PUBLISHED_GAINS_10[1], PUBLISHED_GAINS_10[2]
     k_steer = humancontrol_steer_gain(optimal10, k_rate, k_roll)
@@ -362,9 +362,9 @@ def test_optimal_10_is_not_a_point_of_the_rider_model(optimal10: dict[str, float
     assert peaks[1] / peaks[0] == pytest.approx(0.5, rel=5e-3)
     assert peaks[2] / peaks[1] == pytest.approx(0.5, rel=5e-3)
     # The 0.0855 pair placed by the product alone (k_steer -> 0): K = -0.2215, peak 0.26.
-    from bikecore.handling import loops
-    from bikecore.handling.gains import ray_roots
-    from bikecore.handling.polynomials import array
+    from bikecore.rider import loops
+    from bikecore.rider.gains import ray_roots
+    from bikecore.rider.polynomials import array
 
     a0 = array(loops.steer_parts(pl)[0])
     b0 = array(loops.roll_rate_parts(pl, 1.0)[1])

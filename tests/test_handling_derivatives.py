@@ -14,9 +14,9 @@ import warnings
 import numpy as np
 import pytest
 
-from bikecore.handling.analysis import SpeedHandling, at_speed
-from bikecore.handling.derivatives import QUANTITIES, derivatives
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.rider.analysis import SpeedHandling, at_speed
+from bikecore.rider.derivatives import QUANTITIES, derivatives
 
 
 def _quantities(h: SpeedHandling) -> np.ndarray:

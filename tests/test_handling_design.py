@@ -1,7 +1,7 @@
 """Handling quantities in design studies: reading them, and the midracer-handling solve.
 
 The solve is checked without the problem builder: at the optimum the peak
-HQM of both configurations is recomputed with :mod:`bikecore.handling`
+HQM of both configurations is recomputed with :mod:`bikecore.rider`
 (continuation, exact crossover, stationary points) from the configurations'
 parameters, the objective rebuilt from them, and its gradient by central
 finite differences of that direct computation must vanish.
@@ -18,8 +18,8 @@ import pytest
 from bikecore.design import load_study, solve, study_from_dict
 from bikecore.design.study import config_vectors
 from bikecore.errors import BikecoreError
-from bikecore.handling import handling
 from bikecore.parameters import load
+from bikecore.rider import handling
 
 SPEEDS = [5.0, 6.0, 7.0, 8.0]
 

@@ -14,15 +14,15 @@ import warnings
 import numpy as np
 import pytest
 
-from bikecore.handling.analysis import at_speed
-from bikecore.handling.optimal import (
+from bikecore.model import one_bicycle
+from bikecore.rider.analysis import at_speed
+from bikecore.rider.optimal import (
     STABILITY_MARGIN,
     VARIABLES,
     bounds,
     minimize_peak,
     penalized_peak,
 )
-from bikecore.model import one_bicycle
 
 PAPER = {"c": -0.239, "w": 1.507, "lam": 0.678, "rF": 0.188}
 OPTIMAL_05 = {"w": 1.507286469014997, "c": -0.239348385100141, "lam": 0.678170610472069,

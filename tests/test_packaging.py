@@ -98,7 +98,7 @@ def test_wheel_holds_every_package_and_file(wheel):
     packages = [p.parent.relative_to(ROOT).as_posix()
                 for p in (ROOT / "bikecore").rglob("__init__.py")
                 if "__pycache__" not in p.parts]
-    assert "bikecore/handling" in packages
+    assert "bikecore/rider" in packages
     missing = [p for p in packages if f"{p}/__init__.py" not in names]
     assert not missing, f"packages left out of the wheel: {missing}"
     shipped = [f"bikecore/{f}" if f.startswith("generated/") else f for f in _tracked_files()]

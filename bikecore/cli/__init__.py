@@ -26,10 +26,10 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
-from bikecore import __version__
 from bikecore.cli import app, bikes, demo, design, handling, sweep
 from bikecore.cli.run import Run
 from bikecore.errors import BikecoreError
+from bikecore.version import __version__
 
 
 class Parser(argparse.ArgumentParser):

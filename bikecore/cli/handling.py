@@ -1,7 +1,7 @@
 """The ``handling`` command: the rider's gains, the HQM peak and its level at each speed.
 
 ``bikecore handling BIKE... --speeds ...`` closes the loops of the rider
-model (:mod:`bikecore.handling`) around each bicycle at each speed. With
+model (:mod:`bikecore.rider`) around each bicycle at each speed. With
 ``--json`` it prints one object per bicycle: ``bike``, ``name``, ``file``
 (as every record), ``speeds``, ``gains`` (per speed ``{"steer",
 "roll_rate", "roll", "heading", "lateral"}`` or null), ``hqm_peak`` and
@@ -119,8 +119,8 @@ def _figure_paths(bikes: list[str], folder: str) -> list[Path]:
 
 
 def _write_figures(args: argparse.Namespace, done: list[tuple[str, Any, list[Any]]]) -> None:
-    from bikecore.handling.figures import hqm_figure, peak_figure  # matplotlib
     from bikecore.plots import save
+    from bikecore.plots.handling import hqm_figure, peak_figure  # matplotlib
 
     paths = _figure_paths([b for b, _, _ in done], args.plot)
     Path(args.plot).mkdir(parents=True, exist_ok=True)
@@ -136,7 +136,7 @@ def _cmd_handling(args: argparse.Namespace, run: Run) -> int:
     # Every bicycle is read before the rider model and the figures are
     # imported (SciPy, matplotlib), so that bad input is told at once.
     psets = [load_bike(bike, run) for bike in args.bikes]
-    from bikecore.handling import handling
+    from bikecore.rider import handling
 
     if args.plot is not None:
         from bikecore.reports.figures import check_writable  # matplotlib: only with --plot

@@ -21,9 +21,9 @@ from bikecore import polynomial
 from bikecore.design.measure import Needs, needs_of
 from bikecore.design.study import Shape, assign
 from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
-from bikecore.handling.derivatives import UNKNOWNS, implicit_equations
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.polynomial import characteristic_expressions
+from bikecore.rider.derivatives import UNKNOWNS, implicit_equations
 
 
 @dataclass
@@ -135,7 +135,7 @@ _HANDLING_ROWS = {"steer_gain": 0, "roll_rate_gain": 1, "roll_gain": 2, "heading
 def _add_handling(u: Unknowns, cfg: str, speed: float, pole: bool, p: ca.SX) -> None:
     """The rider's loops at one speed, their unknowns and defining equations.
 
-    Those of :func:`bikecore.handling.derivatives.implicit_equations`, with
+    Those of :func:`bikecore.rider.derivatives.implicit_equations`, with
     the least stable closed-loop pole (a complex pair) only if ``pole``. The
     peak is kept a maximum, ``-omega**2 d**2 ln HQM**2 / d omega**2 >=
     OMEGA2_MIN`` (dimensionless: ``-2 n`` on a tail falling as ``omega**-n``).

@@ -24,10 +24,10 @@ from bikecore.design.study import Study, config_vectors
 from bikecore.design.tables import HANDLING_QUANTITIES, Quantity
 from bikecore.design.terms import Term
 from bikecore.eig import modes
-from bikecore.handling.analysis import at_speed
-from bikecore.handling.derivatives import unknowns
 from bikecore.model import parameter_vector
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.rider.analysis import at_speed
+from bikecore.rider.derivatives import unknowns
 
 
 @dataclass(frozen=True)
@@ -125,11 +125,11 @@ _GAIN_QUANTITIES = ("steer_gain", "roll_rate_gain", "roll_gain", "heading_gain",
 
 
 def handling_values(vec: NDArray, speeds: Sequence[float]) -> dict[tuple, Any]:
-    """One bicycle's handling quantities at each speed (:mod:`bikecore.handling`).
+    """One bicycle's handling quantities at each speed (:mod:`bikecore.rider`).
 
     Keys ``(kind, speed)`` for each of :data:`HANDLING_QUANTITIES`, and
     ``("handling", speed)``: the unknowns of the defining equations
-    (:func:`bikecore.handling.derivatives.unknowns`); ``None`` where the
+    (:func:`bikecore.rider.derivatives.unknowns`); ``None`` where the
     gains do not exist.
     """
     out: dict[tuple, Any] = {}

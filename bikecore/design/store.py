@@ -48,7 +48,7 @@ FLAGS = ("-O0", "-std=c99")
 
 #: What an entry's C is written from: these modules and packages (all their
 #: Python files) of bikecore.
-SOURCES = ("bikecore.design", "bikecore.handling", "bikecore.polynomial", "bikecore.model",
+SOURCES = ("bikecore.design", "bikecore.rider", "bikecore.polynomial", "bikecore.model",
            "bikecore.generated.whipple")
 
 #: The version of an entry's layout; a change makes new entries.

@@ -58,7 +58,7 @@ QUANTITIES: dict[str, str] = {
 }
 
 #: Quantities of a configuration with a rider in the loop at a speed
-#: (:mod:`bikecore.handling`): the peak handling quality metric, its
+#: (:mod:`bikecore.rider`): the peak handling quality metric, its
 #: frequency, the real part of the closed loop's least stable pole and the
 #: rider's five gains.
 HANDLING_QUANTITIES: tuple[str, ...] = (

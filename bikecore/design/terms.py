@@ -33,7 +33,7 @@ The kinds:
   the reference's eigenvalue of the same mode at the same speed;
 * ``hqm_peak_match``: ``weight`` times the mean over ``speeds`` of
   ``sum_i (h_i(v) - h_ref(v))**2``, ``h(v)`` the peak handling quality metric
-  with the rider in the loop (:mod:`bikecore.handling`), ``h_ref`` the
+  with the rider in the loop (:mod:`bikecore.rider`), ``h_ref`` the
   reference's or ``value`` at every speed.
 """
 

@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore import __version__
 from bikecore.errors import ParameterError, ParameterTypeError, PhysicalSenseWarning
 from bikecore.parameters import facts
 from bikecore.parameters.checks import real, show, suggest
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.validation import checked
+from bikecore.version import __version__
 
 #: Points per chunk unless told otherwise (about 70 MB of work memory each).
 DEFAULT_CHUNK_SIZE = 50_000

@@ -5,7 +5,7 @@ that their open loops cross over at 2, 1 and 0.5 rad/s (HumanControl's
 ``find_open_gain`` in ``generate_data.m`` reads the magnitude off a
 1000-point logarithmic grid and interpolates). Here the crossover is
 solved, not read off a grid: the loop transfer is ``k L(s)`` with ``L``
-the loop broken at its gain (:class:`bikecore.handling.loops.Loop`), so
+the loop broken at its gain (:class:`bikecore.rider.loops.Loop`), so
 ``|k L(j omega_c)| = 1`` has the one positive solution
 ``k = |den(j omega_c)| / |num(j omega_c)|``.
 """
@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from bikecore.handling.loops import Loop
-from bikecore.handling.polynomials import on_axis
+from bikecore.rider.loops import Loop
+from bikecore.rider.polynomials import on_axis
 
 #: Crossover frequency of each outer loop, rad/s (Moore, Hubbard and Hess 2016).
 FREQUENCIES: dict[str, float] = {"roll": 2.0, "heading": 1.0, "lateral": 0.5}

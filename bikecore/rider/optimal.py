@@ -13,7 +13,7 @@ searched with CMA-ES from the benchmark bicycle.
 :func:`minimize_peak` solves it two ways from the same start:
 
 * ``"exact"``: SLSQP with the exact gradient of the peak
-  (:mod:`bikecore.handling.derivatives`) and the closed loop's stability as
+  (:mod:`bikecore.rider.derivatives`) and the closed loop's stability as
   a constraint, ``Re(least stable pole) <= -STABILITY_MARGIN``, also with
   its exact gradient;
 * ``"nelder-mead"``: derivative-free, on the paper's penalised objective;
@@ -35,10 +35,10 @@ from numpy.typing import NDArray
 from scipy import optimize
 
 from bikecore.errors import ParameterError
-from bikecore.handling.analysis import at_speed
-from bikecore.handling.derivatives import derivatives
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.rider.analysis import at_speed
+from bikecore.rider.derivatives import derivatives
 
 #: The design variables of the 2016 paper.
 VARIABLES: tuple[str, ...] = ("c", "w", "lam", "rF")

@@ -1,10 +1,10 @@
 """Handling qualities of one bicycle at each speed: gains, HQM peak, level, stability.
 
-:func:`handling` closes the rider's loops (:mod:`bikecore.handling.gains`)
+:func:`handling` closes the rider's loops (:mod:`bikecore.rider.gains`)
 at each speed and reports the five gains, the exact HQM peak and its
-frequency (:mod:`bikecore.handling.hqm`), the level, and the closed loop's
+frequency (:mod:`bikecore.rider.hqm`), the level, and the closed loop's
 poles. Stability is judged on the closed loop with all five loops closed,
-the eight roots of ``P5`` (:func:`bikecore.handling.loops.closed`): the
+the eight roots of ``P5`` (:func:`bikecore.rider.loops.closed`): the
 inner loops alone are allowed to be unstable (a steer-stiffened bicycle
 falls over like an inverted pendulum; the roll loop stabilizes it), as in
 HumanControl, which checks the closed lateral loop. Where the gains do not
@@ -20,12 +20,12 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore.handling import hqm as metric
-from bikecore.handling import loops
-from bikecore.handling.gains import InnerGains, inner_gains, outer_gains
-from bikecore.handling.plant import Plant, plant
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.inputs import speed_vector
+from bikecore.rider import hqm as metric
+from bikecore.rider import loops
+from bikecore.rider.gains import InnerGains, inner_gains, outer_gains
+from bikecore.rider.plant import Plant, plant
 
 
 @dataclass(frozen=True)

@@ -28,10 +28,10 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from bikecore.handling.polynomials import Poly, add, mul, scale
 from bikecore.model import Linearized, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.inputs import speed_vector
+from bikecore.rider.polynomials import Poly, add, mul, scale
 
 _W, _C, _LAM = (PARAMETERS.index(n) for n in ("w", "c", "lam"))
 _G = PARAMETERS.index("g")

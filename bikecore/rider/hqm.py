@@ -10,7 +10,7 @@ summing junction, ``U = phi' + delta / k_rollrate`` (the roll rate and the
 steer loop's feedback referred to the same point), and the command is first
 passed through the filter ``400 / (s**2 + 40 s + 400)`` (``handlingFilterNum``
 and ``handlingFilterDen`` of ``generate_data.m``). With the loop
-polynomials of :mod:`bikecore.handling.loops`::
+polynomials of :mod:`bikecore.rider.loops`::
 
     HQM(omega) = |F(j omega)| |k_steer n (k_rollrate s N_phi + N_delta)(j omega)|
                  / |P3(j omega)|.
@@ -33,10 +33,10 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore.handling import loops
-from bikecore.handling import neuromuscular as nm
-from bikecore.handling.plant import Plant
-from bikecore.handling.polynomials import (
+from bikecore.rider import loops
+from bikecore.rider import neuromuscular as nm
+from bikecore.rider.plant import Plant
+from bikecore.rider.polynomials import (
     Poly,
     add,
     array,

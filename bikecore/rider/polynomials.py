@@ -5,7 +5,7 @@ ascending powers, ``[a0, a1, a2, ...]`` for ``a0 + a1 s + a2 s**2 + ...``.
 The coefficients may be floats, NumPy arrays or CasADi ``SX`` expressions:
 every function here uses only ``+``, ``-`` and ``*``, so the same code builds
 the loops' characteristic polynomials for a number and for the exact
-derivatives of :mod:`bikecore.handling.derivatives`. A polynomial is
+derivatives of :mod:`bikecore.rider.derivatives`. A polynomial is
 evaluated at a complex ``s = re + j im`` on real pairs (CasADi has no
 complex numbers).
 """

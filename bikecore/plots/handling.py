@@ -3,7 +3,7 @@
 :func:`hqm_figure` draws one bicycle's HQM against frequency at several
 speeds, each exact peak marked; :func:`peak_figure` draws the peak HQM of
 one or more bicycles against speed over the three handling levels
-(bounded at 5 and 8, :data:`bikecore.handling.hqm.LEVEL_BOUNDARIES`).
+(bounded at 5 and 8, :data:`bikecore.rider.hqm.LEVEL_BOUNDARIES`).
 Axes come from :func:`bikecore.plots.canvas.new_axes`, line styles from
 :mod:`bikecore.plots.style`.
 """
@@ -19,11 +19,11 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from bikecore.handling.analysis import SpeedHandling, hqm_curve
-from bikecore.handling.hqm import LEVEL_BOUNDARIES
 from bikecore.model import ParameterInput
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.style import bike_look
+from bikecore.rider.analysis import SpeedHandling, hqm_curve
+from bikecore.rider.hqm import LEVEL_BOUNDARIES
 
 #: Fills of handling Levels 1, 2 and 3 (little, moderate, significant compensation).
 LEVEL_COLORS: tuple[str, str, str] = ("#d9ecd9", "#fbf0c9", "#f6d5d0")

@@ -29,7 +29,7 @@ The other roots are kept (:class:`InnerGains`) for reports. Each gain is
 polished by Newton's method on ``A(omega u) + k B(omega u) = 0``, two real
 equations in ``(k, omega)``, the equations the exact derivatives
 differentiate. The outer gains follow by exact crossover
-(:mod:`bikecore.handling.crossover`).
+(:mod:`bikecore.rider.crossover`).
 """
 
 from __future__ import annotations
@@ -41,10 +41,10 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
 
-from bikecore.handling import loops
-from bikecore.handling.crossover import FREQUENCIES, crossover_gain
-from bikecore.handling.plant import Plant
-from bikecore.handling.polynomials import array
+from bikecore.rider import loops
+from bikecore.rider.crossover import FREQUENCIES, crossover_gain
+from bikecore.rider.plant import Plant
+from bikecore.rider.polynomials import array
 
 #: Damping ratio of the pair the steer loop places (Moore, Hubbard and Hess 2016).
 STEER_DAMPING = 0.1289

@@ -1,6 +1,6 @@
 """Exact derivatives of the gains, the HQM peak and the least stable pole.
 
-Every quantity of :mod:`bikecore.handling.analysis` is defined by equations
+Every quantity of :mod:`bikecore.rider.analysis` is defined by equations
 ``R(p, z) = 0`` in unknowns ``z`` and then an explicit ``y(p, z)``:
 
 * ``(k_steer, w1)``: the steer loop's characteristic polynomial vanishes at
@@ -31,15 +31,15 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from bikecore.handling import hqm as metric
-from bikecore.handling import loops
-from bikecore.handling.analysis import SpeedHandling, at_speed
-from bikecore.handling.crossover import FREQUENCIES, crossover_gain
-from bikecore.handling.gains import ROLL_RATE_DAMPING, STEER_DAMPING, ray
-from bikecore.handling.plant import symbolic_plant
-from bikecore.handling.polynomials import add, evaluate, on_axis, scale
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.rider import hqm as metric
+from bikecore.rider import loops
+from bikecore.rider.analysis import SpeedHandling, at_speed
+from bikecore.rider.crossover import FREQUENCIES, crossover_gain
+from bikecore.rider.gains import ROLL_RATE_DAMPING, STEER_DAMPING, ray
+from bikecore.rider.plant import symbolic_plant
+from bikecore.rider.polynomials import add, evaluate, on_axis, scale
 
 #: The differentiated quantities, in the order of :attr:`HandlingDerivatives.values`.
 QUANTITIES: tuple[str, ...] = ("steer", "roll_rate", "roll", "heading", "lateral",

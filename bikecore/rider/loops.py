@@ -11,7 +11,7 @@ The loops of Hess, Moore and Hubbard (2012) and Moore, Hubbard and Hess
     T       = G_nm(s) u                        steer torque
 
 (the same as HumanControl's ``analytic.py``). With the plant of
-:mod:`bikecore.handling.plant`, ``D`` its denominator, ``N_phi`` and
+:mod:`bikecore.rider.plant`, ``D`` its denominator, ``N_phi`` and
 ``N_delta`` its lean and steer numerators, ``n / d`` the neuromuscular
 model and ``h`` the heading and ``l`` the lateral numerators, the
 characteristic polynomials as the loops close one by one are::
@@ -30,9 +30,9 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
-from bikecore.handling import neuromuscular as nm
-from bikecore.handling.plant import Plant
-from bikecore.handling.polynomials import Poly, add, mul, scale, times_s
+from bikecore.rider import neuromuscular as nm
+from bikecore.rider.plant import Plant
+from bikecore.rider.polynomials import Poly, add, mul, scale, times_s
 
 
 class Gains(NamedTuple):

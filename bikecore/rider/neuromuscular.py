@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from bikecore.handling.polynomials import Poly
+from bikecore.rider.polynomials import Poly
 
 #: Natural frequency of the neuromuscular model, rad/s.
 FREQUENCY = 30.0
