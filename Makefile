@@ -47,10 +47,12 @@ test-old-kernels: $(STAMP)
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS) && \
 	$(PY) -m pytest tests/test_golden.py tests/test_handling_optimal.py $(PYTEST_ARGS)
 
-# Reports only; changes nothing.
+# Reports only; changes nothing: style, types, and the layers of pyproject.toml's
+# import contracts.
 lint: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m mypy
+	$(VENV)/bin/lint-imports --no-cache
 
 derive: $(STAMP)
 	$(PY) derive/generate.py generated

@@ -58,11 +58,11 @@ def __getattr__(name: str) -> Any:
     # SciPy: only when first asked for, so that ``import bikecore`` and the
     # one-bicycle calls stay light.
     if name in ("solve", "load_study"):
-        from bikecore import design
+        from bikecore import design  # CasADi, SciPy
 
         return getattr(design, name)
     if name == "handling":
-        from bikecore.rider import handling
+        from bikecore.rider import handling  # CasADi, SciPy
 
         return handling
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

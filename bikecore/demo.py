@@ -33,10 +33,16 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from bikecore import plots
+from bikecore.design import load_study
+from bikecore.design.study import design_parameters
 from bikecore.errors import OutputError
+from bikecore.parameters import load
+from bikecore.plots.handling import peak_figure
 from bikecore.reports.bicycles import PAPER_SPEEDS, benchmark_report, raptobike_report
 from bikecore.reports.design import design_study_report
 from bikecore.reports.figures import check_writable, design_figure_paths
+from bikecore.rider import handling
 
 #: The study ``make demo`` works through (``bikecore/data/studies/midracer.toml``).
 DEMO_STUDY = "midracer"
@@ -61,8 +67,6 @@ def figure_paths(folder: str | Path) -> list[Path]:
 
 def demo_paths(folder: str | Path) -> list[Path]:
     """Every file ``bikecore demo --out folder`` writes, in order."""
-    from bikecore.design import load_study
-
     return [*figure_paths(folder),
             *design_figure_paths(load_study(DEMO_STUDY), folder).values(),
             *design_figure_paths(load_study(HANDLING_STUDY), folder).values(),
@@ -86,9 +90,6 @@ def check_demo_output(folder: str | Path, force: bool) -> None:
 
 def write_figures(folder: str | Path, force: bool = True) -> list[str]:
     """Write the paper's Figures 4 and 5 and side views into ``folder``."""
-    from bikecore import plots
-    from bikecore.parameters import load
-
     paths = figure_paths(folder)
     Path(folder).mkdir(parents=True, exist_ok=True)
     bikes = [(name, load(name).values) for name in PAPER_SPEEDS]
@@ -110,13 +111,6 @@ def handling_comparison(optima: dict[str, dict[str, float]], path: Path, force: 
     short version, the long version coupled). Returns the table and the
     figure's path.
     """
-    from bikecore import plots
-    from bikecore.design import load_study
-    from bikecore.design.study import design_parameters
-    from bikecore.parameters import load
-    from bikecore.plots.handling import peak_figure
-    from bikecore.rider import handling
-
     study = load_study(HANDLING_STUDY)
     series = [(name, handling(load(name), HANDLING_SPEEDS)) for name in PAPER_SPEEDS]
     for what, variables in optima.items():
@@ -139,8 +133,6 @@ def run(args: argparse.Namespace) -> int:
     ``args.out`` is the folder of the figures; unless ``args.force``, a
     figure there already ends the run before anything is computed.
     """
-    from bikecore.design import load_study
-
     force = bool(getattr(args, "force", False))
     check_demo_output(args.out, force)
     print(benchmark_report())

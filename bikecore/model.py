@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from bikecore import compiled, polynomial
 from bikecore.compiled import evaluate_canonical
+from bikecore.data import load_reference
 from bikecore.errors import ParameterError, ParameterTypeError
 from bikecore.parameters import rules
 from bikecore.parameters.facts import GRAVITY, PARAMETERS
@@ -394,8 +395,6 @@ def benchmark_parameters() -> dict[str, float]:
     >>> p["w"], p["c"]
     (1.02, 0.08)
     """
-    from bikecore.data import load_reference
-
     return dict(load_reference()["parameters"])
 
 

@@ -83,11 +83,11 @@ def _solve_and_print(args: argparse.Namespace, study: Any) -> Any:
 
 
 def _cmd_design(args: argparse.Namespace, run: Run) -> int:
-    from bikecore.design import load_study
+    from bikecore.design import load_study  # CasADi and the design's machinery
 
     study = load_study(args.study)  # before the figures' imports: a bad study is told at once
     if args.plot is not None:
-        from bikecore.reports.figures import check_writable, design_figure_paths
+        from bikecore.reports.figures import check_writable, design_figure_paths  # matplotlib
 
         check_writable(design_figure_paths(study, args.plot), args.force, hint="pass --force")
     try:

@@ -136,7 +136,7 @@ def _cmd_handling(args: argparse.Namespace, run: Run) -> int:
     # Every bicycle is read before the rider model and the figures are
     # imported (SciPy, matplotlib), so that bad input is told at once.
     psets = [load_bike(bike, run) for bike in args.bikes]
-    from bikecore.rider import handling
+    from bikecore.rider import handling  # CasADi and SciPy
 
     if args.plot is not None:
         from bikecore.reports.figures import check_writable  # matplotlib: only with --plot
