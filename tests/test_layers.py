@@ -48,7 +48,8 @@ def test_every_import_inside_a_function_says_why():
         lines = path.read_text().splitlines()
         for first, last in _function_import_groups(path):
             if not any("#" in line for line in lines[first - 2:last]):
-                bare.append(f"{path.relative_to(PACKAGE.parent)}:{first}: {lines[first - 1].strip()}")
+                where = path.relative_to(PACKAGE.parent)
+                bare.append(f"{where}:{first}: {lines[first - 1].strip()}")
     assert not bare, "imports inside functions without a comment saying what they defer:\n" + \
         "\n".join(bare)
 
