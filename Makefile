@@ -45,7 +45,7 @@ test-old-kernels: $(STAMP)
 	echo "OPENBLAS_CORETYPE=Prescott NPY_DISABLE_CPU_FEATURES=\"$$features\""; \
 	export OPENBLAS_CORETYPE=Prescott NPY_DISABLE_CPU_FEATURES="$$features"; \
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS) && \
-	$(PY) -m pytest tests/test_golden.py tests/test_handling_optimal.py $(PYTEST_ARGS)
+	$(PY) -m pytest tests/cli/test_golden.py tests/rider/test_handling_optimal.py $(PYTEST_ARGS)
 
 # Reports only; changes nothing: style, types, and the layers of pyproject.toml's
 # import contracts.

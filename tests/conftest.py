@@ -2,7 +2,7 @@
 
 The published numbers come from ``tests/data/meijaard2007-published.toml``,
 a copy kept apart from the package, so that the verification does not read
-them from the package it verifies; ``tests/test_reference_copy.py`` checks
+them from the package it verifies; ``tests/parameters/test_reference_copy.py`` checks
 that the package ships the same numbers.
 """
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_errors import one_line_error
+from commands import one_line_error
 
 from bikecore.app.uploads import UploadFolder
 from bikecore.cli import main

@@ -1,0 +1,353 @@
+"""The app's callbacks, without a browser: values against the published benchmark,
+NumPy on the state matrix, bikecore's readers and the library's own calls."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import io
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bikecore
+from bikecore.app import bicycle, controls, downloads, dynamics, figures, session, study
+from bikecore.app.dynamics import AS_LOADED, NO_REFERENCE
+from bikecore.app.uploads import UploadFolder, decode
+from bikecore.design import load_study, solve
+from bikecore.errors import FileFormatError, ParameterError
+from bikecore.parameters import ParameterSet, load, read_parameter_file
+from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.source import MAX_FILE_BYTES
+from bikecore.speeds import critical_speeds
+
+DATA = Path(__file__).parents[1] / "data"
+SHIPPED_DATA = Path(bikecore.__file__).parent / "data"
+
+
+def _url(data: bytes) -> str:
+    return "data:application/octet-stream;base64," + base64.b64encode(data).decode()
+
+
+@pytest.fixture
+def folder():
+    f = UploadFolder()
+    yield f
+    f.remove()
+
+
+@pytest.fixture
+def bench_state():
+    u = bicycle.load_shipped("benchmark")
+    assert u.state is not None and u.message.error is None
+    return u.state
+
+
+def test_printed_speeds_are_the_published_benchmark(bench_state, reference):
+    rows = {r[0]: r for r in dynamics.speeds_rows(
+        dynamics.analyse(bench_state["values"], "benchmark"), None)}
+    pub = reference["speeds"]
+    for key in ("weave", "weave_frequency", "capsize"):
+        assert rows[key][2] == f"{pub[key]:.4f}"
+    assert rows["stable_low"][2] == f"{pub['weave']:.4f}"
+    assert rows["stable_high"][2] == f"{pub['capsize']:.4f}"
+
+
+def test_negative_mass_is_refused_with_bikecore_message_and_state_kept(bench_state):
+    u = bicycle.edit(bench_state, "mB", -5.0)
+    assert u.state is None
+    with pytest.raises(ParameterError) as err:
+        ParameterSet({**bench_state["values"], "mB": -5.0})
+    assert u.message.error == str(err.value)
+    assert "mB" in u.message.error
+
+
+def test_empty_number_box_is_asked_for_a_number(bench_state):
+    assert bicycle.edit(bench_state, "c", None).message.error == "c: enter a number"
+    assert bicycle.edit_paper(bench_state, "trail", None).state is None
+
+
+def test_head_angle_sets_lam_and_the_weave_speed_follows(bench_state):
+    u = bicycle.edit_paper(bench_state, "head_angle", 70.0)
+    assert u.state is not None
+    lam = math.pi / 2 - math.radians(70.0)
+    assert u.state["values"]["lam"] == pytest.approx(lam, abs=1e-15)
+    expected = critical_speeds({**bench_state["values"], "lam": lam})
+    row = dynamics.speeds_rows(dynamics.analyse(u.state["values"], "x"), None)[0]
+    assert row[2] == f"{expected.weave:.4f}"
+    # The loaded values stay for the reference and the slider ranges.
+    assert u.state["loaded"]["lam"] == bench_state["values"]["lam"]
+
+
+@pytest.mark.parametrize(("term", "param", "value", "expected"), [
+    ("trail", "c", 0.1, 0.1), ("wheelbase", "w", 1.1, 1.1),
+    ("rear_diameter", "rR", 0.7, 0.35), ("front_diameter", "rF", 0.6, 0.3)])
+def test_paper_terms_set_their_parameter(bench_state, term, param, value, expected):
+    u = bicycle.edit_paper(bench_state, term, value)
+    assert u.state["values"][param] == pytest.approx(expected, abs=1e-15)
+    others = [n for n in PARAMETERS if n != param]
+    assert all(u.state["values"][n] == bench_state["values"][n] for n in others)
+
+
+def test_control_values_lie_in_their_ranges_and_follow_the_state(bench_state):
+    u = bicycle.edit(bench_state, "mB", 500.0)  # beyond the slider's [0, 170]
+    values = bicycle.control_values(u.state)
+    for group in values.values():
+        for c in group.values():
+            assert c["min"] <= c["slider"] <= c["max"]
+    assert values["benchmark"]["mB"]["value"] == 500.0
+    assert values["benchmark"]["mB"]["max"] >= 500.0
+    assert values["paper"]["head_angle"]["value"] == pytest.approx(72.0, abs=1e-9)
+    assert controls.slider_range("mR", 2.0, 2.0) == (0.0, 4.0)
+
+
+def test_uploaded_text_file_is_read_as_bikecore_reads_it(folder):
+    path = DATA / "ExampleBenchmark.txt"
+    u = bicycle.load_upload(folder, _url(path.read_bytes()), "ExampleBenchmark.txt")
+    assert u.message.error is None
+    assert u.state["values"] == dict(read_parameter_file(path).values)
+    assert u.state["name"] == read_parameter_file(path).name == "Example"
+    assert "ExampleBenchmark.txt" in u.state["source"]
+    assert str(folder.path) not in u.state["source"]  # the server's path is not shown
+    assert list(folder.path.iterdir()) == []  # nothing left behind
+
+
+def test_uploaded_measured_set_is_converted(folder):
+    text = (SHIPPED_DATA / "lowracer.toml").read_bytes()
+    u = bicycle.load_upload(folder, _url(text), "mine.toml")
+    assert u.message.error is None
+    assert u.state["values"] == pytest.approx(dict(load("lowracer").values), abs=0)
+
+
+def test_uploaded_bikecore_toml_keeps_uncertainties(folder):
+    path = DATA / "example.toml"
+    u = bicycle.load_upload(folder, _url(path.read_bytes()), "example.toml")
+    assert u.state["values"] == dict(read_parameter_file(path).values)
+    assert u.state["uncertainties"] == dict(read_parameter_file(path).uncertainties)
+
+
+def test_bad_uploads_name_the_users_file_not_the_temporary_one(folder):
+    u = bicycle.load_upload(folder, _url(b"[parameters]\nw = 1.0\n"), "../../etc/bike.toml")
+    assert u.state is None
+    assert "bike.toml" in u.message.error and str(folder.path) not in u.message.error
+    u = bicycle.load_upload(folder, _url(b"w 1"), "bike.exe")
+    assert u.state is None and "bike.exe has suffix '.exe'" in u.message.error
+    with pytest.raises(FileFormatError, match="larger than"):
+        decode(_url(b"x" * (MAX_FILE_BYTES + 10)), "big.toml")
+    with pytest.raises(FileFormatError, match="base64"):
+        decode("data:text/plain;base64,@@@", "bad.toml")
+    assert list(folder.path.iterdir()) == []
+
+
+def test_upload_names_are_never_paths():
+    from bikecore.app.uploads import local_name
+
+    assert local_name("../../etc/ExampleBenchmark.TXT") == "ExampleBenchmark.txt"
+    assert local_name("..") == "upload"
+    assert local_name(".bashrc") == "upload"
+    assert local_name("a b;c.toml") == "a_b_c.toml"
+    assert "/" not in local_name("x/../../y.toml")
+
+
+def test_forged_state_is_checked_like_any_input(bench_state):
+    forged = {**bench_state, "values": {**bench_state["values"], "mR": float("nan")}}
+    with pytest.raises(ParameterError):
+        session.parameter_set(forged)
+    out = dynamics.update(forged, AS_LOADED)
+    assert "mR" in str(out[2].children)
+
+
+def test_eigenvalues_csv_against_numpy_on_the_state_matrix(bench_state):
+    rows = list(csv.reader(io.StringIO(downloads.eigenvalues_csv(bench_state))))
+    assert rows[0][0] == "v [m/s]"
+    for row in rows[1::25]:
+        v = float(row[0])
+        A, _ = bikecore.state_space(bench_state["values"], [v])
+        expected = np.sort_complex(np.linalg.eigvals(A[0]))
+        got = np.sort_complex(np.array([complex(float(row[2 + 3 * j]), float(row[3 + 3 * j]))
+                                        for j in range(4)]))
+        np.testing.assert_allclose(got, expected, atol=1e-9)
+
+
+def test_speeds_csv_and_toml_read_back(bench_state, reference):
+    rows = {r[0]: r[1] for r in csv.reader(io.StringIO(downloads.speeds_csv(bench_state)))}
+    assert float(rows["weave"]) == pytest.approx(reference["speeds"]["weave"], abs=1e-12)
+    assert float(rows["capsize"]) == pytest.approx(reference["speeds"]["capsize"], abs=1e-12)
+    data = tomllib.loads(downloads.toml_text(bench_state))
+    assert data["parameters"] == bench_state["values"]
+
+
+def test_bicycleparameters_text_is_read_by_bicycleparameters(bench_state, tmp_path):
+    from bicycleparameters.io import load_parameter_text_file, remove_uncertainties
+
+    path = tmp_path / "BenchBenchmark.txt"
+    path.write_text(downloads.bicycleparameters_text(bench_state))
+    theirs = remove_uncertainties(load_parameter_text_file(str(path)))
+    assert {n: float(theirs[n]) for n in PARAMETERS} == bench_state["values"]
+
+
+def test_figure_files_are_png_and_svg(bench_state):
+    view = downloads.View("lowracer", 20.0)
+    assert downloads.eigenvalue_image(bench_state, view, "png")[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"<svg" in downloads.side_image(bench_state, view, "svg")[:500]
+    assert downloads.file_stem({"name": "../my bike"}) == "my_bike"
+
+
+def test_sensitivity_ranking_against_central_differences(bench_state):
+    ranked = dynamics.ranked_sensitivities(bench_state["values"])
+    assert abs(ranked[0][1]) >= abs(ranked[-1][1])
+    name, rel = ranked[0][0], ranked[0][1]
+    p = bench_state["values"]
+    h = 1e-6 * abs(p[name])
+    up = critical_speeds({**p, name: p[name] + h}).weave
+    down = critical_speeds({**p, name: p[name] - h}).weave
+    v = critical_speeds(p).weave
+    assert rel == pytest.approx(p[name] / v * (up - down) / (2 * h), rel=1e-6)
+
+
+def test_reference_choices_and_differences(bench_state):
+    u = bicycle.edit(bench_state, "c", 0.1)
+    assert dynamics.reference(u.state, NO_REFERENCE) is None
+    ref = dynamics.reference(u.state, AS_LOADED)
+    assert ref.values["c"] == 0.08
+    table = str(dynamics.differences(dynamics.analyse(u.state["values"], "x"), ref))
+    assert "c [m]" in table and "+0.02" in table
+    low = dynamics.reference(u.state, "lowracer")
+    assert low.critical.weave == critical_speeds(load("lowracer")).weave
+
+
+def test_eigenvalue_figure_real_parts_are_the_eigenvalues(bench_state):
+    a = dynamics.analyse(bench_state["values"], "benchmark")
+    fig = figures.eigenvalue_figure([a.drawn()])
+    real = fig["data"][0]
+    k = 100  # one speed: each line of the trace has the speeds and a gap
+    n = a.modes.speeds.size + 1
+    v = real["x"][k]
+    ys = [real["y"][j * n + k] for j in range(len(real["y"]) // n)]
+    A, _ = bikecore.state_space(bench_state["values"], [v])
+    eig = np.linalg.eigvals(A[0])
+    # Each complex pair's real part once, each real eigenvalue once.
+    expected = sorted({round(z.real, 9) for z in eig if z.imag >= -1e-9})
+    assert sorted(round(y, 9) for y in ys if y is not None) == expected
+
+
+def test_side_view_draws_the_wheels_at_their_radii(bench_state):
+    fig = figures.side_view(bench_state["values"], "benchmark")
+    circles = [s for s in fig["layout"]["shapes"] if s["type"] == "circle"]
+    rear = circles[0]
+    assert (rear["x1"] - rear["x0"]) / 2 == pytest.approx(bench_state["values"]["rR"])
+
+
+def test_midracer_study_is_the_librarys_solve():
+    done = study.run("midracer")
+    expected = solve(load_study("midracer"))
+    assert done.result.variables == pytest.approx(expected.variables, rel=1e-12)
+    assert done.result.success
+    assert "optimum" in done.table
+    fig = study.optimum_figure(done)
+    assert len([t for t in fig["data"] if t.get("showlegend")]) == 3
+    assert study.study_text("midracer").startswith("#")
+    with pytest.raises(ParameterError, match="unknown study"):
+        study.run("../../etc/passwd")
+
+
+def test_physical_sense_warnings_are_shown_as_bikecore_gives_them(bench_state):
+    values = {**bench_state["values"], "IByy": 0.1}  # only IByy breaks the triangle rule
+    u = bicycle.edit(bench_state, "IByy", 0.1)
+    assert u.state is not None and u.message.error is None
+    with pytest.warns(bikecore.errors.PhysicalSenseWarning):
+        expected = ParameterSet(values).warnings
+    assert u.message.warnings == expected and expected
+
+
+def test_optimum_of_a_study_is_loaded_for_editing():
+    u = bicycle.load_optimum("midracer", "short")
+    expected = solve(load_study("midracer"))
+    assert u.state["values"] == pytest.approx(expected.parameters["short"], rel=0, abs=0)
+    assert bicycle.load_optimum("midracer", "nope").message.error.startswith("study")
+    # Anything but a shipped study's name is the page's study text, read by bikecore.
+    with pytest.raises(bikecore.errors.FileFormatError) as err:
+        study.read_text("nope")
+    assert bicycle.load_optimum("nope", "short").message.error == str(err.value)
+
+
+def test_triggers_reach_their_functions(bench_state, folder):
+    where = bicycle.Context(bench_state, folder)
+    u = bicycle.triggered({"type": "paper-number", "name": "trail"}, 0.1, where)
+    assert u.state["values"]["c"] == 0.1
+    u = bicycle.triggered({"type": "slider", "name": "mB"}, 90.0, where)
+    assert u.state["values"]["mB"] == 90.0
+    assert bicycle.triggered("shipped", "lowracer", where).state["name"] == "lowracer"
+    assert bicycle.triggered("shipped", None, where) == bicycle.Update(None)
+    assert bicycle.triggered({"type": "optimum", "name": "short"}, None, where).state is None
+    assert bicycle.triggered({"type": "slider", "name": "mB"}, 1.0,
+                             bicycle.Context(None, folder)).message.error
+
+
+def test_the_benchmark_drives_the_servers_own_handler(capsys):
+    from benchmarks import app as bench
+
+    bike_t, dyn_t = bench.serve_changes(np.array([70.0, 71.0]))
+    assert len(bike_t) == len(dyn_t) == 2
+    bench.main(["--changes", "2"])
+    out = capsys.readouterr().out
+    assert "server: both, per change" in out and "Midracer study" in out
+
+
+@pytest.mark.parametrize("port", ["0", "65536", "http"])
+def test_a_bad_port_is_one_line_and_exit_status_2(capsys, port):
+    from bikecore.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["app", "--port", port])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("bikecore app: error: ")
+
+
+def test_loopback_hosts():
+    from bikecore.cli.app import _loopback
+
+    assert _loopback("127.0.0.1") and _loopback("::1") and _loopback("localhost")
+    assert not _loopback("0.0.0.0") and not _loopback("192.0.2.1")
+
+
+def test_a_port_in_use_is_refused_before_anything_is_printed(capsys):
+    import socket
+
+    from bikecore.app.server import serve
+    from bikecore.errors import OutputError
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(OutputError, match=f"cannot listen on http://127.0.0.1:{port}/"):
+            serve("127.0.0.1", port)
+    assert capsys.readouterr().out == ""
+
+
+def test_top_speed_of_the_figure(bench_state):
+    from bikecore.errors import SpeedError
+
+    assert dynamics.top_speed(None) == 10.0 and dynamics.top_speed(20) == 20.0
+    for bad in (0, 1e9, "fast", True):
+        with pytest.raises(SpeedError, match="give a speed from 1 to 100 m/s"):
+            dynamics.top_speed(bad)
+    assert "figure up to 0 m/s" in str(dynamics.update(bench_state, AS_LOADED, 0)[2].children)
+    rows = list(csv.reader(io.StringIO(
+        downloads.eigenvalues_csv(bench_state, downloads.View(None, 20.0)))))
+    assert float(rows[1][0]) == 0.0 and float(rows[-1][0]) == 20.0
+    fig = dynamics.update(bench_state, NO_REFERENCE, 20.0)[0]
+    assert fig["layout"]["xaxis"]["range"] == [0.0, 20.0]
+
+
+def test_an_upload_without_a_source_never_shows_the_servers_path(folder):
+    text = (DATA / "example.toml").read_text().replace('source = "bikecore test fixture"\n', "")
+    u = bicycle.load_upload(folder, _url(text.encode()), "mine.toml")
+    assert u.message.error is None
+    assert u.state["source"] == "uploaded file mine.toml"
+    assert str(folder.path) not in str(u.message)
