@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.metadata
 import json
 import os
+import re
 import shlex
 import shutil
 import socket
@@ -65,7 +66,8 @@ def test_version_is_the_installed_metadata(capsys):
     assert project["project"]["dynamic"] == ["version"]
     attr = project["tool"]["setuptools"]["dynamic"]["version"]["attr"]
     assert attr == "bikecore.version.__version__"
-    declared = (ROOT / "bikecore" / "version.py").read_text().split('"')[1]
+    declared = re.search(r'^__version__ = "(.+)"$', (ROOT / "bikecore" / "version.py").read_text(),
+                         re.M).group(1)
     assert code == 0 and err == ""
     assert out == f"bikecore {importlib.metadata.version('bikecore')}\n"
     assert out == f"bikecore {declared}\n"
