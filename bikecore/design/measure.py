@@ -26,8 +26,6 @@ from bikecore.design.terms import Term
 from bikecore.eig import modes
 from bikecore.model import parameter_vector
 from bikecore.parameters.facts import PARAMETERS
-from bikecore.rider.analysis import at_speed
-from bikecore.rider.derivatives import unknowns
 
 
 @dataclass(frozen=True)
@@ -132,6 +130,11 @@ def handling_values(vec: NDArray, speeds: Sequence[float]) -> dict[tuple, Any]:
     (:func:`bikecore.rider.derivatives.unknowns`); ``None`` where the
     gains do not exist.
     """
+    # The rider model (CasADi's symbolic derivatives, SciPy): only for a study
+    # with handling quantities.
+    from bikecore.rider.analysis import at_speed
+    from bikecore.rider.derivatives import unknowns
+
     out: dict[tuple, Any] = {}
     for v in speeds:
         h = at_speed(vec, v)
