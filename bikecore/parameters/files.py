@@ -20,7 +20,7 @@ from pathlib import Path
 
 from bikecore.errors import FileFormatError, ParameterError
 from bikecore.parameters.checks import suggest
-from bikecore.parameters.formats import toml, txt
+from bikecore.parameters.formats import toml, txt, yaml
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.shipped import SHIPPED
 from bikecore.parameters.source import PathLike, as_path
@@ -42,28 +42,7 @@ class Format:
 
 _TOML = Format(toml.read, toml.write, toml.text, "bikecore")
 _TXT = Format(txt.read, txt.write, txt.text, "BicycleParameters benchmark text")
-
-
-# PyYAML is imported only for a YAML file.
-def _read_yaml(path: PathLike, strict: bool = False) -> ParameterSet:
-    from bikecore.parameters.formats import yaml  # PyYAML
-
-    return yaml.read(path, strict)
-
-
-def _write_yaml(pset: ParameterSet, path: PathLike, force: bool = False) -> Path:
-    from bikecore.parameters.formats import yaml  # PyYAML
-
-    return yaml.write(pset, path, force)
-
-
-def _yaml_text(pset: ParameterSet) -> str:
-    from bikecore.parameters.formats import yaml  # PyYAML
-
-    return yaml.text(pset)
-
-
-_YAML = Format(_read_yaml, _write_yaml, _yaml_text, "BicycleParameters parameter set")
+_YAML = Format(yaml.read, yaml.write, yaml.text, "BicycleParameters parameter set")
 
 #: The parameter file formats by suffix (lower case): the one list of the
 #: suffixes bikecore reads and writes. Suffixes of one format follow each other.

@@ -9,12 +9,9 @@ that refuses duplicate keys and reads ``1e-3`` as a float.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
-
-import yaml
 
 from bikecore.errors import FileFormatError
 from bikecore.output import write_text_atomic
@@ -30,116 +27,16 @@ from bikecore.parameters.formats.bicycleparameters import (
 )
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import (
-    MAX_DEPTH,
-    MAX_ENTRIES,
-    LineOf,
     PathLike,
     as_path,
     read_text,
 )
-
-
-class _YamlLoader(yaml.SafeLoader):
-    """A SafeLoader that refuses duplicate keys and reads ``1e-3`` as a float.
-
-    PyYAML follows YAML 1.1, where a float needs a decimal point; numbers
-    like ``1e-3`` would otherwise be read as strings. While the document is
-    composed, nesting deeper than :data:`~bikecore.parameters.source.MAX_DEPTH`
-    and more than :data:`~bikecore.parameters.source.MAX_ENTRIES` nodes,
-    counting each alias as the nodes it stands for, are refused, and so is
-    an alias inside the node it names: a few lines of aliases may otherwise
-    stand for billions of values.
-    """
-
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
-        self._depth = 0
-        self._nodes = 0
-        self._sizes: dict[int, int] = {}  # id(node) -> nodes, aliases expanded
-
-    def _count(self, nodes: int, mark: Any) -> None:
-        self._nodes += nodes
-        if self._nodes > MAX_ENTRIES:
-            raise yaml.composer.ComposerError(
-                None, None, f"more than {MAX_ENTRIES} keys and values (an alias counts "
-                f"as the values it names): bikecore reads at most {MAX_ENTRIES} (a "
-                f"parameter file has tens)", mark)
-
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        event = self.peek_event()
-        if isinstance(event, yaml.AliasEvent):
-            node = super().compose_node(parent, index)
-            if id(node) not in self._sizes:
-                raise yaml.composer.ComposerError(
-                    None, None, f"alias *{event.anchor} is inside the node it names",
-                    event.start_mark)
-            self._count(self._sizes[id(node)], event.start_mark)
-            return node
-        self._depth += 1
-        if self._depth > MAX_DEPTH:
-            raise yaml.composer.ComposerError(
-                None, None, f"nested too deeply (more than {MAX_DEPTH} levels of "
-                f"mappings and sequences)", event.start_mark)
-        before = self._nodes
-        node = super().compose_node(parent, index)
-        self._depth -= 1
-        self._count(1, event.start_mark)
-        self._sizes[id(node)] = self._nodes - before
-        return node
-
-    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict:
-        if isinstance(node, yaml.MappingNode):
-            seen: dict[Any, int] = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue
-                key = self.construct_object(key_node, deep=deep)
-                try:
-                    first = seen.get(key)
-                except TypeError:
-                    raise yaml.constructor.ConstructorError(
-                        "while constructing a mapping", node.start_mark,
-                        "found an unhashable key", key_node.start_mark
-                    ) from None
-                if first is not None:
-                    raise yaml.constructor.ConstructorError(
-                        "while constructing a mapping", node.start_mark,
-                        f"key {show(key)} is given twice, first on line "
-                        f"{first}", key_node.start_mark)
-                seen[key] = key_node.start_mark.line + 1
-        return super().construct_mapping(node, deep=deep)
-
-
-_YamlLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
-    list("-+0123456789"))
 
 #: The top-level keys of BicycleParameters' parameter set layout (and, for
 #: bikecore, ``uncertainties``).
 TOP_LEVEL = ("parameterization", "parameters", "rider", "description",
              "values", "uncertainties")
 _BENCHMARK = ("benchmark", "meijaard2007")
-
-
-def _line_of(root: yaml.Node | None) -> LineOf:
-    def pairs(node: Any) -> list:
-        return node.value if isinstance(node, yaml.MappingNode) else []
-
-    tables = {getattr(k, "value", None): v for k, v in pairs(root)
-              if getattr(k, "value", None) in ("values", "uncertainties")}
-    values_node = tables.get("values", root)
-
-    def line_of(name: str | None, section: str) -> int | None:
-        search = [values_node]
-        if section == "uncertainties" and "uncertainties" in tables:
-            search.insert(0, tables["uncertainties"])
-        for table in search:
-            for key_node, _ in pairs(table):
-                if getattr(key_node, "value", None) == name:
-                    return key_node.start_mark.line + 1
-        return None
-    return line_of
 
 
 def _value(value: Any) -> tuple[Any, float | None]:
@@ -149,31 +46,6 @@ def _value(value: Any) -> tuple[Any, float | None]:
         if sd is not None and NUMBER.fullmatch(nominal.strip()) and NUMBER.fullmatch(sd.strip()):
             return float(nominal), float(sd)
     return value, None
-
-
-def _parse(path: Path, text: str) -> tuple[Any, yaml.Node | None]:
-    """The document and its root node, or FileFormatError with line and column."""
-    loader = None
-    try:
-        loader = _YamlLoader(text)
-        root = loader.get_single_node()
-        doc = loader.construct_document(root) if root is not None else None
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        where = (f"{path}, line {mark.line + 1}, column {mark.column + 1}"
-                 if mark is not None else f"{path}")
-        context = f" ({err.context})" if err.context else ""
-        raise FileFormatError(f"{where}: invalid YAML{context}: {err.problem}") from None
-    except yaml.YAMLError as err:
-        raise FileFormatError(f"{path}: invalid YAML: {' '.join(str(err).split())}") from None
-    except RecursionError:
-        raise FileFormatError(f"{path}: invalid YAML: nested too deeply") from None
-    except (ValueError, OverflowError) as err:  # e.g. a 5000-digit integer
-        raise FileFormatError(f"{path}: invalid YAML: {err}") from None
-    finally:
-        if loader is not None:
-            loader.dispose()
-    return doc, root
 
 
 def _check_parameter_set_layout(path: Path, doc: Mapping[Any, Any]) -> None:
@@ -252,7 +124,9 @@ def read(path: PathLike, strict: bool = False) -> ParameterSet:
         :func:`validate`), or a derived entry disagrees.
     """
     path = as_path(path)
-    doc, root = _parse(path, read_text(path, "a YAML mapping of benchmark parameters"))
+    from bikecore.parameters.formats import yaml_loader  # PyYAML: only to read YAML
+
+    doc, root = yaml_loader.parse(path, read_text(path, "a YAML mapping of benchmark parameters"))
     if not isinstance(doc, dict):
         raise FileFormatError(
             f"{path}: the YAML document is a {type(doc).__name__}: expected a "
@@ -268,7 +142,7 @@ def read(path: PathLike, strict: bool = False) -> ParameterSet:
     values, extras = split_entries(parsed)
     uncertainties = dict(unc_in)
     uncertainties.update({k: v for k, v in sds.items() if k in values})
-    line_of = _line_of(root)
+    line_of = yaml_loader.line_of(root)
     pset = build(path, line_of, strict=strict, values=values, uncertainties=uncertainties,
                  name=name, source=source, extras=extras)
     check_derived(pset, path, line_of)
@@ -316,9 +190,10 @@ def text(pset: ParameterSet) -> str:
     ParameterError
         If its name or source holds a lone surrogate (not writable as UTF-8).
     """
+    from bikecore.parameters.formats import yaml_loader  # PyYAML: only to write YAML
+
     check_set(pset)
-    body = yaml.safe_dump(_document(pset), sort_keys=False, allow_unicode=True,
-                          default_flow_style=False, width=1 << 16)
+    body = yaml_loader.dump(_document(pset))
     return _HEADER + body
 
 
