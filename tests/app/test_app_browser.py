@@ -23,6 +23,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from dash_page import many
 
 from bikecore.design import load_study, solve
 from bikecore.errors import FileFormatError, ParameterError
@@ -288,15 +289,10 @@ def test_two_sessions_keep_their_own_bicycles(browser, url, tmp_path):
     b.context.close()
 
 
-def _many(n):
-    from test_app_runs import many
-
-    return many(n)
-
 
 def test_a_running_study_leaves_the_page_usable_and_is_cancelled(browser, url, tmp_path):
     page = _page(browser, url)
-    page.locator("#study-text").fill(_many(10))
+    page.locator("#study-text").fill(many(10))
     page.wait_for_selector("#study-valid:has-text('a valid study: many')", timeout=20000)
     page.click("#run-study")
     page.wait_for_selector("#study-running, #study-status", timeout=20000)
@@ -316,7 +312,7 @@ def test_a_running_study_leaves_the_page_usable_and_is_cancelled(browser, url, t
         assert page.inner_text("#study-stopped") == "study on the page: cancelled"
     page.screenshot(path=tmp_path / "study-cancelled.png", full_page=True)
 
-    page.locator("#study-text").fill(_many(30))
+    page.locator("#study-text").fill(many(30))
     page.wait_for_selector("#study-valid:has-text('a valid study: many')", timeout=20000)
     page.click("#run-study")
     page.wait_for_selector("#study-summary .error", timeout=20000)
