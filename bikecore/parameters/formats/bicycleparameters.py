@@ -10,8 +10,9 @@ and its YAML readers (:mod:`~bikecore.parameters.formats.txt`,
 (:func:`split_entries`) and check the derived ones (:func:`check_derived`);
 both read numbers with an optional ``+/-`` uncertainty
 (:func:`split_plus_minus`, :data:`NUMBER`). Both writers check first that
-they are given a set (:func:`check_set`) and, for YAML, writable text
-(:func:`check_text`).
+they are given a set and, for YAML, writable text
+(:func:`~bikecore.parameters.formats.check_set`,
+:func:`~bikecore.parameters.formats.check_text`).
 """
 
 from __future__ import annotations
@@ -22,8 +23,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from bikecore.errors import ParameterError, ParameterTypeError
-from bikecore.parameters.checks import show
+from bikecore.errors import ParameterError
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.parameters.parameter_set import ParameterSet
 from bikecore.parameters.source import LineOf, relocate
@@ -105,20 +105,3 @@ def check_derived(pset: ParameterSet, path: Path,
             raise relocate(err, path, line_of)
 
 
-def check_set(pset: Any) -> ParameterSet:
-    """Return ``pset``; ParameterTypeError if it is not a ParameterSet."""
-    if not isinstance(pset, ParameterSet):
-        raise ParameterTypeError(
-            f"parameter set {show(pset)} is a {type(pset).__name__}: give a "
-            f"bikecore.parameters.ParameterSet")
-    return pset
-
-
-def check_text(text: str) -> str:
-    """Return ``text``; ParameterError if it holds a lone surrogate (not UTF-8)."""
-    for ch in text:
-        if 0xD800 <= ord(ch) <= 0xDFFF:
-            raise ParameterError(
-                f"text {show(text)} has a lone surrogate U+{ord(ch):04X}: it "
-                f"cannot be written as UTF-8")
-    return text

@@ -14,10 +14,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from bikecore.errors import FileFormatError, ParameterError, ParameterTypeError
+from bikecore.errors import FileFormatError
 from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show, suggest
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.formats import check_set, check_text
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import PathLike, as_path, read_toml_text
 
@@ -107,16 +108,12 @@ def toml_string(text: str) -> str:
     "a \"b\"\u000A[solver]"
     """
     out = ['"']
-    for ch in text:
+    for ch in check_text(text):
         code = ord(ch)
         if ch in '"\\':
             out.append("\\" + ch)
         elif code < 0x20 or 0x7F <= code <= 0x9F or code in (0x2028, 0x2029):
             out.append(f"\\u{code:04X}")
-        elif 0xD800 <= code <= 0xDFFF:
-            raise ParameterError(
-                f"text {show(text)} has a lone surrogate U+{code:04X}: it "
-                f"cannot be written as UTF-8")
         else:
             out.append(ch)
     out.append('"')
@@ -160,10 +157,7 @@ def text(pset: ParameterSet) -> str:
     ParameterError
         If its name or source holds a lone surrogate (not writable as UTF-8).
     """
-    if not isinstance(pset, ParameterSet):
-        raise ParameterTypeError(
-            f"parameter set {show(pset)} is a {type(pset).__name__}: give a "
-            f"bikecore.parameters.ParameterSet")
+    check_set(pset)
     lines = [
         "# bikecore parameter set: benchmark parameters of Meijaard et al.",
         "# (2007), doi:10.1098/rspa.2007.1857. SI units and radians; x forward,",

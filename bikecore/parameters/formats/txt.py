@@ -22,10 +22,10 @@ from bikecore.errors import FileFormatError
 from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.formats import check_set
 from bikecore.parameters.formats.bicycleparameters import (
     NUMBER,
     check_derived,
-    check_set,
     split_entries,
     split_plus_minus,
 )

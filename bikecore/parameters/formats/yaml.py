@@ -17,16 +17,16 @@ from bikecore.errors import FileFormatError
 from bikecore.output import write_text_atomic
 from bikecore.parameters.checks import show, suggest
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.parameters.formats import check_set, check_text
 from bikecore.parameters.formats.bicycleparameters import (
     NUMBER,
     check_derived,
-    check_set,
-    check_text,
     split_entries,
     split_plus_minus,
 )
 from bikecore.parameters.parameter_set import ParameterSet, build
 from bikecore.parameters.source import (
+    LineOf,
     PathLike,
     as_path,
     read_text,
@@ -85,6 +85,19 @@ def _layout(path: Path, doc: Mapping[Any, Any]) -> tuple[Mapping[Any, Any], Any,
     return doc["values"], doc.get("uncertainties", {}), name, source
 
 
+def _mapping(path: Path) -> tuple[dict[Any, Any], LineOf]:
+    """The file's YAML mapping and the line of each parameter in it."""
+    from bikecore.parameters.formats import yaml_loader  # PyYAML: only to read YAML
+
+    doc, root = yaml_loader.parse(path, read_text(path, "a YAML mapping of benchmark parameters"))
+    if not isinstance(doc, dict):
+        raise FileFormatError(
+            f"{path}: the YAML document is a {type(doc).__name__}: expected a "
+            f"mapping with 'values' (BicycleParameters' parameter set "
+            f"layout) or a mapping of parameter names to values")
+    return doc, yaml_loader.line_of(root)
+
+
 def read(path: PathLike, strict: bool = False) -> ParameterSet:
     """Read a BicycleParameters YAML parameter set of the benchmark bicycle.
 
@@ -124,14 +137,7 @@ def read(path: PathLike, strict: bool = False) -> ParameterSet:
         :func:`validate`), or a derived entry disagrees.
     """
     path = as_path(path)
-    from bikecore.parameters.formats import yaml_loader  # PyYAML: only to read YAML
-
-    doc, root = yaml_loader.parse(path, read_text(path, "a YAML mapping of benchmark parameters"))
-    if not isinstance(doc, dict):
-        raise FileFormatError(
-            f"{path}: the YAML document is a {type(doc).__name__}: expected a "
-            f"mapping with 'values' (BicycleParameters' parameter set "
-            f"layout) or a mapping of parameter names to values")
+    doc, line_of = _mapping(path)
     entries, unc_in, name, source = _layout(path, doc)
     parsed: dict[Any, Any] = {}
     sds: dict[Any, float] = {}
@@ -142,11 +148,11 @@ def read(path: PathLike, strict: bool = False) -> ParameterSet:
     values, extras = split_entries(parsed)
     uncertainties = dict(unc_in)
     uncertainties.update({k: v for k, v in sds.items() if k in values})
-    line_of = yaml_loader.line_of(root)
     pset = build(path, line_of, strict=strict, values=values, uncertainties=uncertainties,
                  name=name, source=source, extras=extras)
     check_derived(pset, path, line_of)
     return pset
+
 
 _HEADER = ("# BicycleParameters parameter set: benchmark parameters of Meijaard et al.\n"
            "# (2007), doi:10.1098/rspa.2007.1857, SI units and radians.\n")
