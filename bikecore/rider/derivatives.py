@@ -24,6 +24,7 @@ are simple (the peak is then differentiable, the envelope theorem's case).
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -116,15 +117,49 @@ def _equations(p: ca.SX, v: Any, z: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
 
 
 @functools.cache
-def _system(complex_pole: bool) -> ca.Function:
-    """``(p, v, z) -> (R, y, R_z, R_p, y_z, y_p)``; z has 7 entries, 6 if the pole is real."""
+def _system(n_unknowns: int) -> ca.Function:
+    """``(p, v, z) -> [R; y; R_z; R_p; y_z; y_p]``, the matrices by columns, in one vector.
+
+    ``z`` has 7 entries, 6 if the pole is real, 5 without the pole. One
+    dense output costs one conversion to NumPy (:func:`_parts` splits it).
+    """
     p = ca.SX.sym("p", len(PARAMETERS))
     v = ca.SX.sym("v")
-    z = ca.SX.sym("z", 7 if complex_pole else 6)
+    z = ca.SX.sym("z", n_unknowns)
     res, y, _ = _equations(p, v, z)
-    return ca.Function("handling_implicit", [p, v, z],
-                       [res, y, ca.jacobian(res, z), ca.jacobian(res, p),
-                        ca.jacobian(y, z), ca.jacobian(y, p)])
+    parts = [res, y, ca.jacobian(res, z), ca.jacobian(res, p), ca.jacobian(y, z),
+             ca.jacobian(y, p)]
+    return ca.Function("handling_implicit", [p, v, z], [ca.vertcat(*(ca.vec(m) for m in parts))])
+
+
+def _parts(out: NDArray[np.float64], n_z: int) -> list[NDArray[np.float64]]:
+    """``R, y, R_z, R_p, y_z, y_p`` of :func:`_system`'s output."""
+    n_y, n_p = len(QUANTITIES) - (n_z == 5), len(PARAMETERS)
+    shapes = [(n_z, 1), (n_y, 1), (n_z, n_z), (n_z, n_p), (n_y, n_z), (n_y, n_p)]
+    ends = np.cumsum([a * b for a, b in shapes])
+    return [out[end - a * b:end].reshape((a, b), order="F")
+            for (a, b), end in zip(shapes, ends, strict=True)]
+
+
+def _jacobian(vector: NDArray[np.float64], speed: float, z: NDArray[np.float64]
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(y, dy/dp)`` at the unknowns ``z``, polished first where they are not at round-off."""
+    f = _system(z.size)
+    parts = _parts(np.asarray(f(vector, speed, z)).ravel(), z.size)
+    for _ in range(3):  # polish on the differentiated equations where they are not met
+        step = np.linalg.solve(parts[2], parts[0].ravel())
+        if np.all(np.abs(step) <= POLISHED * (1 + np.abs(z))):
+            break
+        z = z - step
+        parts = _parts(np.asarray(f(vector, speed, z)).ravel(), z.size)
+    _res, y, rz, rp, yz, yp = parts
+    return y.ravel(), yp - yz @ np.linalg.solve(rz, rp)
+
+
+#: The Newton step on the differentiated equations below which the unknowns
+#: (Newton-polished by the compiled rider model) are taken as they are,
+#: relative to ``1 + |z|``.
+POLISHED = 1e-12
 
 
 @dataclass(frozen=True)
@@ -138,6 +173,23 @@ class HandlingDerivatives:
     speed: float
     values: dict[str, float]
     gradients: dict[str, dict[str, float]]
+    #: The local maxima asked for, in order; None where none was found.
+    local_peaks: tuple[LocalPeak | None, ...] = ()
+
+
+@dataclass(frozen=True)
+class LocalPeak:
+    """A local maximum of the HQM over frequency and its value's gradient.
+
+    ``gradient`` is over the parameter vector (in the order of
+    :data:`bikecore.parameters.facts.PARAMETERS`); by the envelope theorem
+    it is the HQM's derivative at the fixed frequency, the rider's gains
+    moving with the parameters.
+    """
+
+    frequency: float
+    value: float
+    gradient: NDArray[np.float64]
 
 
 def unknowns(h: SpeedHandling) -> NDArray[np.float64]:
@@ -151,27 +203,55 @@ def unknowns(h: SpeedHandling) -> NDArray[np.float64]:
     return np.array(z, dtype=float)
 
 
-def derivatives(p: ParameterInput, speed: float) -> HandlingDerivatives | None:
+#: Newton steps on the HQM's slope allowed to reach a local maximum.
+PEAK_NEWTON_STEPS = 20
+
+
+def _local_peak(vector: NDArray[np.float64], speed: float, h: SpeedHandling, start: float
+                ) -> LocalPeak | None:
+    """The local maximum of the HQM nearest ``start`` rad/s, by Newton on its slope.
+
+    Where the slope's curvature is not negative the step is 5 % of the
+    frequency uphill instead. None if it does not settle.
+    """
+    assert h.inner is not None
+    z = np.array([h.inner.steer.gain, h.inner.steer.frequency, h.inner.roll_rate.gain,
+                  h.inner.roll_rate.frequency, start], dtype=float)
+    f = _equations_function(5)
+    for _ in range(PEAK_NEWTON_STEPS):
+        res, _y, curvature = f(vector, speed, z)
+        slope, curve = float(res[4]), float(curvature)
+        if curve < 0:  # Newton's step, at most 30 % of the frequency
+            step = float(np.clip(slope / curve, -0.3 * z[4], 0.3 * z[4]))
+        else:  # not near a maximum: 5 % uphill
+            step = -0.05 * z[4] * float(np.sign(slope))
+        z[4] -= step
+        if curve < 0 and abs(step) <= POLISHED * (1 + z[4]):
+            y, jac = _jacobian(vector, speed, z)
+            return LocalPeak(float(z[4]), float(y[5]), jac[5])
+    return None
+
+
+def derivatives(p: ParameterInput, speed: float, frequencies: Sequence[float] = ()
+                ) -> HandlingDerivatives | None:
     """Exact derivatives of the handling quantities of ``p`` at ``speed`` m/s.
 
     None where the gains do not exist. The peak must not be at zero
-    frequency (there its frequency is not differentiable).
+    frequency (there its frequency is not differentiable). With
+    ``frequencies`` (rad/s), also the local maximum of the HQM over
+    frequency that Newton's method on its slope reaches from each
+    (:attr:`HandlingDerivatives.local_peaks`).
     """
     lin = one_bicycle(p)
     h = at_speed(lin, speed)
     if h.gains is None or not h.hqm_peak_frequency:
         return None
-    z = unknowns(h)
-    f = _system(z.size == 7)
-    for _ in range(3):  # polish on the differentiated equations
-        out = f(lin.vector, speed, z)
-        z = z - np.linalg.solve(np.asarray(out[2]), np.asarray(out[0]).ravel())
-    _res, y, rz, rp, yz, yp = (np.asarray(m) for m in f(lin.vector, speed, z))
-    jac = yp - yz @ np.linalg.solve(rz, rp)
+    y, jac = _jacobian(lin.vector, speed, unknowns(h))
+    local = tuple(_local_peak(lin.vector, speed, h, w) for w in frequencies)
     values = dict(zip(QUANTITIES, y.ravel().tolist(), strict=True))
     grads = {q: dict(zip(PARAMETERS, row.tolist(), strict=True))
              for q, row in zip(QUANTITIES, jac, strict=True)}
-    return HandlingDerivatives(float(speed), values, grads)
+    return HandlingDerivatives(float(speed), values, grads, local)
 
 
-__all__ = ["HandlingDerivatives", "derivatives"]
+__all__ = ["HandlingDerivatives", "LocalPeak", "derivatives"]

@@ -12,10 +12,11 @@ speeds in the order given, each in three phases:
    closed loop's stability a constraint, ``probe_iterations`` iterations)
    from each of the ``probes`` best stable screened points, from the bicycle
    itself and from the optimum of the previous speed (continuation in speed);
-3. **polish**: exact-gradient solves from the best probe, each restarted
-   from the last one's best point (a fresh quasi-Newton model: the peak is
-   the larger of local maxima over frequency and has kinks, where SLSQP's
-   line search gives up) until one gains nothing;
+3. **polish**: from the best probe, the peak as an epigraph over its local
+   maxima in frequency (:mod:`bikecore.rider.peak_epigraph`: at the least
+   peaks two maxima are equal, a kink of the peak that is smooth in the
+   epigraph), solved again with each maximum it meets until a solve gains
+   nothing;
 
 then sweeps back, last speed to first, probing and polishing each from its
 neighbours' optima (continuation in both directions). The result at each
@@ -40,6 +41,7 @@ from scipy.stats import qmc
 from bikecore.errors import ParameterError
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
+from bikecore.rider import peak_epigraph
 from bikecore.rider.optimal import (
     VARIABLES,
     EvaluationLimit,
@@ -70,11 +72,11 @@ def search_box(p: ParameterInput) -> list[tuple[float, float]]:
 class Search:
     """How :func:`optimal_designs` searches each speed (see the module)."""
 
-    starts: int = 32
-    probes: int = 2
+    starts: int = 128
+    probes: int = 4
     probe_iterations: int = 15
     polish_iterations: int = 60
-    restarts: int = 6
+    rounds: int = 6
     scale: float = 0.03
     #: Exact evaluations allowed at one speed in each pass (probes and polish).
     budget: int = 150
@@ -111,7 +113,7 @@ class _Speed:
         return ex.best, ex.best_peak
 
     def probe_and_polish(self, starts: list[NDArray[np.float64]]) -> None:
-        """Short solves from every start, then restarts from the best until none gains."""
+        """Short solves from every start, then the epigraph polish from the best."""
         best, value = None, math.inf
         self.stop = self.exact + self.search.budget
         for x0 in starts:
@@ -120,14 +122,14 @@ class _Speed:
             x, peak = self.solve(x0, self.search.probe_iterations)
             if x is not None and peak < value:
                 best, value = x, peak
-        for _ in range(self.search.restarts if best is not None else 0):
-            assert best is not None
-            x, peak = self.solve(best, self.search.polish_iterations)
-            if x is None or peak >= value * (1 - 1e-9) or self.exact >= self.stop:
-                if x is not None and peak < value:
-                    best, value = x, peak
-                break
-            best, value = x, peak
+        if best is not None and self.exact < self.stop:
+            how = peak_epigraph.Rounds(self.search.polish_iterations, self.search.rounds,
+                                       self.search.scale)
+            x, peak, spent = peak_epigraph.polish(self.vec, self.speed, best, self.box, how,
+                                                  self.stop - self.exact)
+            self.exact += spent
+            if x is not None and peak < value:
+                best, value = x, peak
         if best is not None and value < self.peak:
             self.best, self.peak = best, value
 
@@ -185,7 +187,7 @@ def optimal_designs(p: ParameterInput, speeds: Iterable[float],
         out.append(OptimalDesign(
             "global", dict(zip(VARIABLES, at.best.tolist(), strict=True)),
             penalized_peak(vec, at.best, at.speed), True,
-            f"best of {len(points)} screened starts, continuation and restarts",
+            f"best of {len(points)} screened starts, continuation and the epigraph polish",
             len(points) + at.exact, at.exact, s,
             dict(zip(VARIABLES, x0.tolist(), strict=True))))
     return out
