@@ -9,16 +9,18 @@ steer against time, the nonlinear run solid and the linear one dashed, with a
 play button and a slider over time that move a cursor along them
 (:data:`FRAMES` frames). :func:`turn_figure` draws beside it the steer torque
 of the steady turns at that speed against their lateral acceleration, for the
-page's bicycle and its reference, stable stretches thick
-(:func:`bikecore.plots.turns.torque_curve`). Nothing runs on an edit: only a
-push runs the motion, so that an edit stays one quick answer.
+page's bicycle, its reference and the bicycles kept to compare
+(:mod:`bikecore.app.compare`), each in its colour, stable stretches thick
+(:func:`bikecore.plots.turns.torque_curve`); each bicycle's turns are kept
+(:func:`turns`). Nothing runs on an edit: only a push runs the motion, so that
+an edit stays one quick answer.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import dash
@@ -180,16 +182,19 @@ def _turn_traces(k: int, name: str, curve: Curve) -> list[dict[str, Any]]:
              "line": {"color": colour, "dash": dash_style, "width": STABLE_WIDTH}}]
 
 
-def turn_figure(curves: Sequence[tuple[str, Curve]], speed: float
+def turn_figure(curves: Sequence[tuple[str, Curve] | None], speed: float
                 ) -> dict[str, Any]:
     """Steer torque against lateral acceleration of steady turns at ``speed``.
 
     ``curves`` are ``(name, curve)`` pairs, each curve as
-    :func:`bikecore.plots.turns.torque_curve` returns it.
+    :func:`bikecore.plots.turns.torque_curve` returns it, bicycle ``k`` in its
+    colour (:func:`bikecore.app.figures.colours`); None is a bicycle not drawn,
+    whose colour no other takes.
     """
     traces = []
-    for k, (name, curve) in enumerate(curves):
-        traces += _turn_traces(k, name, curve)
+    for k, named in enumerate(curves):
+        if named is not None:
+            traces += _turn_traces(k, *named)
     axis = {"showline": True, "linecolor": "#444", "mirror": True, "zeroline": True,
             "zerolinecolor": "#bbb", "gridcolor": "#eee"}
     return {"data": traces, "layout": {
@@ -209,47 +214,100 @@ def _reference_set(now: session.State, choice: str) -> ParameterSet:
     return session.quietly(lambda: load_shipped(choice))
 
 
-def curves(state: Any, choice: Any, speed: float
-           ) -> tuple[ParameterSet, list[tuple[str, Curve]], str]:
-    """The page's bicycle, its steady turns and its reference's, and why those are missing.
+@functools.lru_cache(maxsize=32)
+def turns(pset: ParameterSet, speed: float) -> Curve:
+    """The steady turns of ``pset`` at ``speed`` (:func:`bikecore.plots.turns.torque_curve`).
+
+    Each bicycle's are kept (a set is hashed by its values, uncertainties and
+    names), so that an edit of the page's bicycle leaves the kept ones' as they were.
 
     Raises
     ------
     BikecoreError
-        If the state or the reference is refused, or the page's bicycle has no turns.
+        If the nonlinear model refuses the bicycle (:func:`bikecore.motion.rigid.check`).
+    """
+    curve = torque_curve(pset, speed)
+    for a in curve:
+        a.flags.writeable = False
+    return curve
+
+
+def _same(pset: ParameterSet) -> ParameterSet:
+    """The set itself: a kept bicycle's, checked when its state came back."""
+    return pset
+
+
+def _drawn(which: str, name: str, make: Callable[[], ParameterSet], speed: float
+           ) -> tuple[tuple[str, Curve] | None, list[str]]:
+    """The ``(name, curve)`` of a bicycle beside the page's, or None and why it has none."""
+    try:
+        return (name, turns(make(), speed)), []
+    except BikecoreError as err:
+        return None, [f"{which} {name} has no steady turns: {err}"]
+
+
+def _others(now: session.State, choice: Any, compared: Any, speed: float
+            ) -> tuple[list[tuple[str, Curve] | None], list[str]]:
+    """The reference's steady turns and the kept bicycles', and why any are missing.
+
+    A bicycle without turns keeps its place (None), so that each keeps its colour.
+
+    Raises
+    ------
+    BikecoreError
+        If the reference choice or a kept bicycle is refused.
+    """
+    ref = dynamics.reference(now, choice)
+    kept = [(str(s["name"]), session.parameter_set(s)) for s in dynamics.kept(compared)]
+    drawn = [] if ref is None else [
+        _drawn("the reference", ref.label, lambda: _reference_set(now, choice), speed)]
+    drawn += [_drawn("the kept bicycle", name, functools.partial(_same, k), speed)
+              for name, k in kept]
+    return [d for d, _ in drawn], [n for _, note in drawn for n in note]
+
+
+def curves(state: Any, choice: Any, compared: Any, speed: float
+           ) -> tuple[ParameterSet, list[tuple[str, Curve] | None], str]:
+    """The page's bicycle, its steady turns, its reference's and the kept bicycles'.
+
+    Returns the page's set, the ``(name, curve)`` of each bicycle (None: one
+    without turns) and why those are missing.
+
+    Raises
+    ------
+    BikecoreError
+        If the state, the reference or a kept bicycle is refused, or the page's
+        bicycle has no turns.
     """
     now = session.from_browser(state)
     pset = session.parameter_set(now)
-    found = [(dynamics.label(now, pset.name), torque_curve(pset, speed))]
-    ref = dynamics.reference(now, choice)
-    if ref is None:
-        return pset, found, ""
-    try:
-        found.append((ref.label, torque_curve(_reference_set(now, choice), speed)))
-    except BikecoreError as err:
-        return pset, found, f"the reference {ref.label} has no steady turns: {err}"
-    return pset, found, ""
+    found = [(dynamics.label(now, pset.name), turns(pset, speed))]
+    others, notes = _others(now, choice, compared, speed)
+    return pset, [*found, *others], "; ".join(notes)
 
 
-def push(state: Any, choice: Any, speed: Any, size: Any) -> list[Any]:
+def push(state: Any, choice: Any, compared: Any, speed: Any, size: Any) -> list[Any]:
     """The panel's answer to a push: its two figures and what ended each run.
+
+    The turns are drawn of the page's bicycle ``state``, its reference
+    ``choice`` and the bicycles kept to compare (``compared``, the store ``kept``).
 
     Raises
     ------
     BikecoreError
-        If a box, the state or the reference is refused, or the simulation
-        refuses the bicycle (:func:`bikecore.motion.rigid.check`).
+        If a box, the state, the reference or a kept bicycle is refused, or the
+        simulation refuses the bicycle (:func:`bikecore.motion.rigid.check`).
     """
     v = number(speed, SPEED, SPEEDS, "push at speed [m/s]")
     rate = number(size, PUSH, PUSHES, "push of lean rate [rad/s]")
-    pset, turns, note = curves(state, choice, v)
+    pset, found, note = curves(state, choice, compared, v)
     nonlinear, linear = runs(pset, v, rate)
     said = "; ".join([ending("nonlinear", nonlinear), ending("linear", linear)]
                      + ([note] if note else []))
     return [html.Div([
         html.Div(dcc.Graph(id="motion-runs", figure=motion_figure(nonlinear, linear, v, rate),
                            style={"height": "520px"}), className="card"),
-        html.Div(dcc.Graph(id="turn-curve", figure=turn_figure(turns, v),
+        html.Div(dcc.Graph(id="turn-curve", figure=turn_figure(found, v),
                            style={"height": "520px"}), className="card")],
         className="figures"), html.Div(said, className="note", id="motion-ending")]
 
@@ -272,13 +330,15 @@ def register(app: Any) -> None:
 
     @app.callback(Output("motion-result", "children"), Input("push", "n_clicks"),
                   dash.State("bike", "data"), dash.State("reference", "value"),
-                  dash.State("push-speed", "value"), dash.State("push-size", "value"),
-                  prevent_initial_call=True)
-    def pushed(_push: Any, state: Any, choice: Any, speed: Any, size: Any) -> Any:
+                  dash.State("kept", "data"), dash.State("push-speed", "value"),
+                  dash.State("push-size", "value"), prevent_initial_call=True)
+    def pushed(_push: Any, state: Any, choice: Any, compared: Any, speed: Any, size: Any
+               ) -> Any:
         try:
-            return push(state, choice, speed, size)
+            return push(state, choice, compared, speed, size)
         except BikecoreError as err:
             return html.Div(str(err), className="error")
 
 
-__all__ = ["curves", "motion_figure", "number", "panel", "push", "register", "runs", "turn_figure"]
+__all__ = ["curves", "motion_figure", "number", "panel", "push", "register", "runs",
+           "turn_figure", "turns"]

@@ -4,18 +4,22 @@ The figures of :func:`bikecore.app.motion.push` are read back: the lean and
 steer of both runs are those of :func:`bikecore.simulate` at the same push,
 their frames the same runs' values at the frames' times, and the steady turns
 those of :func:`bikecore.motion.steady_turn` at each lean of the library's
-figure. A request from the page runs the same callback.
+figure, for the page's bicycle, its reference and the bicycles kept (each in
+the colour the handling panel gives it, and computed once). A request from the
+page runs the same callback.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 import warnings
 
 import numpy as np
 import pytest
 
 import bikecore
-from bikecore.app import bicycle, motion
+from bikecore.app import bicycle, compare, figures, handling, motion
 from bikecore.motion import steady_turn
 from bikecore.motion.turns import TurnError
 from bikecore.plots.turns import LEANS
@@ -30,8 +34,9 @@ def _state(name):
         return bicycle.load_shipped(name).state
 
 
-def _answer(name="benchmark", choice="lowracer", speed=4.0, size=0.6):
-    shown, said = motion.push(_state(name), choice, speed, size)
+def _answer(name="benchmark", choice="lowracer", speed=4.0, size=0.6, kept=None):
+    shown, said = motion.push(_state(name) if isinstance(name, str) else name, choice, kept,
+                              speed, size)
     runs_card, turns_card = shown.children
     return runs_card.children.figure, turns_card.children.figure, said.children
 
@@ -83,10 +88,11 @@ def test_a_fall_ends_the_run_and_is_said():
 
 
 def _turns(name, speed):
+    bike = bikecore.load(name) if isinstance(name, str) else name
     found = []
     for lean in LEANS:
         try:
-            found.append(steady_turn(bikecore.load(name), speed, lean=float(lean)))
+            found.append(steady_turn(bike, speed, lean=float(lean)))
         except TurnError:
             break
     return found
@@ -109,6 +115,69 @@ def test_the_steady_turns_drawn_are_the_librarys():
     assert traces[0]["y"][5] != pytest.approx(traces[2]["y"][5], abs=1e-3)
 
 
+def _edited(state, **values):
+    return {**state, "values": {**state["values"], **values}}
+
+
+def test_the_kept_bicycles_turns_are_drawn_in_their_colours():
+    bench = _state("benchmark")
+    kept, _ = compare.keep(_edited(bench, lam=math.radians(20.0)), [], "lowracer")
+    kept, _ = compare.keep(_edited(bench, c=0.12), kept, "lowracer")
+    page = _edited(bench, w=1.1)
+    _, figure, said = _answer(page, kept=kept)
+    traces = {t["name"]: t for t in figure["data"]}
+    names = [t["name"] for t in figure["data"] if t.get("showlegend") is not False]
+    assert names == ["benchmark (changed)", "lowracer", "kept 1: benchmark (changed)",
+                     "kept 2: benchmark (changed)"]
+    assert "steady turns" not in said
+    # Each kept bicycle's thin and thick lines are its own turns, from the library.
+    for k, (state, values) in enumerate(zip(kept, ({"lam": math.radians(20.0)}, {"c": 0.12}))):
+        name = state["name"]
+        turns = _turns({**bikecore.load("benchmark").values, **values}, 4.0)
+        assert len(turns) >= 10
+        thin, thick = traces[name], traces[f"{name}, stable"]
+        np.testing.assert_allclose(thin["x"], [t.lateral_acceleration for t in turns],
+                                   atol=ROUNDED)
+        np.testing.assert_allclose(thin["y"], [t.steer_torque for t in turns], atol=ROUNDED)
+        assert [y is not None for y in thick["y"]] == [t.stable for t in turns]
+        # In the colour and line style of the page's other figures: the handling panel's.
+        colour, dash_style = figures.colours(2 + k)[0], figures.DASHES[2 + k]
+        assert thin["line"]["color"] == thick["line"]["color"] == colour
+        assert thin["line"]["dash"] == dash_style
+        peaks = handling.peak_figure(handling.bikes(page, "lowracer", kept, 4.0), 4.0)
+        drawn = next(t for t in peaks["data"] if t.get("name") == name)
+        assert (drawn["line"]["color"], drawn["line"]["dash"]) == (colour, dash_style)
+    # The kept bicycles differ from each other and from the page's bicycle.
+    ys = [traces[n]["y"][8] for n in names[:1] + names[2:]]
+    assert min(abs(a - b) for a, b in itertools.combinations(ys, 2)) > 1e-3
+
+
+def test_an_edit_recomputes_only_the_page_bicycles_turns():
+    bench = _state("benchmark")
+    kept, _ = compare.keep(_edited(bench, c=0.12), [], "lowracer")
+    _answer(_edited(bench, w=1.05), kept=kept)
+    before = motion.turns.cache_info()
+    _, figure, _ = _answer(_edited(bench, w=1.07), kept=kept)
+    after = motion.turns.cache_info()
+    # One new bicycle (the page's, edited); the reference's and the kept one's kept.
+    assert (after.misses - before.misses, after.hits - before.hits) == (1, 2)
+    turns = _turns({**bikecore.load("benchmark").values, "w": 1.07}, 4.0)
+    np.testing.assert_allclose(figure["data"][0]["y"], [t.steer_torque for t in turns],
+                               atol=ROUNDED)
+
+
+def test_a_kept_bicycle_without_turns_is_left_out_and_said_its_colour_kept():
+    bench = _state("benchmark")
+    kept, _ = compare.keep(_state("browser"), [], "none")
+    kept, _ = compare.keep(_edited(bench, c=0.12), kept, "none")
+    _, figure, said = _answer(bench, choice="none", kept=kept)
+    names = [t["name"] for t in figure["data"]]
+    assert names == ["benchmark", "benchmark, stable", "kept 2: benchmark (changed)",
+                     "kept 2: benchmark (changed), stable"]
+    assert figure["data"][2]["line"]["color"] == figures.colours(2)[0]
+    assert "the kept bicycle kept 1: browser has no steady turns: " in said
+
+
 def test_a_bicycle_rigid_only_through_IByy_is_refused_with_the_simulations_message():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", bikecore.PhysicalSenseWarning)
@@ -116,7 +185,7 @@ def test_a_bicycle_rigid_only_through_IByy_is_refused_with_the_simulations_messa
     with pytest.raises(bikecore.ParameterError) as direct:
         bikecore.simulate(browser, speed=5.0, initial={"lean_rate": 0.5})
     with pytest.raises(bikecore.ParameterError) as shown:
-        motion.push(_state("browser"), "none", 5.0, 0.5)
+        motion.push(_state("browser"), "none", [], 5.0, 0.5)
     assert str(shown.value) == str(direct.value)
     assert "enters the nonlinear equations" in str(shown.value)
 
@@ -137,7 +206,7 @@ def test_a_reference_without_turns_is_left_out_and_said():
 ])
 def test_a_box_out_of_range_is_refused(speed, size, words):
     with pytest.raises(bikecore.SpeedError) as err:
-        motion.push(_state("benchmark"), "loaded", speed, size)
+        motion.push(_state("benchmark"), "loaded", None, speed, size)
     assert str(err.value) == words
 
 
