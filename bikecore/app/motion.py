@@ -202,8 +202,9 @@ def turn_figure(curves: Sequence[tuple[str, Curve] | None], speed: float
                   "font": {"size": 15}},
         "xaxis": {**axis, "title": {"text": "lateral acceleration v²/R [m/s²]"}},
         "yaxis": {**axis, "title": {"text": "steer torque [N m]"}},
-        "legend": {"orientation": "h", "y": 1.12}, "font": _FONT,
-        "margin": {"l": 60, "r": 20, "t": 80, "b": 60},
+        # Below the axes, where the names of four bicycles have room.
+        "legend": {"orientation": "h", "x": 0, "y": -0.2, "yanchor": "top"}, "font": _FONT,
+        "margin": {"l": 60, "r": 20, "t": 50, "b": 150},
         "plot_bgcolor": "white", "paper_bgcolor": "white"}}
 
 
