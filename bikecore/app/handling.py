@@ -10,8 +10,9 @@ bicycles kept to compare: the peak HQM at each speed of :data:`SPEEDS`
 at :data:`bikecore.rider.LEVEL_BOUNDARIES`), a speed whose closed loop is
 unstable a cross not joined to the others (as :func:`bikecore.plots.handling.peak_figure`
 draws it); at one chosen speed, the HQM against frequency
-(:func:`bikecore.rider.hqm_curve`) with its exact peak marked, and the five
-gains in a table. Closing the loops takes a while at each speed, so the
+(:func:`bikecore.rider.hqm_curve`) with its exact peak marked, drawn through
+frequencies dense about each maximum (:func:`sampled`), and the five gains
+in a table. Closing the loops takes a while at each speed, so the
 panel is computed only while it is shown (its box ticked), over a coarse
 list of speeds, and each bicycle's results are kept (:func:`peaks`).
 """
@@ -20,7 +21,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,6 +56,21 @@ _AXIS = {"showline": True, "linecolor": "#444", "mirror": True, "ticks": "outsid
          "showgrid": False, "zeroline": False}
 
 
+#: The log-frequency step of :data:`FREQUENCIES`.
+STEP = math.log(float(FREQUENCIES[1] / FREQUENCIES[0]))
+#: The frequencies added either side of each maximum of the HQM curve: the
+#: nearest and the farthest one's log-frequency offset, in :data:`STEP`, and
+#: how many (geometric in offset, densest at the maximum) on each side.
+NEAREST, FARTHEST, SIDE = 1e-2, 8.0, 32
+#: A maximum the grid shows, other than the exact peak, is found :data:`ZOOMS`
+#: times over: :data:`ZOOM_POINTS` frequencies across its bracket (first the
+#: grid's neighbours), then the vertex of the parabola through the largest of
+#: them and its neighbours, the next bracket one spacing either side of it.
+ZOOMS, ZOOM_POINTS = 1, 33
+#: A bicycle's HQM curve: frequencies, rad/s, and the HQM at each.
+Curve = tuple[np.ndarray, np.ndarray]
+
+
 @dataclass(frozen=True)
 class Bike:
     """One bicycle of the panel: its name, the peaks over :data:`SPEEDS` and at the speed."""
@@ -62,7 +78,7 @@ class Bike:
     label: str
     peaks: Sequence[SpeedHandling]
     now: SpeedHandling
-    curve: np.ndarray | None
+    curve: Curve | None
 
 
 @functools.lru_cache(maxsize=32)
@@ -72,16 +88,69 @@ def peaks(vector: tuple[float, ...]) -> tuple[SpeedHandling, ...]:
 
 
 @functools.lru_cache(maxsize=64)
-def _at(vector: tuple[float, ...], speed: float) -> tuple[SpeedHandling, np.ndarray | None]:
-    """The results at ``speed`` and the HQM at :func:`frequencies` (None: no gains)."""
+def _at(vector: tuple[float, ...], speed: float) -> tuple[SpeedHandling, Curve | None]:
+    """The results at ``speed`` and the HQM curve drawn (:func:`sampled`; None: no gains)."""
     now = at_speed(np.array(vector), speed)
-    return now, hqm_curve(np.array(vector), speed, frequencies(now))
+    if now.gains is None:
+        return now, None
+    return now, sampled(functools.partial(hqm_curve, np.array(vector), speed),
+                        float(now.hqm_peak_frequency or 0.0))
 
 
-def frequencies(now: SpeedHandling) -> np.ndarray:
-    """The frequencies of the HQM curve, rad/s: :data:`FREQUENCIES` and the peak's."""
-    top = float(now.hqm_peak_frequency or 0.0)
-    return np.sort(np.append(FREQUENCIES, top)) if top > 0 else FREQUENCIES
+def cluster(centre: float) -> np.ndarray:
+    """:data:`SIDE` frequencies either side of ``centre``, rad/s, densest near it."""
+    d = STEP * np.geomspace(NEAREST, FARTHEST, SIDE)
+    return centre * np.exp(np.concatenate([-d[::-1], d]))
+
+
+def _maxima(omega: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The frequencies of the interior local maxima of ``values`` at ``omega``."""
+    inner = (values[1:-1] > values[:-2]) & (values[1:-1] >= values[2:])
+    return omega[1:-1][inner]
+
+
+def _zoomed(hqm: Callable[[np.ndarray], Any], centres: np.ndarray
+            ) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+    """The maxima found about ``centres`` (the grid's) and the HQM sampled on the way."""
+    span, seen = STEP, []
+    rows = np.arange(len(centres))
+    for _ in range(ZOOMS):
+        trial = centres[:, None] * np.exp(np.linspace(-span, span, ZOOM_POINTS))[None, :]
+        v = np.asarray(hqm(trial.ravel())).reshape(trial.shape)
+        seen.append((trial.ravel(), v.ravel()))
+        span = 2 * span / (ZOOM_POINTS - 1)
+        j = np.clip(np.argmax(v, axis=1), 1, ZOOM_POINTS - 2)
+        low, mid, high = v[rows, j - 1], v[rows, j], v[rows, j + 1]
+        bend = np.minimum(high - 2 * mid + low, -1e-300)
+        shift = np.clip(0.5 * (low - high) / bend, -1.0, 1.0)
+        centres = trial[rows, j] * np.exp(shift * span)
+    return centres, seen
+
+
+def sampled(hqm: Callable[[np.ndarray], Any], top: float) -> Curve | None:
+    """The frequencies of a drawn HQM curve and the HQM at them (None where ``hqm`` is).
+
+    ``hqm`` gives the HQM at an array of frequencies, rad/s; ``top`` is the
+    exact peak's frequency (0: the peak is at zero frequency, not drawn). The
+    frequencies are :data:`FREQUENCIES`, ``top`` and a :func:`cluster` about
+    it, and about each other local maximum the grid shows the maximum, found
+    first (:data:`ZOOMS`), and a cluster: the curve is drawn smooth through
+    each peak down to a width of about :data:`NEAREST` steps of the grid.
+    """
+    omega = np.sort(FREQUENCIES if top <= 0 else
+                    np.concatenate([FREQUENCIES, [top], cluster(top)]))
+    values = hqm(omega)
+    if values is None:
+        return None
+    others = _maxima(omega, np.asarray(values))
+    others = others[others != top]
+    if not others.size:
+        return omega, np.asarray(values)
+    centres, seen = _zoomed(hqm, others)
+    new = np.concatenate([centres, *(cluster(c) for c in centres)])
+    seen += [(omega, np.asarray(values)), (new, np.asarray(hqm(new)))]
+    omega, first = np.unique(np.concatenate([w for w, _ in seen]), return_index=True)
+    return omega, np.concatenate([v for _, v in seen])[first]
 
 
 def bike(values: Any, label: str, speed: float) -> Bike:
@@ -166,10 +235,10 @@ def _curve_traces(k: int, b: Bike) -> list[dict[str, Any]]:
         return []
     colour, dash_style = figures.colours(k)[0], figures.DASHES[k % len(figures.DASHES)]
     top = float(b.now.hqm_peak_frequency or 0.0)
-    omega = frequencies(b.now)
+    omega, hqm = b.curve
     at = [top] if top > 0 else [float(FREQUENCIES[0])]
     return [{"type": "scatter", "mode": "lines", "x": figures.nulls(omega),
-             "y": figures.nulls(b.curve), "name": b.label, "legendgroup": f"bike{k}",
+             "y": figures.nulls(hqm), "name": b.label, "legendgroup": f"bike{k}",
              "line": {"color": colour, "dash": dash_style, "width": 1.8},
              "hovertemplate": "%{x:.3g} rad/s: HQM %{y:.3f}<extra>" + b.label + "</extra>"},
             {"type": "scatter", "mode": "markers", "x": at, "y": [b.now.hqm_peak],
@@ -183,7 +252,7 @@ def _curve_traces(k: int, b: Bike) -> list[dict[str, Any]]:
 def frequency_figure(bikes: Sequence[Bike | None], speed: float) -> dict[str, Any]:
     """HQM against frequency at ``speed`` of each bicycle, each exact peak a dot."""
     drawn = [(k, b) for k, b in enumerate(bikes) if b is not None]
-    values = [float(np.max(b.curve)) for _, b in drawn if b.curve is not None]
+    values = [float(np.max(b.curve[1])) for _, b in drawn if b.curve is not None]
     hi = max([*values, LEVEL_BOUNDARIES[1]]) * 1.5
     lo = 1e-2
     shapes, _ = _bands((lo, *LEVEL_BOUNDARIES, hi))
@@ -307,5 +376,5 @@ def register(app: Any) -> None:
             return html.Div(str(err), className="error")
 
 
-__all__ = ["bike", "bikes", "frequency_figure", "gains_table", "panel", "peak_figure",
-           "peaks", "register", "shown"]
+__all__ = ["bike", "bikes", "cluster", "frequency_figure", "gains_table", "panel",
+           "peak_figure", "peaks", "register", "sampled", "shown"]

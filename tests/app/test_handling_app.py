@@ -4,8 +4,10 @@ The peak HQM against speed of :func:`bikecore.app.handling.shown` is that of
 :func:`bikecore.rider.handling` at each speed, stable closed loops joined and
 unstable ones crosses (judged here from the closed loop's poles); the dot on
 the HQM against frequency is the curve's maximum (checked on a dense grid of
-frequencies around it, sampled here); the gains' table prints the library's
-gains. A box out of range is a message naming it.
+frequencies around it, sampled here), and the curve drawn rises to it through
+points dense about it, each the rider model's HQM; every maximum the grid shows
+of a function with two known narrow peaks is drawn to its height; the gains'
+table prints the library's gains. A box out of range is a message naming it.
 """
 
 from __future__ import annotations
@@ -86,3 +88,67 @@ def test_a_speed_out_of_range_is_a_message_naming_it():
     with pytest.raises(SpeedError, match=r"handling at speed \[m/s\] 30: give a number "
                                          r"from 0\.5 to 20"):
         handling.shown(_state("benchmark"), "none", [], 30)
+
+
+#: The figures' numbers are rounded to 4 decimals (bikecore.app.figures.DRAWN_DECIMALS).
+ROUNDED = 0.51e-4
+
+
+def _jump(omega, hqm, top, within=1.05):
+    """The largest change of log HQM between neighbours within a factor ``within`` of ``top``."""
+    near = (omega > top / within) & (omega < top * within)
+    return float(np.max(np.abs(np.diff(np.log(hqm[near])))))
+
+
+# The sharpest peaks of the shipped bicycles' (about 1.5 per cent wide at half height).
+@pytest.mark.parametrize(("name", "speed"), [("fisher", 5.0), ("crescendo", 5.0)])
+def test_the_drawn_hqm_curve_rises_smoothly_to_the_exact_peak(name, speed):
+    _, frequencies, _ = _answer(name, "none", speed)
+    curve, dot = frequencies["data"]
+    x, y = np.array(curve["x"], dtype=float), np.array(curve["y"], dtype=float)
+    now = at_speed(_values(name), speed)
+    top = now.hqm_peak_frequency
+    # The curve's largest value is the exact peak (the dot), where the dot is.
+    assert dot["x"][0] == pytest.approx(top, rel=1e-12)
+    assert float(np.max(y)) == pytest.approx(now.hqm_peak, abs=ROUNDED)
+    assert x[np.argmax(y)] == pytest.approx(top, abs=ROUNDED)
+    # Dense about the peak: points within 1 per cent of it, the nearest within 0.02 per cent.
+    assert np.count_nonzero(np.abs(np.log(x / top)) < 0.01) >= 40
+    assert np.min(np.abs(np.log(x[x != np.round(top, 4)] / top))) < 2e-4
+    # A sharp peak: on the grid with the peak added, the HQM changes by a factor of
+    # more than exp(0.4), 1.49, between neighbours near the peak; as drawn, by at most
+    # exp(0.25), 1.28.
+    grid = np.sort(np.append(handling.FREQUENCIES, top))
+    assert _jump(grid, hqm_curve(_values(name), speed, grid), top) > 0.4
+    assert _jump(x, y, top) < 0.25
+    # Every point drawn is the rider model's HQM at its frequency (each rounded: the
+    # HQM at the rounded frequency, give or take the rounding, lies between the HQM
+    # either side of it).
+    low, high = (hqm_curve(_values(name), speed, x + d) for d in (-ROUNDED, ROUNDED))
+    apart = np.abs(x - top) > ROUNDED
+    assert np.all(y[apart] >= np.minimum(low, high)[apart] - ROUNDED)
+    assert np.all(y[apart] <= np.maximum(low, high)[apart] + ROUNDED)
+
+
+def _peaks(omega):
+    """Two narrow peaks (Lorentzians of relative half-width 0.3 per cent) on a floor."""
+    omega = np.asarray(omega)
+    return (1 / (1 + ((omega - 3.0123) / (3e-3 * 3.0123)) ** 2)
+            + 0.5 / (1 + ((omega - 41.77) / (3e-3 * 41.77)) ** 2) + 1e-3)
+
+
+@pytest.mark.parametrize("top", [0.0, 3.0123])
+def test_each_maximum_the_grid_shows_is_found_and_drawn_densely(top):
+    omega, hqm = handling.sampled(_peaks, top)
+    assert np.all(np.diff(omega) > 0)
+    np.testing.assert_allclose(hqm, _peaks(omega), rtol=1e-14)
+    for centre in (3.0123, 41.77):
+        # Each peak's height, where the other's tail is flat to within 1e-8.
+        height = float(_peaks([centre])[0])
+        near = np.abs(np.log(omega / centre)) < 0.01
+        # Narrower than the grid's step, and drawn to its height all the same.
+        grid = handling.FREQUENCIES[np.abs(np.log(handling.FREQUENCIES / centre)) < 0.01]
+        assert np.max(_peaks(grid)) < 0.95 * height
+        assert float(np.max(hqm[near])) == pytest.approx(height, rel=1e-4)
+        assert np.count_nonzero(near) >= 40
+    assert len(omega) < len(handling.FREQUENCIES) + 250
