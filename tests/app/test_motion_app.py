@@ -217,6 +217,20 @@ def test_a_push_from_the_page(page):
     assert shown[1]["props"]["children"] == "nonlinear: ran 5 s; linear: ran 5 s"
 
 
+def test_a_push_from_the_page_draws_the_kept_bicycles_turns(page):
+    kept, _ = compare.keep(_edited(_state("benchmark"), c=0.12), [], "loaded")
+    r = page.post(page.callback("motion-result.children"),
+                  {("push", "n_clicks"): 1, ("kept", "data"): kept})
+    assert r.status_code == 200
+    figures_ = r.get_json()["response"]["motion-result"]["children"][0]["props"]["children"]
+    turns = figures_[1]["props"]["children"]["props"]["figure"]["data"]
+    assert [t["name"] for t in turns][::2] == ["benchmark", "as loaded",
+                                               "kept 1: benchmark (changed)"]
+    expected = _turns({**bikecore.load("benchmark").values, "c": 0.12}, 5.0)
+    np.testing.assert_allclose(turns[4]["y"], [t.steer_torque for t in expected],
+                               atol=ROUNDED)
+
+
 def test_the_page_shows_the_simulations_refusal(page):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", bikecore.PhysicalSenseWarning)
