@@ -11,9 +11,14 @@ wheelbase, steer axis tilt and front wheel radius (Moore, Hubbard and Hess
    from the benchmark (the paper's bounds; a local minimum);
 3. ``cma-es``: the paper's own search (the ``cma`` package) from the
    benchmark, on the paper's penalised objective, which it evaluates with
-   :func:`bikecore.rider.analysis.at_speed`, the same evaluation the
-   global search screens with;
-4. ``paper``: the paper's design (BMD2016 ``data/bicycles/OptimalNN``,
+   :func:`bikecore.rider.analysis.at_speed`, the same compiled evaluation
+   the global search screens with: the search's own share;
+4. ``cma+np`` (unless ``--no-plain``): the same CMA-ES on the same objective
+   evaluated by the plain NumPy/SciPy rider model of
+   :mod:`benchmarks.plain_rider`: the paper's search with the rider model
+   written as a user of NumPy and SciPy would (the paper's own, in
+   HumanControl, is Matlab code); its design's peak printed is bikecore's;
+5. ``paper``: the paper's design (BMD2016 ``data/bicycles/OptimalNN``,
    commit 5dc3a46) evaluated by bikecore, and the largest value of the
    paper's own HQM curve (BMD2016 ``data/hqmNN.csv``, HumanControl's gains).
 
@@ -21,7 +26,8 @@ Prints per speed the design, its peak HQM, the evaluations (for ``global``
 the screened values plus the exact ones, each a value, a pole and their 26
 derivatives; for ``cma-es`` values) and the wall time, then every ratio of
 CMA-ES to the global search: wall time, evaluations, and CMA-ES's time to
-first reach the global search's peak (or that it never does).
+first reach the global search's peak (or that it never does); and of
+CMA-ES on the plain rider model to the global search, the target 100x.
 
 Run: ``make bench-handling`` or ``python -m benchmarks.handling``.
 """
@@ -29,15 +35,24 @@ Run: ``make bench-handling`` or ``python -m benchmarks.handling``.
 from __future__ import annotations
 
 import argparse
+import time
 import warnings
 
 import numpy as np
 
 import bikecore
+from benchmarks import plain_rider
 from bikecore.model import one_bicycle
 from bikecore.rider.analysis import at_speed
 from bikecore.rider.global_optimal import optimal_designs
-from bikecore.rider.optimal import VARIABLES, OptimalDesign, minimize_peak, penalized_peak
+from bikecore.rider.optimal import (
+    VARIABLES,
+    OptimalDesign,
+    bounds,
+    cma_search,
+    minimize_peak,
+    penalized_peak,
+)
 
 #: The paper's designs, BMD2016 data/bicycles/OptimalNN/Parameters (commit 5dc3a46):
 #: speed -> (c, w, lam, rF).
@@ -67,6 +82,21 @@ def _row(r: OptimalDesign) -> str:
             + f"{r.hqm_peak:12.5g}{r.evaluations:8d}{r.seconds:9.1f}")
 
 
+def plain_cma(p: dict[str, float], speed: float) -> OptimalDesign:
+    """CMA-ES from ``p`` on the paper's objective by the plain NumPy/SciPy rider model."""
+    def objective(x: np.ndarray) -> float:
+        return plain_rider.penalized_peak(dict(p, **dict(zip(VARIABLES, x, strict=True))), speed)
+
+    x0 = np.array([p[n] for n in VARIABLES])
+    tic = time.perf_counter()
+    res = cma_search(objective, x0, bounds(p))
+    seconds = time.perf_counter() - tic
+    peak = penalized_peak(one_bicycle(p).vector, res.x, speed)
+    own = f"the plain model's own objective there {objective(res.x):.5g}"
+    return OptimalDesign("cma+np", dict(zip(VARIABLES, res.x.tolist(), strict=True)), peak,
+                         bool(res.success), own, int(res.nfev), 0, seconds)
+
+
 def _reach(cma: OptimalDesign, target: float) -> str:
     for evaluations, seconds, value in cma.progress:
         if value <= target * (1 + 1e-6):
@@ -80,9 +110,12 @@ def main(argv: list[str] | None = None) -> int:
                         help="design speeds, m/s, of the paper's: 2, 4, 6, 8, 10")
     parser.add_argument("--with-exact", action="store_true",
                         help="also one exact-gradient SLSQP solve from the benchmark")
+    parser.add_argument("--no-plain", action="store_true",
+                        help="without CMA-ES on the plain NumPy/SciPy rider model (minutes)")
     args = parser.parse_args(argv)
     speeds = [float(s) for s in args.speeds.split(",")]
     p = bikecore.benchmark_parameters()
+    totals = {"global": [0.0, 0], "cma-es": [0.0, 0], "cma+np": [0.0, 0]}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # designs on the way may bend rigid-body rules
         found = optimal_designs(p, speeds)
@@ -90,26 +123,38 @@ def main(argv: list[str] | None = None) -> int:
               "(m, m, rad, m), from the benchmark")
         print(f"{'':>8}" + "".join(f"{n:>10}" for n in VARIABLES)
               + f"{'peak HQM':>12}{'evals':>8}{'seconds':>9}")
-        totals = {"global": [0.0, 0], "cma-es": [0.0, 0]}
         for speed, g in zip(speeds, found, strict=True):
             rows = [g] + ([minimize_peak(p, speed, "exact")] if args.with_exact else [])
             cma = minimize_peak(p, speed, "cma-es")
+            plain = [] if args.no_plain else [plain_cma(p, speed)]
             print(f"-- {speed:g} m/s")
-            for r in (*rows, cma):
+            for r in (*rows, cma, *plain):
                 print(_row(r))
             if speed in PAPER:
                 print(_paper_row(p, speed))
             print(f"   CMA-ES / global: wall time {cma.seconds / g.seconds:.2f}x, evaluations "
                   f"{cma.evaluations / g.evaluations:.2f}x; CMA-ES reaches the global peak "
                   f"{g.hqm_peak:.5g} {_reach(cma, g.hqm_peak)}")
-            for r in (g, cma):
+            for r in plain:
+                at_count = r.seconds / r.evaluations * cma.evaluations
+                print(f"   CMA-ES on the plain rider model ({r.message}) / global: wall time "
+                      f"{r.seconds / g.seconds:.0f}x (target 100x); at CMA-ES's "
+                      f"{cma.evaluations} evaluations {at_count / g.seconds:.0f}x")
+            for r in (g, cma, *plain):
                 totals[r.method][0] += r.seconds
                 totals[r.method][1] += r.evaluations
-    (gs, ge), (cs, ce) = totals["global"], totals["cma-es"]
-    print(f"all speeds: global {gs:.1f} s, {ge} evaluations; CMA-ES {cs:.1f} s, {ce} "
+    _totals(totals)
+    return 0
+
+
+def _totals(totals: dict[str, list[float]]) -> None:
+    (gs, ge), (cs, ce), (ps, pe) = totals["global"], totals["cma-es"], totals["cma+np"]
+    print(f"all speeds: global {gs:.1f} s, {ge:.0f} evaluations; CMA-ES {cs:.1f} s, {ce:.0f} "
           f"evaluations; CMA-ES / global: wall time {cs / gs:.2f}x, evaluations "
           f"{ce / ge:.2f}x")
-    return 0
+    if pe:
+        print(f"CMA-ES on the plain rider model: {ps:.1f} s, {pe:.0f} evaluations; / global: "
+              f"wall time {ps / gs:.0f}x (target 100x), evaluations {pe / ge:.2f}x")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -212,8 +212,15 @@ def _solve_nelder_mead(vec: NDArray[np.float64], x0: NDArray[np.float64], speed:
 CMA_STDS = (0.05, 0.2, 0.2, 0.1)
 
 
-def _solve_cma(vec: NDArray[np.float64], x0: NDArray[np.float64], speed: float,
-               bnds: Any, max_evaluations: int = 4000) -> tuple[Any, int, int]:
+def cma_search(objective: Callable[[NDArray[np.float64]], float], x0: NDArray[np.float64],
+               bnds: Any, max_evaluations: int = 4000) -> Any:
+    """CMA-ES (the ``cma`` package) on ``objective`` from ``x0`` within ``bnds``.
+
+    The settings of the paper's search: initial standard deviations
+    :data:`CMA_STDS`, seed 1, tolerances 1e-9 on the value and 1e-8 on the
+    variables. Returns a ``scipy.optimize.OptimizeResult`` with ``nfev`` and
+    ``progress``: (evaluations, seconds, best value so far) at each gain.
+    """
     try:
         import cma  # an optional dependency, only for this search
     except ImportError as err:
@@ -229,19 +236,25 @@ def _solve_cma(vec: NDArray[np.float64], x0: NDArray[np.float64], speed: float,
     calls = [0]
     tic = time.perf_counter()
 
-    def objective(x: Any) -> float:
-        value = penalized_peak(vec, np.asarray(x, dtype=float), speed)
+    def counted(x: Any) -> float:
+        value = objective(np.asarray(x, dtype=float))
         calls[0] += 1
         if not progress or value < progress[-1][2]:
             progress.append((calls[0], time.perf_counter() - tic, value))
         return value
 
-    es.optimize(objective)
+    es.optimize(counted)
     best = es.result
     stop = ", ".join(f"{k} {v}" for k, v in es.stop().items())
-    res = optimize.OptimizeResult(x=np.asarray(best.xbest, dtype=float), message=stop,
-                                  success="maxfevals" not in es.stop(), progress=progress)
-    return res, int(best.evaluations), 0
+    return optimize.OptimizeResult(x=np.asarray(best.xbest, dtype=float), message=stop,
+                                   success="maxfevals" not in es.stop(), progress=progress,
+                                   nfev=int(best.evaluations))
+
+
+def _solve_cma(vec: NDArray[np.float64], x0: NDArray[np.float64], speed: float,
+               bnds: Any) -> tuple[Any, int, int]:
+    res = cma_search(lambda x: penalized_peak(vec, x, speed), x0, bnds)
+    return res, int(res.nfev), 0
 
 
 def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
@@ -279,4 +292,5 @@ def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
                          list(res.get("progress", [])))
 
 
-__all__ = ["EvaluationLimit", "ExactPeak", "OptimalDesign", "minimize_peak", "slsqp"]
+__all__ = ["EvaluationLimit", "ExactPeak", "OptimalDesign", "cma_search", "minimize_peak",
+           "slsqp"]
