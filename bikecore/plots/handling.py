@@ -43,15 +43,28 @@ FREQUENCIES = np.geomspace(0.1, 100.0, 600)
 UNSTABLE_MARKER = "x"
 
 
+#: The least distance of a plain tick from an extra one, as a share of the axis.
+TICK_ROOM = 0.05
+
+
 def plain_log_ticks(lo: float, hi: float, extra: Sequence[float] = ()) -> list[float]:
     """Ticks of a log axis from ``lo`` to ``hi``: 1, 2 and 5 times the powers of ten.
 
+    With the ``extra`` ticks; a plain tick closer to an extra one than
+    :data:`TICK_ROOM` of the axis (in decades) is left out, so that their
+    labels do not overlap.
+
     >>> plain_log_ticks(1.2, 60.0, extra=(8.0,))
     [2.0, 5.0, 8.0, 10.0, 20.0, 50.0]
+    >>> plain_log_ticks(1e-3, 20.0, extra=(5.0, 8.0))
+    [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 8.0, 20.0]
     """
     powers = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
-    ticks = {float(f"{m * 10.0 ** e:.12g}") for e in powers for m in (1, 2, 5)} | set(extra)
-    return sorted(t for t in ticks if lo <= t <= hi)
+    room = TICK_ROOM * math.log10(hi / lo)
+    plain = {float(f"{m * 10.0 ** e:.12g}") for e in powers for m in (1, 2, 5)}
+    kept = {t for t in plain
+            if all(t == x or abs(math.log10(t / x)) >= room for x in extra)}
+    return sorted(t for t in kept | set(extra) if lo <= t <= hi)
 
 
 def _plain_numbers(axis: Any, lo: float, hi: float, extra: Sequence[float] = ()) -> None:

@@ -35,11 +35,11 @@ from numpy.typing import NDArray
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.rider import hqm as metric
-from bikecore.rider import loops
+from bikecore.rider import loops, numeric
 from bikecore.rider.analysis import SpeedHandling, at_speed
 from bikecore.rider.crossover import FREQUENCIES, crossover_gain
 from bikecore.rider.gains import ROLL_RATE_DAMPING, STEER_DAMPING, ray
-from bikecore.rider.plant import symbolic_plant
+from bikecore.rider.plant import plant, symbolic_plant
 from bikecore.rider.polynomials import add, evaluate, on_axis, scale
 
 #: The differentiated quantities, in the order of :attr:`HandlingDerivatives.values`.
@@ -203,51 +203,70 @@ def unknowns(h: SpeedHandling) -> NDArray[np.float64]:
     return np.array(z, dtype=float)
 
 
-#: Newton steps on the HQM's slope allowed to reach a local maximum.
-PEAK_NEWTON_STEPS = 20
+#: A frequency asked for within this relative distance of the peak's is the peak.
+SAME_PEAK = 0.02
+#: A local maximum farther than this factor from the frequency asked for is not its.
+NEAREST_FACTOR = 1.5
 
 
-def _local_peak(vector: NDArray[np.float64], speed: float, h: SpeedHandling, start: float
-                ) -> LocalPeak | None:
-    """The local maximum of the HQM nearest ``start`` rad/s, by Newton on its slope.
+def _local_peaks(vector: NDArray[np.float64], speed: float, h: SpeedHandling,
+                 top: LocalPeak, frequencies: Sequence[float]) -> tuple[LocalPeak | None, ...]:
+    """The local maximum of the HQM nearest each of ``frequencies`` rad/s, with its gradient.
 
-    Where the slope's curvature is not negative the step is 5 % of the
-    frequency uphill instead. None if it does not settle.
+    The maxima are the stationary points of the HQM's transfer function
+    (:func:`bikecore.rider.numeric.local_maxima`); ``top`` is the peak's;
+    zero frequency is the HQM's value there, maximum or not. None where no
+    maximum is within :data:`NEAREST_FACTOR` of the frequency.
     """
-    assert h.inner is not None
-    z = np.array([h.inner.steer.gain, h.inner.steer.frequency, h.inner.roll_rate.gain,
-                  h.inner.roll_rate.frequency, start], dtype=float)
-    f = _equations_function(5)
-    for _ in range(PEAK_NEWTON_STEPS):
-        res, _y, curvature = f(vector, speed, z)
-        slope, curve = float(res[4]), float(curvature)
-        if curve < 0:  # Newton's step, at most 30 % of the frequency
-            step = float(np.clip(slope / curve, -0.3 * z[4], 0.3 * z[4]))
-        else:  # not near a maximum: 5 % uphill
-            step = -0.05 * z[4] * float(np.sign(slope))
-        z[4] -= step
-        if curve < 0 and abs(step) <= POLISHED * (1 + z[4]):
-            y, jac = _jacobian(vector, speed, z)
-            return LocalPeak(float(z[4]), float(y[5]), jac[5])
-    return None
+    assert h.gains is not None and h.inner is not None
+    inner = [h.inner.steer.gain, h.inner.steer.frequency, h.inner.roll_rate.gain,
+             h.inner.roll_rate.frequency]
+
+    def at(w: float) -> LocalPeak:
+        y, jac = _jacobian(vector, speed, np.array([*inner, w], dtype=float))
+        return LocalPeak(float(y[6]), float(y[5]), jac[5])
+
+    def same(w: float) -> bool:
+        return abs(w - top.frequency) <= SAME_PEAK * top.frequency
+
+    maxima: list[float] | None = None
+    out: list[LocalPeak | None] = []
+    for w in frequencies:
+        if same(w) or w == 0:
+            out.append(top if same(w) else at(0.0))
+            continue
+        if maxima is None:
+            t = metric.metric_transfer(plant(vector, speed), h.gains)
+            maxima = numeric.local_maxima(np.array(t.numerator), np.array(t.denominator),
+                                          metric.OMEGA_SCALE)
+        near = min(maxima, key=lambda m: abs(np.log(m / w)), default=None)
+        if near is None or max(near / w, w / near) > NEAREST_FACTOR:
+            out.append(None)
+        else:
+            out.append(top if same(near) else at(near))
+    return tuple(out)
 
 
 def derivatives(p: ParameterInput, speed: float, frequencies: Sequence[float] = ()
                 ) -> HandlingDerivatives | None:
     """Exact derivatives of the handling quantities of ``p`` at ``speed`` m/s.
 
-    None where the gains do not exist. The peak must not be at zero
-    frequency (there its frequency is not differentiable). With
+    None where the gains do not exist. At a peak at zero frequency (the HQM
+    falling as the frequency rises; the HQM is even in frequency) the
+    frequency stays zero and its gradient is zero. With
     ``frequencies`` (rad/s), also the local maximum of the HQM over
-    frequency that Newton's method on its slope reaches from each
-    (:attr:`HandlingDerivatives.local_peaks`).
+    frequency nearest each (:attr:`HandlingDerivatives.local_peaks`).
     """
     lin = one_bicycle(p)
     h = at_speed(lin, speed)
-    if h.gains is None or not h.hqm_peak_frequency:
+    if h.gains is None or h.hqm_peak_frequency is None:
         return None
-    y, jac = _jacobian(lin.vector, speed, unknowns(h))
-    local = tuple(_local_peak(lin.vector, speed, h, w) for w in frequencies)
+    try:
+        y, jac = _jacobian(lin.vector, speed, unknowns(h))
+    except np.linalg.LinAlgError:  # a peak at zero frequency where the HQM is flat
+        return None
+    top = LocalPeak(float(y[6]), float(y[5]), jac[5])
+    local = _local_peaks(lin.vector, speed, h, top, frequencies) if frequencies else ()
     values = dict(zip(QUANTITIES, y.ravel().tolist(), strict=True))
     grads = {q: dict(zip(PARAMETERS, row.tolist(), strict=True))
              for q, row in zip(QUANTITIES, jac, strict=True)}

@@ -72,8 +72,8 @@ def search_box(p: ParameterInput) -> list[tuple[float, float]]:
 class Search:
     """How :func:`optimal_designs` searches each speed (see the module)."""
 
-    starts: int = 128
-    probes: int = 4
+    starts: int = 32
+    probes: int = 2
     probe_iterations: int = 15
     polish_iterations: int = 60
     rounds: int = 6

@@ -155,16 +155,36 @@ def _log_slope(num: NDArray[np.float64], den: NDArray[np.float64], w: float) -> 
     return float(2 * np.real(1j * (_dval(num, s) / _val(num, s) - _dval(den, s) / _val(den, s))))
 
 
-def peak_row(row: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``[peak, frequency]`` of the HQM transfer of a peak row (numerator 4, denominator 9)."""
-    num, den, scale = row[:4], row[4:13], float(row[13])
+def stationary_frequencies(num: NDArray[np.float64], den: NDArray[np.float64], scale: float
+                           ) -> list[float]:
+    """The frequencies > 0 where ``|num/den (j omega)|`` is stationary, rad/s.
+
+    The real positive roots, in ``x = (omega/scale)**2``, of the numerator of
+    the derivative of ``|num|**2 / |den|**2``.
+    """
     n2, d2 = _magnitude2(num, scale), _magnitude2(den, scale)
     cross = npoly.polysub(npoly.polymul(npoly.polyder(n2), d2),
                           npoly.polymul(n2, npoly.polyder(d2)))
     cross = np.trim_zeros(cross / np.max(np.abs(cross)), "b")
     roots = npoly.polyroots(cross) if cross.size > 1 else np.array([])
-    xs = [z.real for z in roots if z.real > 0 and abs(z.imag) <= 1e-7 * abs(z)]
-    candidates = [0.0, *(scale * math.sqrt(x) for x in xs)]
+    return [scale * math.sqrt(z.real) for z in roots
+            if z.real > 0 and abs(z.imag) <= 1e-7 * abs(z)]
+
+
+def local_maxima(num: NDArray[np.float64], den: NDArray[np.float64], scale: float
+                 ) -> list[float]:
+    """The frequencies of the local maxima of ``|num/den (j omega)|`` over omega > 0, rad/s."""
+    def size(w: float) -> float:
+        return abs(_val(num, 1j * w) / _val(den, 1j * w))
+
+    return [w for w in stationary_frequencies(num, den, scale)
+            if size(w) >= max(size(w * (1 - 1e-5)), size(w * (1 + 1e-5)))]
+
+
+def peak_row(row: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``[peak, frequency]`` of the HQM transfer of a peak row (numerator 4, denominator 9)."""
+    num, den, scale = row[:4], row[4:13], float(row[13])
+    candidates = [0.0, *stationary_frequencies(num, den, scale)]
     values = [abs(_val(num, 1j * w) / _val(den, 1j * w)) for w in candidates]
     best = candidates[int(np.argmax(values))]
     for _ in range(20 if best > 0 else 0):

@@ -114,3 +114,26 @@ def test_a_start_far_from_any_maximum_finds_none(benchmark) -> None:
         warnings.simplefilter("ignore")
         d = derivatives(benchmark, 5.0, [1e-3])
     assert d is not None and d.local_peaks == (None,)
+
+
+#: A design near the 2 m/s optimum whose peak HQM is at zero frequency (c, w, lam, rF).
+ZERO_FREQUENCY_PEAK = {"c": 0.05867, "w": 0.60164, "lam": -0.156, "rF": 0.00623}
+
+
+def test_a_peak_at_zero_frequency_has_its_gradient(benchmark) -> None:
+    """The HQM is even in frequency: its largest value at 0 rad/s stays there."""
+    p = dict(benchmark, **ZERO_FREQUENCY_PEAK)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = derivatives(p, 2.0, [0.0])
+        assert d is not None and d.values["hqm_peak_frequency"] == 0.0
+        assert d.values["hqm_peak"] == pytest.approx(hqm_curve(p, 2.0, [1e-9])[0], rel=1e-9)
+        assert d.values["hqm_peak"] > hqm_curve(p, 2.0, np.geomspace(1e-3, 100, 2001)).max()
+        assert d.local_peaks[0] is not None and d.local_peaks[0].value == d.values["hqm_peak"]
+        for name in ("c", "w", "lam", "rF"):
+            e = 1e-7
+            sides = [hqm_curve(dict(p, **{name: p[name] + s * e}), 2.0, [1e-9])[0]
+                     for s in (1, -1)]
+            fd = (sides[0] - sides[1]) / (2 * e)
+            assert d.gradients["hqm_peak"][name] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+            assert d.gradients["hqm_peak_frequency"][name] == pytest.approx(0.0, abs=1e-12)
