@@ -22,7 +22,8 @@ wheelbase, steer axis tilt and front wheel radius (Moore, Hubbard and Hess
    commit 5dc3a46) evaluated by bikecore, and the largest value of the
    paper's own HQM curve (BMD2016 ``data/hqmNN.csv``, HumanControl's gains).
 
-Prints per speed the design, its peak HQM, the evaluations (for ``global``
+The rider model's functions (compiled and symbolic) are built once before
+anything is timed. Prints per speed the design, its peak HQM, the evaluations (for ``global``
 the screened values plus the exact ones, each a value, a pole and their 26
 derivatives; for ``cma-es`` values) and the wall time, then every ratio of
 CMA-ES to the global search: wall time, evaluations, and CMA-ES's time to
@@ -44,7 +45,7 @@ import bikecore
 from benchmarks import plain_rider
 from bikecore.model import one_bicycle
 from bikecore.rider.analysis import at_speed
-from bikecore.rider.global_optimal import optimal_designs
+from bikecore.rider.global_optimal import Search, optimal_designs
 from bikecore.rider.optimal import (
     VARIABLES,
     OptimalDesign,
@@ -118,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     totals = {"global": [0.0, 0], "cma-es": [0.0, 0], "cma+np": [0.0, 0]}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # designs on the way may bend rigid-body rules
+        optimal_designs(p, [5.0], Search(starts=4, budget=40))  # built once, outside the timing
         found = optimal_designs(p, speeds)
         print("peak HQM of the benchmark's geometry, minimised over c, w, lam, rF "
               "(m, m, rad, m), from the benchmark")

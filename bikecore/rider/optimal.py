@@ -108,6 +108,12 @@ class ExactPeak:
     objective is ``ln(peak)`` (the same minimiser, a gradient scaled by the
     peak), which keeps a quasi-Newton solver's first steps in proportion
     whatever the size of the peak.
+
+    A design whose peak is at zero frequency scores as one without the
+    rider's gains (the penalty, no gradient, infeasible): its gradient is
+    exact, but from the benchmark such designs are the unstable ones of
+    trails of metres, where SLSQP's steps would follow it. The polish of
+    :mod:`bikecore.rider.peak_epigraph` keeps them, as constraints.
     """
 
     def __init__(self, vec: NDArray[np.float64], speed: float, log: bool = False,
@@ -131,7 +137,7 @@ class ExactPeak:
             d = derivatives(_with(self.vec, x), self.speed)
         except ParameterError:
             d = None
-        if d is None:
+        if d is None or d.values["hqm_peak_frequency"] == 0.0:  # (see the class)
             self.values, self.grads = {"hqm_peak": 1e3, "least_stable_real": 1.0}, {}
         else:
             self.values, self.grads = d.values, d.gradients
