@@ -11,7 +11,8 @@ at :data:`bikecore.rider.LEVEL_BOUNDARIES`), a speed whose closed loop is
 unstable a cross not joined to the others (as :func:`bikecore.plots.handling.peak_figure`
 draws it); at one chosen speed, the HQM against frequency
 (:func:`bikecore.rider.hqm_curve`) with its exact peak marked, drawn through
-frequencies dense about each maximum (:func:`sampled`), and the five gains
+frequencies dense about each local maximum
+(:func:`bikecore.plots.handling.curve_frequencies`), and the five gains
 in a table. Closing the loops takes a while at each speed, so the
 panel is computed only while it is shown (its box ticked), over a coarse
 list of speeds, and each bicycle's results are kept (:func:`peaks`).
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,8 +32,8 @@ from dash import Input, Output, dcc, html
 from bikecore.app import dynamics, figures, motion, session
 from bikecore.errors import BikecoreError
 from bikecore.parameters.facts import PARAMETERS
-from bikecore.plots.handling import FREQUENCIES, LEVEL_COLORS, plain_log_ticks
-from bikecore.rider import LEVEL_BOUNDARIES, SpeedHandling, handling, hqm_curve
+from bikecore.plots.handling import FREQUENCIES, LEVEL_COLORS, curve_frequencies, plain_log_ticks
+from bikecore.rider import LEVEL_BOUNDARIES, SpeedHandling, handling, hqm_curve, hqm_maxima
 from bikecore.rider.analysis import at_speed
 
 #: The speeds of the peak HQM against speed, m/s: those of ``bikecore handling``'s
@@ -56,17 +57,6 @@ _AXIS = {"showline": True, "linecolor": "#444", "mirror": True, "ticks": "outsid
          "showgrid": False, "zeroline": False}
 
 
-#: The log-frequency step of :data:`FREQUENCIES`.
-STEP = math.log(float(FREQUENCIES[1] / FREQUENCIES[0]))
-#: The frequencies added either side of each maximum of the HQM curve: the
-#: nearest and the farthest one's log-frequency offset, in :data:`STEP`, and
-#: how many (geometric in offset, densest at the maximum) on each side.
-NEAREST, FARTHEST, SIDE = 1e-2, 8.0, 32
-#: A maximum the grid shows, other than the exact peak, is found :data:`ZOOMS`
-#: times over: :data:`ZOOM_POINTS` frequencies across its bracket (first the
-#: grid's neighbours), then the vertex of the parabola through the largest of
-#: them and its neighbours, the next bracket one spacing either side of it.
-ZOOMS, ZOOM_POINTS = 1, 33
 #: A bicycle's HQM curve: frequencies, rad/s, and the HQM at each.
 Curve = tuple[np.ndarray, np.ndarray]
 
@@ -89,68 +79,19 @@ def peaks(vector: tuple[float, ...]) -> tuple[SpeedHandling, ...]:
 
 @functools.lru_cache(maxsize=64)
 def _at(vector: tuple[float, ...], speed: float) -> tuple[SpeedHandling, Curve | None]:
-    """The results at ``speed`` and the HQM curve drawn (:func:`sampled`; None: no gains)."""
-    now = at_speed(np.array(vector), speed)
-    if now.gains is None:
-        return now, None
-    return now, sampled(functools.partial(hqm_curve, np.array(vector), speed),
-                        float(now.hqm_peak_frequency or 0.0))
+    """The results at ``speed`` and the HQM curve drawn (None: no gains).
 
-
-def cluster(centre: float) -> np.ndarray:
-    """:data:`SIDE` frequencies either side of ``centre``, rad/s, densest near it."""
-    d = STEP * np.geomspace(NEAREST, FARTHEST, SIDE)
-    return centre * np.exp(np.concatenate([-d[::-1], d]))
-
-
-def _maxima(omega: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """The frequencies of the interior local maxima of ``values`` at ``omega``."""
-    inner = (values[1:-1] > values[:-2]) & (values[1:-1] >= values[2:])
-    return omega[1:-1][inner]
-
-
-def _zoomed(hqm: Callable[[np.ndarray], Any], centres: np.ndarray
-            ) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
-    """The maxima found about ``centres`` (the grid's) and the HQM sampled on the way."""
-    span, seen = STEP, []
-    rows = np.arange(len(centres))
-    for _ in range(ZOOMS):
-        trial = centres[:, None] * np.exp(np.linspace(-span, span, ZOOM_POINTS))[None, :]
-        v = np.asarray(hqm(trial.ravel())).reshape(trial.shape)
-        seen.append((trial.ravel(), v.ravel()))
-        span = 2 * span / (ZOOM_POINTS - 1)
-        j = np.clip(np.argmax(v, axis=1), 1, ZOOM_POINTS - 2)
-        low, mid, high = v[rows, j - 1], v[rows, j], v[rows, j + 1]
-        bend = np.minimum(high - 2 * mid + low, -1e-300)
-        shift = np.clip(0.5 * (low - high) / bend, -1.0, 1.0)
-        centres = trial[rows, j] * np.exp(shift * span)
-    return centres, seen
-
-
-def sampled(hqm: Callable[[np.ndarray], Any], top: float) -> Curve | None:
-    """The frequencies of a drawn HQM curve and the HQM at them (None where ``hqm`` is).
-
-    ``hqm`` gives the HQM at an array of frequencies, rad/s; ``top`` is the
-    exact peak's frequency (0: the peak is at zero frequency, not drawn). The
-    frequencies are :data:`FREQUENCIES`, ``top`` and a :func:`cluster` about
-    it, and about each other local maximum the grid shows the maximum, found
-    first (:data:`ZOOMS`), and a cluster: the curve is drawn smooth through
-    each peak down to a width of about :data:`NEAREST` steps of the grid.
+    The curve is drawn at :func:`bikecore.plots.handling.curve_frequencies`
+    of the exact peak and the other local maxima.
     """
-    omega = np.sort(FREQUENCIES if top <= 0 else
-                    np.concatenate([FREQUENCIES, [top], cluster(top)]))
-    values = hqm(omega)
-    if values is None:
-        return None
-    others = _maxima(omega, np.asarray(values))
-    others = others[others != top]
-    if not others.size:
-        return omega, np.asarray(values)
-    centres, seen = _zoomed(hqm, others)
-    new = np.concatenate([centres, *(cluster(c) for c in centres)])
-    seen += [(omega, np.asarray(values)), (new, np.asarray(hqm(new)))]
-    omega, first = np.unique(np.concatenate([w for w, _ in seen]), return_index=True)
-    return omega, np.concatenate([v for _, v in seen])[first]
+    vec = np.array(vector)
+    now = at_speed(vec, speed)
+    maxima = hqm_maxima(vec, speed)
+    if now.gains is None or maxima is None:
+        return now, None
+    omega = curve_frequencies([float(now.hqm_peak_frequency or 0.0), *maxima])
+    curve = hqm_curve(vec, speed, omega)
+    return now, None if curve is None else (omega, curve)
 
 
 def bike(values: Any, label: str, speed: float) -> Bike:
@@ -376,5 +317,5 @@ def register(app: Any) -> None:
             return html.Div(str(err), className="error")
 
 
-__all__ = ["bike", "bikes", "cluster", "frequency_figure", "gains_table", "panel",
-           "peak_figure", "peaks", "register", "sampled", "shown"]
+__all__ = ["bike", "bikes", "frequency_figure", "gains_table", "panel", "peak_figure", "peaks",
+           "register", "shown"]

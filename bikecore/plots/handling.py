@@ -21,12 +21,13 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+from numpy.typing import NDArray
 
 from bikecore.model import ParameterInput
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.labels import distinct
 from bikecore.plots.style import bike_look
-from bikecore.rider.analysis import SpeedHandling, hqm_curve
+from bikecore.rider.analysis import SpeedHandling, hqm_curve, hqm_maxima
 from bikecore.rider.hqm import LEVEL_BOUNDARIES
 
 #: Fills of handling Levels 1, 2 and 3 (little, moderate, significant compensation).
@@ -37,6 +38,25 @@ SPEED_CMAP = "viridis"
 
 #: Frequencies of the HQM curves, rad/s.
 FREQUENCIES = np.geomspace(0.1, 100.0, 600)
+#: The log-frequency step of :data:`FREQUENCIES`.
+STEP = float(np.log(FREQUENCIES[1] / FREQUENCIES[0]))
+#: About each local maximum of a drawn curve, :data:`SIDE` frequencies each
+#: side, geometric from :data:`NEAREST` to :data:`FARTHEST` steps of the grid.
+NEAREST, FARTHEST, SIDE = 1e-2, 8.0, 32
+
+
+def curve_frequencies(maxima: Sequence[float]) -> NDArray[np.float64]:
+    """The frequencies an HQM curve is drawn at, rad/s, ascending.
+
+    :data:`FREQUENCIES`, and each of ``maxima`` (the exact local maxima,
+    :func:`bikecore.rider.hqm_maxima`) with a cluster of points about it, so
+    that each peak is drawn smooth through its top down to a width of about
+    :data:`NEAREST` steps of the grid.
+    """
+    d = STEP * np.geomspace(NEAREST, FARTHEST, SIDE)
+    offsets = np.exp(np.concatenate([-d[::-1], [0.0], d]))
+    tops = np.asarray([w for w in maxima if w > 0], dtype=float)
+    return np.unique(np.concatenate([FREQUENCIES, np.outer(tops, offsets).ravel()]))
 
 #: Marker of a speed whose closed loop is unstable: its HQM is not joined to
 #: its neighbours', as it describes no steady handling.
@@ -89,7 +109,10 @@ def hqm_figure(p: ParameterInput, results: Sequence[SpeedHandling], name: str = 
     cmap = colormaps[SPEED_CMAP]
     for r in shown:
         top = float(r.hqm_peak_frequency or 0.0)
-        omega = np.sort(np.append(FREQUENCIES, top)) if top > 0 else FREQUENCIES
+        maxima = hqm_maxima(p, r.speed)
+        if maxima is None:
+            continue
+        omega = curve_frequencies([top, *maxima])
         curve = hqm_curve(p, r.speed, omega)
         if curve is None:
             continue
@@ -171,4 +194,4 @@ def _peak_series(ax: Axes, name: str, results: Sequence[SpeedHandling], look: An
     return bool(crosses)
 
 
-__all__ = ["hqm_figure", "peak_figure", "plain_log_ticks"]
+__all__ = ["curve_frequencies", "hqm_figure", "peak_figure", "plain_log_ticks"]

@@ -28,9 +28,15 @@ the linearized Whipple model. One idea per module:
 
 from __future__ import annotations
 
-from bikecore.rider.analysis import SpeedHandling, handling, handling_many, hqm_curve
+from bikecore.rider.analysis import (
+    SpeedHandling,
+    handling,
+    handling_many,
+    hqm_curve,
+    hqm_maxima,
+)
 from bikecore.rider.hqm import LEVEL_BOUNDARIES
 from bikecore.rider.loops import Gains
 
 __all__ = ["Gains", "LEVEL_BOUNDARIES", "SpeedHandling", "handling", "handling_many",
-           "hqm_curve"]
+           "hqm_curve", "hqm_maxima"]

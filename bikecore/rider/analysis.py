@@ -180,4 +180,17 @@ def hqm_curve(p: ParameterInput, speed: float, omega: ArrayLike
     return metric.hqm(plant(p, speed), result.gains, omega)
 
 
-__all__ = ["SpeedHandling", "handling", "handling_many", "hqm_curve"]
+def hqm_maxima(p: ParameterInput, speed: float) -> list[float] | None:
+    """The frequencies of the local maxima of the HQM of ``p`` at ``speed`` m/s, rad/s.
+
+    Those above zero frequency, ascending (the peak is the largest of them
+    and of the value at zero frequency); None if the rider's gains do not
+    exist.
+    """
+    result = at_speed(p, speed)
+    if result.gains is None:
+        return None
+    return metric.local_maxima(plant(p, speed), result.gains)
+
+
+__all__ = ["SpeedHandling", "handling", "handling_many", "hqm_curve", "hqm_maxima"]

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.rider import hqm as metric
-from bikecore.rider import loops, numeric
+from bikecore.rider import loops
 from bikecore.rider.analysis import SpeedHandling, at_speed
 from bikecore.rider.crossover import FREQUENCIES, crossover_gain
 from bikecore.rider.gains import ROLL_RATE_DAMPING, STEER_DAMPING, ray
@@ -213,8 +213,8 @@ def _local_peaks(vector: NDArray[np.float64], speed: float, h: SpeedHandling,
                  top: LocalPeak, frequencies: Sequence[float]) -> tuple[LocalPeak | None, ...]:
     """The local maximum of the HQM nearest each of ``frequencies`` rad/s, with its gradient.
 
-    The maxima are the stationary points of the HQM's transfer function
-    (:func:`bikecore.rider.numeric.local_maxima`); ``top`` is the peak's;
+    The maxima are those of :func:`bikecore.rider.hqm.local_maxima`; ``top``
+    is the peak's;
     zero frequency is the HQM's value there, maximum or not. None where no
     maximum is within :data:`NEAREST_FACTOR` of the frequency.
     """
@@ -236,9 +236,7 @@ def _local_peaks(vector: NDArray[np.float64], speed: float, h: SpeedHandling,
             out.append(top if same(w) else at(0.0))
             continue
         if maxima is None:
-            t = metric.metric_transfer(plant(vector, speed), h.gains)
-            maxima = numeric.local_maxima(np.array(t.numerator), np.array(t.denominator),
-                                          metric.OMEGA_SCALE)
+            maxima = metric.local_maxima(plant(vector, speed), h.gains)
         near = min(maxima, key=lambda m: abs(np.log(m / w)), default=None)
         if near is None or max(near / w, w / near) > NEAREST_FACTOR:
             out.append(None)

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import ArrayLike, NDArray
 
-from bikecore.rider import kernel, loops
+from bikecore.rider import kernel, loops, numeric
 from bikecore.rider import neuromuscular as nm
 from bikecore.rider.plant import Plant
 from bikecore.rider.polynomials import (
@@ -91,6 +91,17 @@ def peak(plant: Plant, gains: loops.Gains) -> Peak:
     row = np.concatenate([array(t.numerator), array(t.denominator), [OMEGA_SCALE]])
     value, frequency = kernel.run("rider_peak", row, 2)[0]
     return Peak(float(value), float(frequency))
+
+
+def local_maxima(plant: Plant, gains: loops.Gains) -> list[float]:
+    """The frequencies of the HQM's local maxima over frequency > 0, rad/s, ascending.
+
+    The stationary points of the HQM's transfer function where it is largest
+    about them (:func:`bikecore.rider.numeric.local_maxima`); the peak is the
+    largest of these and of the value at zero frequency.
+    """
+    t = metric_transfer(plant, gains)
+    return sorted(numeric.local_maxima(array(t.numerator), array(t.denominator), OMEGA_SCALE))
 
 
 def level(peak_value: float | None) -> int | None:

@@ -5,9 +5,9 @@ The peak HQM against speed of :func:`bikecore.app.handling.shown` is that of
 unstable ones crosses (judged here from the closed loop's poles); the dot on
 the HQM against frequency is the curve's maximum (checked on a dense grid of
 frequencies around it, sampled here), and the curve drawn rises to it through
-points dense about it, each the rider model's HQM; every maximum the grid shows
-of a function with two known narrow peaks is drawn to its height; the gains'
-table prints the library's gains. A box out of range is a message naming it.
+points dense about it, each the rider model's HQM; each local maximum of a
+design with two is drawn to its height on a dense grid; the gains' table prints
+the library's gains. A box out of range is a message naming it.
 """
 
 from __future__ import annotations
@@ -130,25 +130,27 @@ def test_the_drawn_hqm_curve_rises_smoothly_to_the_exact_peak(name, speed):
     assert np.all(y[apart] <= np.maximum(low, high)[apart] + ROUNDED)
 
 
-def _peaks(omega):
-    """Two narrow peaks (Lorentzians of relative half-width 0.3 per cent) on a floor."""
-    omega = np.asarray(omega)
-    return (1 / (1 + ((omega - 3.0123) / (3e-3 * 3.0123)) ** 2)
-            + 0.5 / (1 + ((omega - 41.77) / (3e-3 * 41.77)) ** 2) + 1e-3)
+#: A small-wheel design at 10 m/s whose HQM has two nearly equal local maxima, near
+#: 4.6 and 28 rad/s (the least peak the optimal-handling search finds there).
+TWO_MAXIMA = {"c": 0.6283, "w": 0.3580, "lam": -0.6020, "rF": 0.0183}
 
 
-@pytest.mark.parametrize("top", [0.0, 3.0123])
-def test_each_maximum_the_grid_shows_is_found_and_drawn_densely(top):
-    omega, hqm = handling.sampled(_peaks, top)
+def test_each_local_maximum_is_drawn_to_its_height():
+    values = dict(_values("benchmark"), **TWO_MAXIMA)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bikecore.PhysicalSenseWarning)
+        b = handling.bike(values, "two maxima", 10.0)
+        assert b.curve is not None
+        omega, hqm = b.curve
+        dense = np.geomspace(0.1, 100.0, 400001)
+        ref = hqm_curve(values, 10.0, dense)
     assert np.all(np.diff(omega) > 0)
-    np.testing.assert_allclose(hqm, _peaks(omega), rtol=1e-14)
-    for centre in (3.0123, 41.77):
-        # Each peak's height, where the other's tail is flat to within 1e-8.
-        height = float(_peaks([centre])[0])
-        near = np.abs(np.log(omega / centre)) < 0.01
-        # Narrower than the grid's step, and drawn to its height all the same.
-        grid = handling.FREQUENCIES[np.abs(np.log(handling.FREQUENCIES / centre)) < 0.01]
-        assert np.max(_peaks(grid)) < 0.95 * height
-        assert float(np.max(hqm[near])) == pytest.approx(height, rel=1e-4)
+    inner = np.flatnonzero((ref[1:-1] > ref[:-2]) & (ref[1:-1] > ref[2:])) + 1
+    assert len(inner) == 2 and dense[inner[1]] > 3 * dense[inner[0]]
+    for i in inner:
+        near = np.abs(np.log(omega / dense[i])) < 0.01
         assert np.count_nonzero(near) >= 40
-    assert len(omega) < len(handling.FREQUENCIES) + 250
+        # The drawn top is the maximum's: at least the dense grid's, and within its spacing.
+        assert float(np.max(hqm[near])) >= ref[i] * (1 - 1e-12)
+        assert float(np.max(hqm[near])) == pytest.approx(ref[i], rel=1e-6)
+    assert len(omega) < len(handling.FREQUENCIES) + 200

@@ -19,7 +19,7 @@ from scipy import optimize
 
 from bikecore.model import one_bicycle
 from bikecore.parameters.facts import PARAMETERS
-from bikecore.rider.analysis import hqm_curve
+from bikecore.rider.analysis import hqm_curve, hqm_maxima
 from bikecore.rider.derivatives import derivatives
 from bikecore.rider.global_optimal import search_box
 from bikecore.rider.optimal import STABILITY_MARGIN, VARIABLES, penalized_peak
@@ -137,3 +137,17 @@ def test_a_peak_at_zero_frequency_has_its_gradient(benchmark) -> None:
             fd = (sides[0] - sides[1]) / (2 * e)
             assert d.gradients["hqm_peak"][name] == pytest.approx(fd, rel=1e-5, abs=1e-9)
             assert d.gradients["hqm_peak_frequency"][name] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(("design", "speed"), [("benchmark", 3.0), ("benchmark", 5.0),
+                                               ("benchmark", 8.0), ("polished", 10.0)])
+def test_hqm_maxima_are_the_dense_grids(benchmark, polished, design, speed) -> None:
+    """Every local maximum a grid of 40001 frequencies shows, and no other, to 1e-3."""
+    p = benchmark if design == "benchmark" else _design(benchmark, polished[0][0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        found = hqm_maxima(p, speed)
+        grid = [w for w, _ in _grid_maxima(p, speed)]
+    assert found is not None and len(found) == len(grid) >= 1
+    for w, g in zip(found, grid, strict=True):
+        assert w == pytest.approx(g, rel=1e-3)
