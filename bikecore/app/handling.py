@@ -12,7 +12,7 @@ unstable a cross not joined to the others (as :func:`bikecore.plots.handling.pea
 draws it); at one chosen speed, the HQM against frequency
 (:func:`bikecore.rider.hqm_curve`) with its exact peak marked, drawn through
 frequencies dense about each local maximum
-(:func:`bikecore.plots.handling.curve_frequencies`), and the five gains
+(:func:`bikecore.plots.handling.drawn_curve`), and the five gains
 in a table. Closing the loops takes a while at each speed, so the
 panel is computed only while it is shown (its box ticked), over a coarse
 list of speeds, and each bicycle's results are kept (:func:`peaks`).
@@ -32,8 +32,8 @@ from dash import Input, Output, dcc, html
 from bikecore.app import dynamics, figures, motion, session
 from bikecore.errors import BikecoreError
 from bikecore.parameters.facts import PARAMETERS
-from bikecore.plots.handling import FREQUENCIES, LEVEL_COLORS, curve_frequencies, plain_log_ticks
-from bikecore.rider import LEVEL_BOUNDARIES, SpeedHandling, handling, hqm_curve, hqm_maxima
+from bikecore.plots.handling import FREQUENCIES, LEVEL_COLORS, drawn_curve, plain_log_ticks
+from bikecore.rider import LEVEL_BOUNDARIES, SpeedHandling, handling
 from bikecore.rider.analysis import at_speed
 
 #: The speeds of the peak HQM against speed, m/s: those of ``bikecore handling``'s
@@ -81,17 +81,11 @@ def peaks(vector: tuple[float, ...]) -> tuple[SpeedHandling, ...]:
 def _at(vector: tuple[float, ...], speed: float) -> tuple[SpeedHandling, Curve | None]:
     """The results at ``speed`` and the HQM curve drawn (None: no gains).
 
-    The curve is drawn at :func:`bikecore.plots.handling.curve_frequencies`
-    of the exact peak and the other local maxima.
+    The curve is :func:`bikecore.plots.handling.drawn_curve`'s.
     """
     vec = np.array(vector)
     now = at_speed(vec, speed)
-    maxima = hqm_maxima(vec, speed)
-    if now.gains is None or maxima is None:
-        return now, None
-    omega = curve_frequencies([float(now.hqm_peak_frequency or 0.0), *maxima])
-    curve = hqm_curve(vec, speed, omega)
-    return now, None if curve is None else (omega, curve)
+    return now, drawn_curve(vec, now)
 
 
 def bike(values: Any, label: str, speed: float) -> Bike:

@@ -27,8 +27,10 @@ from bikecore.model import ParameterInput
 from bikecore.plots.canvas import new_axes
 from bikecore.plots.labels import distinct
 from bikecore.plots.style import bike_look
-from bikecore.rider.analysis import SpeedHandling, hqm_curve, hqm_maxima
+from bikecore.rider import hqm as metric
+from bikecore.rider.analysis import SpeedHandling
 from bikecore.rider.hqm import LEVEL_BOUNDARIES
+from bikecore.rider.plant import plant
 
 #: Fills of handling Levels 1, 2 and 3 (little, moderate, significant compensation).
 LEVEL_COLORS: tuple[str, str, str] = ("#d9ecd9", "#fbf0c9", "#f6d5d0")
@@ -45,18 +47,25 @@ STEP = float(np.log(FREQUENCIES[1] / FREQUENCIES[0]))
 NEAREST, FARTHEST, SIDE = 1e-2, 8.0, 32
 
 
-def curve_frequencies(maxima: Sequence[float]) -> NDArray[np.float64]:
-    """The frequencies an HQM curve is drawn at, rad/s, ascending.
+def drawn_curve(p: ParameterInput, result: SpeedHandling
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The frequencies, rad/s, and the HQM an HQM curve of ``result`` is drawn with.
 
-    :data:`FREQUENCIES`, and each of ``maxima`` (the exact local maxima,
-    :func:`bikecore.rider.hqm_maxima`) with a cluster of points about it, so
-    that each peak is drawn smooth through its top down to a width of about
-    :data:`NEAREST` steps of the grid.
+    ``result`` is ``p``'s at one speed (None if it has no gains). The
+    frequencies are :data:`FREQUENCIES`, and each exact local maximum
+    (:func:`bikecore.rider.hqm.local_maxima`) with a cluster of points about
+    it, so that each peak is drawn smooth through its top down to a width of
+    about :data:`NEAREST` steps of the grid.
     """
+    if result.gains is None:
+        return None
+    pl = plant(p, result.speed)
+    tops = np.asarray([w for w in metric.local_maxima(pl, result.gains) if w > 0], dtype=float)
     d = STEP * np.geomspace(NEAREST, FARTHEST, SIDE)
     offsets = np.exp(np.concatenate([-d[::-1], [0.0], d]))
-    tops = np.asarray([w for w in maxima if w > 0], dtype=float)
-    return np.unique(np.concatenate([FREQUENCIES, np.outer(tops, offsets).ravel()]))
+    omega = np.unique(np.concatenate([FREQUENCIES, np.outer(tops, offsets).ravel()]))
+    return omega, metric.hqm(pl, result.gains, omega)
+
 
 #: Marker of a speed whose closed loop is unstable: its HQM is not joined to
 #: its neighbours', as it describes no steady handling.
@@ -109,13 +118,10 @@ def hqm_figure(p: ParameterInput, results: Sequence[SpeedHandling], name: str = 
     cmap = colormaps[SPEED_CMAP]
     for r in shown:
         top = float(r.hqm_peak_frequency or 0.0)
-        maxima = hqm_maxima(p, r.speed)
-        if maxima is None:
+        drawn = drawn_curve(p, r)
+        if drawn is None:
             continue
-        omega = curve_frequencies([top, *maxima])
-        curve = hqm_curve(p, r.speed, omega)
-        if curve is None:
-            continue
+        omega, curve = drawn
         color = cmap(norm(r.speed))
         value = float(r.hqm_peak or 0.0)
         ax.plot(omega, curve, color=color, linewidth=1.2, label=f"{r.speed:g} m/s")
@@ -194,4 +200,4 @@ def _peak_series(ax: Axes, name: str, results: Sequence[SpeedHandling], look: An
     return bool(crosses)
 
 
-__all__ = ["curve_frequencies", "hqm_figure", "peak_figure", "plain_log_ticks"]
+__all__ = ["drawn_curve", "hqm_figure", "peak_figure", "plain_log_ticks"]

@@ -40,9 +40,9 @@ from scipy.stats import qmc
 
 from bikecore.errors import ParameterError
 from bikecore.model import ParameterInput, one_bicycle
-from bikecore.parameters.facts import PARAMETERS
 from bikecore.rider import peak_epigraph
 from bikecore.rider.optimal import (
+    INDEX,
     VARIABLES,
     EvaluationLimit,
     ExactPeak,
@@ -57,7 +57,6 @@ BOX_UPPER = (1.0, 2.5, math.pi / 2, 1.0)
 #: Lower limits of the search box on c, lam and rF (w's is the paper's bound).
 BOX_LOWER = {"c": -1.0, "lam": -math.pi / 2, "rF": 5e-3}
 
-_INDEX = [PARAMETERS.index(n) for n in VARIABLES]
 
 
 def search_box(p: ParameterInput) -> list[tuple[float, float]]:
@@ -160,7 +159,7 @@ def optimal_designs(p: ParameterInput, speeds: Iterable[float],
     search = search or Search()
     vec = one_bicycle(p).vector
     box = search_box(vec)
-    x0 = vec[_INDEX].copy()
+    x0 = vec[INDEX].copy()
     for k, name in enumerate(VARIABLES):
         if start and name in start:
             x0[k] = float(start[name])

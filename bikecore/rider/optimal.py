@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,7 +38,7 @@ from bikecore.errors import ParameterError
 from bikecore.model import ParameterInput, one_bicycle
 from bikecore.parameters.facts import PARAMETERS
 from bikecore.rider.analysis import at_speed
-from bikecore.rider.derivatives import derivatives
+from bikecore.rider.derivatives import HandlingDerivatives, derivatives
 
 #: The design variables of the 2016 paper.
 VARIABLES: tuple[str, ...] = ("c", "w", "lam", "rF")
@@ -49,7 +49,8 @@ STABILITY_MARGIN = 1e-3
 #: Smallest front wheel radius, m.
 MIN_RADIUS = 1e-3
 
-_INDEX = [PARAMETERS.index(n) for n in VARIABLES]
+#: The positions of :data:`VARIABLES` in the benchmark parameter vector.
+INDEX = [PARAMETERS.index(n) for n in VARIABLES]
 
 
 def bounds(p: ParameterInput) -> list[tuple[float | None, float | None]]:
@@ -77,16 +78,17 @@ class OptimalDesign:
     progress: list[tuple[int, float, float]] = field(default_factory=list)
 
 
-def _with(vec: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+def with_design(vec: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The parameter vector ``vec`` with the design ``x`` (c, w, lam, rF) in it."""
     out = vec.copy()
-    out[_INDEX] = x
+    out[INDEX] = x
     return out
 
 
 def penalized_peak(vec: NDArray[np.float64], x: NDArray[np.float64], speed: float) -> float:
     """The paper's objective: the peak HQM, or the instability penalty."""
     try:
-        h = at_speed(_with(vec, x), speed)
+        h = at_speed(with_design(vec, x), speed)
     except ParameterError:
         return 1e3
     if h.poles is None or h.hqm_peak is None:
@@ -99,11 +101,51 @@ class EvaluationLimit(Exception):
     """Raised by :class:`ExactPeak` asked for a new point past its ``limit``."""
 
 
-class ExactPeak:
+class Evaluations:
+    """The designs a solver asks about at one speed: the last, how many, the best.
+
+    Counts each new point (c, w, lam, rF) against ``limit`` (past it,
+    :class:`EvaluationLimit`) and keeps the best one whose closed loop is
+    stable with the margin (:attr:`best`, :attr:`best_peak`).
+    """
+
+    def __init__(self, vec: NDArray[np.float64], speed: float, limit: float = math.inf) -> None:
+        self.vec, self.speed, self.limit = vec, speed, limit
+        self.x: NDArray[np.float64] | None = None
+        self.count = 0
+        self.best: NDArray[np.float64] | None = None
+        self.best_peak = math.inf
+
+    def fresh(self, x: NDArray[np.float64]) -> bool:
+        """Whether ``x`` is a new point; if so it is counted and becomes :attr:`x`."""
+        if self.x is not None and np.array_equal(x, self.x):
+            return False
+        if self.count >= self.limit:
+            raise EvaluationLimit(f"{self.count} evaluations")
+        self.x = x.copy()
+        self.count += 1
+        return True
+
+    def derivatives(self, frequencies: Sequence[float] = ()) -> HandlingDerivatives | None:
+        """:func:`bikecore.rider.derivatives.derivatives` of the design at :attr:`x`."""
+        assert self.x is not None
+        try:
+            return derivatives(with_design(self.vec, self.x), self.speed, frequencies)
+        except ParameterError:
+            return None
+
+    def keep(self, peak: float, least_stable_real: float) -> bool:
+        """Keep :attr:`x` if it is stable with the margin and below :attr:`best_peak`."""
+        if least_stable_real <= -STABILITY_MARGIN and peak < self.best_peak:
+            self.best, self.best_peak = self.x, peak
+            return True
+        return False
+
+
+class ExactPeak(Evaluations):
     """Peak, stability and their gradients at the last point, computed once per point.
 
-    Also keeps the best point it was asked about whose closed loop is stable
-    with the margin (:attr:`best`, :attr:`best_peak`), so that a solver
+    Keeps the best stable point (:class:`Evaluations`), so that a solver
     stopping at a worse or infeasible point loses nothing. With ``log`` the
     objective is ``ln(peak)`` (the same minimiser, a gradient scaled by the
     peak), which keeps a quasi-Newton solver's first steps in proportion
@@ -118,32 +160,20 @@ class ExactPeak:
 
     def __init__(self, vec: NDArray[np.float64], speed: float, log: bool = False,
                  limit: float = math.inf) -> None:
-        self.vec, self.speed, self.log, self.limit = vec, speed, log, limit
-        self.x: NDArray[np.float64] | None = None
+        super().__init__(vec, speed, limit)
+        self.log = log
         self.values: Mapping[str, float] = {}
         self.grads: Mapping[str, Mapping[str, float]] = {}
-        self.count = 0
-        self.best: NDArray[np.float64] | None = None
-        self.best_peak = math.inf
 
     def _at(self, x: NDArray[np.float64]) -> None:
-        if self.x is not None and np.array_equal(x, self.x):
+        if not self.fresh(x):
             return
-        if self.count >= self.limit:
-            raise EvaluationLimit(f"{self.count} evaluations")
-        self.x = x.copy()
-        self.count += 1
-        try:
-            d = derivatives(_with(self.vec, x), self.speed)
-        except ParameterError:
-            d = None
+        d = self.derivatives()
         if d is None or d.values["hqm_peak_frequency"] == 0.0:  # (see the class)
             self.values, self.grads = {"hqm_peak": 1e3, "least_stable_real": 1.0}, {}
         else:
             self.values, self.grads = d.values, d.gradients
-        value = float(self.values["hqm_peak"])
-        if self.values["least_stable_real"] <= -STABILITY_MARGIN and value < self.best_peak:
-            self.best, self.best_peak = self.x, value
+        self.keep(float(self.values["hqm_peak"]), self.values["least_stable_real"])
 
     def _grad(self, q: str) -> NDArray[np.float64]:
         g = self.grads.get(q)
@@ -284,7 +314,7 @@ def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
         raise ParameterError(f"method {method!r} is unknown: use 'exact', 'nelder-mead' or "
                              f"'cma-es'")
     vec = one_bicycle(p).vector
-    x0 = vec[_INDEX].copy()
+    x0 = vec[INDEX].copy()
     for k, name in enumerate(VARIABLES):
         if start and name in start:
             x0[k] = float(start[name])
@@ -298,5 +328,5 @@ def minimize_peak(p: ParameterInput, speed: float = 5.0, method: str = "exact",
                          list(res.get("progress", [])))
 
 
-__all__ = ["EvaluationLimit", "ExactPeak", "OptimalDesign", "cma_search", "minimize_peak",
-           "slsqp"]
+__all__ = ["INDEX", "EvaluationLimit", "Evaluations", "ExactPeak", "OptimalDesign", "cma_search",
+           "minimize_peak", "slsqp", "with_design"]

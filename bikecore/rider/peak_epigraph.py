@@ -28,13 +28,15 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import optimize
 
-from bikecore.errors import ParameterError
-from bikecore.parameters.facts import PARAMETERS
 from bikecore.rider.analysis import at_speed
-from bikecore.rider.derivatives import derivatives
-from bikecore.rider.optimal import STABILITY_MARGIN, VARIABLES, EvaluationLimit
-
-_INDEX = [PARAMETERS.index(n) for n in VARIABLES]
+from bikecore.rider.optimal import (
+    INDEX,
+    STABILITY_MARGIN,
+    VARIABLES,
+    EvaluationLimit,
+    Evaluations,
+    with_design,
+)
 
 #: Two frequencies within this relative distance are the same maximum.
 SAME_MAXIMUM = 1e-3
@@ -57,23 +59,17 @@ class NewMaximum(Exception):
         self.frequency = frequency
 
 
-class PeakEpigraph:
+class PeakEpigraph(Evaluations):
     """Constraints ``t - ln HQM_i(x) >= 0`` for tracked maxima, and stability, at ``x``.
 
-    Keeps, as :class:`bikecore.rider.optimal.ExactPeak` does, the best design
-    evaluated whose closed loop is stable with the margin (:attr:`best`,
-    :attr:`best_peak`, by its true peak) and counts its evaluations against
-    ``limit``.
+    Counts its evaluations against ``limit`` and keeps the best stable design
+    by its true peak (:class:`bikecore.rider.optimal.Evaluations`).
     """
 
     def __init__(self, vec: NDArray[np.float64], speed: float, frequencies: Sequence[float],
                  limit: float = math.inf) -> None:
-        self.vec, self.speed, self.limit = vec, speed, limit
+        super().__init__(vec, speed, limit)
         self.frequencies = list(frequencies)
-        self.x: NDArray[np.float64] | None = None
-        self.count = 0
-        self.best: NDArray[np.float64] | None = None
-        self.best_peak = math.inf
         #: The frequencies of the tracked maxima at :attr:`best`, and of its peak.
         self.best_frequencies: list[float] = []
         n = len(self.frequencies)
@@ -81,18 +77,9 @@ class PeakEpigraph:
         self.stable, self.stable_grad = -1.0, np.zeros(len(VARIABLES))
 
     def _at(self, x: NDArray[np.float64]) -> None:
-        if self.x is not None and np.array_equal(x, self.x):
+        if not self.fresh(x):
             return
-        if self.count >= self.limit:
-            raise EvaluationLimit(f"{self.count} evaluations")
-        self.x = x.copy()
-        self.count += 1
-        vec = self.vec.copy()
-        vec[_INDEX] = x
-        try:
-            d = derivatives(vec, self.speed, self.frequencies)
-        except ParameterError:
-            d = None
+        d = self.derivatives(self.frequencies)
         if d is None:  # no gains: every constraint violated, flat
             self.logs[:], self.grads[:] = math.log(1e3), 0.0
             self.stable, self.stable_grad = -1.0, np.zeros(len(VARIABLES))
@@ -100,14 +87,13 @@ class PeakEpigraph:
         peak, top = d.values["hqm_peak"], d.values["hqm_peak_frequency"]
         grad = np.array([d.gradients["hqm_peak"][n] for n in VARIABLES])
         for i, lp in enumerate(d.local_peaks):  # a maximum gone: the peak in its place
-            value, g = (peak, grad) if lp is None else (lp.value, lp.gradient[_INDEX])
+            value, g = (peak, grad) if lp is None else (lp.value, lp.gradient[INDEX])
             self.logs[i], self.grads[i] = math.log(value), g / value
         self.stable = -STABILITY_MARGIN - d.values["least_stable_real"]
         self.stable_grad = -np.array([d.gradients["least_stable_real"][n] for n in VARIABLES])
         tracked = _distinct([lp.frequency for lp in d.local_peaks if lp is not None])
         known = any(abs(top - w) <= SAME_MAXIMUM * w for w in tracked)
-        if self.stable >= 0 and peak < self.best_peak:
-            self.best, self.best_peak = self.x, peak
+        if self.keep(peak, d.values["least_stable_real"]):
             self.best_frequencies = tracked if known else [*tracked, top]
         if not known:
             raise NewMaximum(top)
@@ -169,9 +155,7 @@ def polish(vec: NDArray[np.float64], speed: float, x0: NDArray[np.float64], bnds
     ``limit`` evaluations. Returns the best stable design, its peak and the
     evaluations spent.
     """
-    vec0 = vec.copy()
-    vec0[_INDEX] = x0
-    frequency = float(at_speed(vec0, speed).hqm_peak_frequency or 0.0)
+    frequency = float(at_speed(with_design(vec, x0), speed).hqm_peak_frequency or 0.0)
     tracked, best, value, spent = [frequency], None, math.inf, 0
     start = x0
     for _ in range(how.rounds):

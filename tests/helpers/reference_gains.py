@@ -19,8 +19,13 @@ from numpy.typing import NDArray
 
 from bikecore.model import one_bicycle
 from bikecore.rider import loops
-from bikecore.rider.crossover import FREQUENCIES, crossover_gain
-from bikecore.rider.gains import ROLL_RATE_DAMPING, STEER_DAMPING, PolePlacement, ray
+from bikecore.rider.gains import (
+    ROLL_RATE_DAMPING,
+    STEER_DAMPING,
+    PolePlacement,
+    outer_gains,
+    ray,
+)
 from bikecore.rider.hqm import OMEGA_SCALE, Peak, hqm, metric_transfer
 from bikecore.rider.plant import Plant, plant
 from bikecore.rider.polynomials import array, squared_magnitude_in_x
@@ -131,17 +136,6 @@ def inner_gains(plant: Plant) -> dict[str, Any] | None:
         return None
     return {"steer": steer, "roll_rate": roll_rate, "steer_roots": steer_roots,
             "roll_rate_roots": ray_roots(a2, b2, ROLL_RATE_DAMPING)}
-
-
-def outer_gains(plant: Plant, k_steer: float, k_rollrate: float) -> loops.Gains:
-    """All five gains from the inner two, the outer three by exact crossover."""
-    k_roll = crossover_gain(loops.roll_loop(plant, k_steer, k_rollrate),
-                            FREQUENCIES["roll"])
-    k_heading = crossover_gain(loops.heading_loop(plant, k_steer, k_rollrate, k_roll),
-                               FREQUENCIES["heading"])
-    partial = loops.Gains(k_steer, k_rollrate, k_roll, k_heading, 0.0)
-    k_lateral = crossover_gain(loops.lateral_loop(plant, partial), FREQUENCIES["lateral"])
-    return partial._replace(lateral=k_lateral)
 
 
 
